@@ -1,0 +1,42 @@
+# The two README commands:
+#   make demo   install dependencies if missing, build release, run a full simulated search mission
+#   make test   install dependencies if missing, build, run the whole test suite with ctest
+# TEST_PRESET=ci turns warnings into errors (used by .ci/run).
+TEST_PRESET ?= dev
+JOBS ?= $(shell nproc)
+DEMO_OUT ?= out/demo
+
+.PHONY: demo test deps build-release build-test bench asan format clean
+
+deps:
+	@scripts/install-deps.sh
+
+build-release: deps
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS)
+
+demo: build-release
+	./build/release/apps/stem/stem run --out $(DEMO_OUT)
+	@echo "demo outputs: $(DEMO_OUT)/ (summary.json, trajectory.csv, timings.csv, explored.csv, topdown.png)"
+
+build-test: deps
+	cmake --preset $(TEST_PRESET) >/dev/null
+	cmake --build --preset $(TEST_PRESET) -j $(JOBS)
+
+test: build-test
+	ctest --test-dir build/$(TEST_PRESET) --output-on-failure -j $(JOBS)
+
+bench: deps
+	cmake --preset bench >/dev/null
+	cmake --build --preset bench -j $(JOBS)
+
+asan: deps
+	cmake --preset asan >/dev/null
+	cmake --build --preset asan -j $(JOBS)
+	ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+
+format:
+	find src apps tests bench -name '*.h' -o -name '*.cpp' | xargs clang-format -i
+
+clean:
+	rm -rf build

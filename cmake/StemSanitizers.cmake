@@ -1,0 +1,5 @@
+# ASan + UBSan for the `asan` preset. Applied globally so that tests and libraries agree.
+if(STEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

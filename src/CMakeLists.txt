@@ -1,0 +1,5 @@
+foreach(module ${STEM_MODULES})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stem/${module}/CMakeLists.txt)
+    add_subdirectory(stem/${module})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+stem_add_module(core DEPS Eigen3::Eigen yaml-cpp)

@@ -1,0 +1,109 @@
+#pragma once
+// YAML configuration reading at the edge (apps, scene loader). A ConfigNode wraps one YAML map
+// and remembers which keys were read; finish() turns every key that was never read into an error
+// naming the file and the full key path, so a typo in a config file never goes unnoticed.
+//
+//   stem::ConfigNode root = stem::ConfigNode::loadFile("config/stem.yaml");
+//   OccupancyConfig map;
+//   if (auto node = root.child("map")) {
+//     node->read("resolution_m", map.resolution_m);
+//     node->finish();
+//   }
+//   root.finish();
+//   map.validate();
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <optional>
+#include <set>
+#include <type_traits>
+#include <string>
+#include <vector>
+
+#include "stem/core/error.h"
+#include "stem/core/types.h"
+
+namespace stem {
+
+class ConfigNode {
+ public:
+  /// Parses a YAML file; throws stem::Error naming the file on I/O or syntax errors, or when the
+  /// top level is not a map.
+  static ConfigNode loadFile(const std::string& path);
+  /// Parses YAML text; `source_name` stands in for the file name in messages.
+  static ConfigNode loadString(const std::string& text, const std::string& source_name);
+  /// Wraps an existing YAML map node (e.g. a list element).
+  ConfigNode(YAML::Node node, std::string source, std::string path);
+
+  const std::string& source() const { return source_; }
+  /// Dotted key path of this node from the document root ("" for the root).
+  const std::string& path() const { return path_; }
+  bool has(const std::string& key) const;
+  /// All keys of the map, in file order.
+  std::vector<std::string> keys() const;
+
+  /// Reads `key` into `value` if present (returns true); leaves `value` untouched otherwise.
+  /// Throws stem::Error "<file>: <path.key>: expected <type>" on a type mismatch.
+  template <typename T>
+  bool read(const std::string& key, T& value);
+  /// Reads a required key; throws when it is missing.
+  template <typename T>
+  T require(const std::string& key);
+  /// Reads a 3-vector written as [x, y, z].
+  bool readVec3(const std::string& key, Vec3& value);
+
+  /// Nested map at `key` (marked as read), or nullopt when absent. Throws if not a map.
+  std::optional<ConfigNode> child(const std::string& key);
+  /// Elements of the sequence at `key` (marked as read); empty when absent. Throws if not a list.
+  std::vector<YAML::Node> list(const std::string& key);
+  /// Marks a key as handled without reading it (for keys consumed elsewhere).
+  void markRead(const std::string& key) { read_keys_.insert(key); }
+
+  /// Throws stem::Error listing every key of this map that was never read.
+  void finish() const;
+
+  /// "<file>: <path.key>" for error messages.
+  std::string where(const std::string& key) const;
+  const YAML::Node& yaml() const { return node_; }
+
+ private:
+  std::string typeError(const std::string& key, const char* expected) const;
+
+  YAML::Node node_;
+  std::string source_;
+  std::string path_;
+  std::set<std::string> read_keys_;
+};
+
+template <typename T>
+bool ConfigNode::read(const std::string& key, T& value) {
+  read_keys_.insert(key);
+  const YAML::Node item = node_[key];
+  if (!item.IsDefined() || item.IsNull()) return false;
+  try {
+    value = item.as<T>();
+  } catch (const YAML::Exception&) {
+    if constexpr (std::is_same_v<T, bool>) {
+      fail(typeError(key, "a boolean (true/false)"));
+    } else if constexpr (std::is_integral_v<T>) {
+      fail(typeError(key, "an integer"));
+    } else if constexpr (std::is_floating_point_v<T>) {
+      fail(typeError(key, "a number"));
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      fail(typeError(key, "a string"));
+    } else {
+      fail(typeError(key, "a value of another type"));
+    }
+  }
+  return true;
+}
+
+template <typename T>
+T ConfigNode::require(const std::string& key) {
+  T value{};
+  if (!read(key, value)) fail(where(key), ": required key is missing");
+  return value;
+}
+
+}  // namespace stem

@@ -1,0 +1,98 @@
+#include "stem/sim/mesh.h"
+
+#include <cmath>
+
+#include "stem/core/error.h"
+
+namespace stem::sim {
+
+void TriangleMesh::append(const TriangleMesh& other, const Transform& T_this_other) {
+  const auto offset = static_cast<std::uint32_t>(vertices.size());
+  vertices.reserve(vertices.size() + other.vertices.size());
+  for (const Vec3& v : other.vertices) vertices.push_back(T_this_other * v);
+  triangles.reserve(triangles.size() + other.triangles.size());
+  for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+}
+
+TriangleMesh TriangleMesh::transformed(const Transform& T, const Vec3& scale) const {
+  TriangleMesh out;
+  out.triangles = triangles;
+  out.vertices.reserve(vertices.size());
+  for (const Vec3& v : vertices) out.vertices.push_back(T * Vec3(v.cwiseProduct(scale)));
+  // A negative scale mirrors the mesh; keep the winding outward.
+  if (scale.x() * scale.y() * scale.z() < 0) {
+    for (auto& t : out.triangles) std::swap(t[1], t[2]);
+  }
+  return out;
+}
+
+TriangleMesh makeBox(const Vec3& size_m) {
+  const Vec3 h = 0.5 * size_m;
+  TriangleMesh mesh;
+  for (int i = 0; i < 8; ++i) {
+    mesh.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                               (i & 4) ? h.z() : -h.z());
+  }
+  // Two triangles per face, outward normals.
+  mesh.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},   // -z, +z
+                    {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},   // -y, +y
+                    {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};  // -x, +x
+  return mesh;
+}
+
+TriangleMesh makeCylinder(double radius_m, double length_m, int segments) {
+  if (segments < 3) fail("makeCylinder: segments = ", segments, ": must be >= 3");
+  TriangleMesh mesh;
+  const double hz = 0.5 * length_m;
+  mesh.vertices.emplace_back(0, 0, -hz);  // 0: bottom centre
+  mesh.vertices.emplace_back(0, 0, hz);   // 1: top centre
+  for (int i = 0; i < segments; ++i) {
+    const double a = 2.0 * kPi * i / segments;
+    mesh.vertices.emplace_back(radius_m * std::cos(a), radius_m * std::sin(a), -hz);
+    mesh.vertices.emplace_back(radius_m * std::cos(a), radius_m * std::sin(a), hz);
+  }
+  for (int i = 0; i < segments; ++i) {
+    const auto b0 = static_cast<std::uint32_t>(2 + 2 * i), t0 = b0 + 1;
+    const auto b1 = static_cast<std::uint32_t>(2 + 2 * ((i + 1) % segments)), t1 = b1 + 1;
+    mesh.triangles.push_back({0, b1, b0});
+    mesh.triangles.push_back({1, t0, t1});
+    mesh.triangles.push_back({b0, b1, t0});
+    mesh.triangles.push_back({t0, b1, t1});
+  }
+  return mesh;
+}
+
+TriangleMesh makeSphere(double radius_m, int rings) {
+  if (rings < 2) fail("makeSphere: rings = ", rings, ": must be >= 2");
+  const int slices = 2 * rings;
+  TriangleMesh mesh;
+  for (int r = 0; r <= rings; ++r) {
+    const double polar = kPi * r / rings;
+    for (int s = 0; s < slices; ++s) {
+      const double az = 2.0 * kPi * s / slices;
+      mesh.vertices.emplace_back(radius_m * std::sin(polar) * std::cos(az),
+                                 radius_m * std::sin(polar) * std::sin(az),
+                                 radius_m * std::cos(polar));
+    }
+  }
+  auto id = [slices](int r, int s) { return static_cast<std::uint32_t>(r * slices + (s % slices)); };
+  for (int r = 0; r < rings; ++r) {
+    for (int s = 0; s < slices; ++s) {
+      if (r > 0) mesh.triangles.push_back({id(r, s), id(r + 1, s), id(r, s + 1)});
+      if (r + 1 < rings) mesh.triangles.push_back({id(r, s + 1), id(r + 1, s), id(r + 1, s + 1)});
+    }
+  }
+  return mesh;
+}
+
+TriangleMesh makePlane(const Vec2& size_m) {
+  const double hx = 0.5 * size_m.x(), hy = 0.5 * size_m.y();
+  TriangleMesh mesh;
+  mesh.vertices = {Vec3(-hx, -hy, 0), Vec3(hx, -hy, 0), Vec3(hx, hy, 0), Vec3(-hx, hy, 0)};
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  return mesh;
+}
+
+double doubleArea(const Vec3& a, const Vec3& b, const Vec3& c) { return (b - a).cross(c - a).norm(); }
+
+}  // namespace stem::sim

@@ -1,0 +1,375 @@
+#include "stem/map/occupancy_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/map/raycast.h"
+
+namespace stem {
+namespace {
+
+constexpr std::uint32_t kStampHit = 1u;
+constexpr std::uint32_t kStampCast = 2u;
+constexpr std::uint32_t kMaxFrame = (1u << 30) - 1u;
+
+float logit(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
+
+bool isProbability(double p) { return std::isfinite(p) && p > 0.0 && p < 1.0; }
+
+}  // namespace
+
+std::string_view toString(VoxelState state) {
+  switch (state) {
+    case VoxelState::kUnknown:
+      return "unknown";
+    case VoxelState::kFree:
+      return "free";
+    case VoxelState::kOccupied:
+      return "occupied";
+    case VoxelState::kOutside:
+      return "outside";
+  }
+  return "invalid";
+}
+
+void OccupancyConfig::validate() const {
+  constexpr const char* kOwner = "OccupancyConfig";
+  checkField(std::isfinite(resolution_m) && resolution_m > 0, kOwner, "resolution_m", resolution_m,
+             "must be finite and > 0 m");
+  checkField(isProbability(p_hit) && p_hit > 0.5, kOwner, "p_hit", p_hit, "must be in (0.5, 1)");
+  checkField(isProbability(p_miss) && p_miss < 0.5, kOwner, "p_miss", p_miss,
+             "must be in (0, 0.5)");
+  checkField(isProbability(p_occ), kOwner, "p_occ", p_occ, "must be in (0, 1)");
+  checkField(isProbability(p_min) && p_min < p_occ, kOwner, "p_min", p_min,
+             "must be in (0, p_occ)");
+  checkField(isProbability(p_max) && p_max > p_occ, kOwner, "p_max", p_max,
+             "must be in (p_occ, 1)");
+  checkField(std::isfinite(inflation_radius_m) && inflation_radius_m >= 0 &&
+                 inflation_radius_m <= 19 * resolution_m,
+             kOwner, "inflation_radius_m", inflation_radius_m,
+             "must be in [0, 19 * resolution_m] m");
+  checkField(pixel_skip >= 1 && pixel_skip <= 1024, kOwner, "pixel_skip", pixel_skip,
+             "must be in [1, 1024]");
+  checkField(border_margin_px >= 0 && border_margin_px <= 4096, kOwner, "border_margin_px",
+             border_margin_px, "must be in [0, 4096] px");
+  checkField(std::isfinite(min_depth_m) && min_depth_m >= 0, kOwner, "min_depth_m", min_depth_m,
+             "must be finite and >= 0 m");
+  checkField(std::isfinite(max_ray_length_m) && max_ray_length_m > min_depth_m, kOwner,
+             "max_ray_length_m", max_ray_length_m, "must be finite and > min_depth_m");
+}
+
+OccupancyConfig OccupancyConfig::stemOriginal() {
+  OccupancyConfig config;
+  config.p_hit = 0.68;
+  config.p_miss = 0.48;
+  config.p_min = 0.12;
+  config.p_max = 0.99;
+  config.p_occ = 0.70;
+  config.max_ray_length_m = 3.0;
+  config.pixel_skip = 4;
+  config.border_margin_px = 2;
+  config.min_depth_m = 0.2;
+  return config;
+}
+
+float OccupancyConfig::logOddsHit() const { return logit(p_hit); }
+float OccupancyConfig::logOddsMiss() const { return logit(p_miss); }
+float OccupancyConfig::logOddsMin() const { return logit(p_min); }
+float OccupancyConfig::logOddsMax() const { return logit(p_max); }
+float OccupancyConfig::logOddsOccupied() const { return logit(p_occ); }
+int OccupancyConfig::inflationVoxels() const {
+  return static_cast<int>(std::ceil(inflation_radius_m / resolution_m - 1e-9));
+}
+
+OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& map_bounds,
+                             const AlignedBox& exploration_box)
+    : config_(config) {
+  config_.validate();
+  geometry_ = GridGeometry(map_bounds, config_.resolution_m);
+  if (!exploration_box.isValid()) {
+    fail("OccupancyGrid: exploration box must be finite with max > min on every axis, got min (",
+         exploration_box.min.transpose(), ") max (", exploration_box.max.transpose(), ")");
+  }
+  const AlignedBox covered = geometry_.bounds();
+  constexpr double kTolerance = 1e-9;
+  if ((exploration_box.min.array() < covered.min.array() - kTolerance).any() ||
+      (exploration_box.max.array() > covered.max.array() + kTolerance).any()) {
+    fail("OccupancyGrid: exploration box min (", exploration_box.min.transpose(), ") max (",
+         exploration_box.max.transpose(), ") must lie inside the map bounds min (",
+         covered.min.transpose(), ") max (", covered.max.transpose(), ")");
+  }
+  exploration_box_ = exploration_box;
+  exploration_index_box_ = geometry_.indexBoxOf(exploration_box);
+  counts_.total = exploration_index_box_.volume();
+
+  l_hit_ = config_.logOddsHit();
+  l_miss_ = config_.logOddsMiss();
+  l_min_ = config_.logOddsMin();
+  l_max_ = config_.logOddsMax();
+  l_occ_ = config_.logOddsOccupied();
+  inflation_voxels_ = config_.inflationVoxels();
+
+  const auto n = static_cast<std::size_t>(geometry_.numVoxels());
+  log_odds_.assign(n, kUnknownLogOdds);
+  inflation_count_.assign(n, 0);
+  stamp_.assign(n, 0);
+}
+
+double OccupancyGrid::knownVolumeM3() const {
+  const double r = geometry_.resolution();
+  return static_cast<double>(counts_.known) * r * r * r;
+}
+
+void OccupancyGrid::changeInflation(VoxelAddress a, int delta) {
+  const Index3 c = geometry_.addressToIndex(a);
+  const IndexBox box =
+      IndexBox{c, Index3(c.array() + 1)}.inflated(inflation_voxels_).intersected(
+          geometry_.indexBounds());
+  const Index3& dims = geometry_.dims();
+  for (int x = box.min.x(); x < box.max.x(); ++x) {
+    for (int y = box.min.y(); y < box.max.y(); ++y) {
+      const std::size_t base = (static_cast<std::size_t>(x) * dims.y() + y) * dims.z();
+      for (int z = box.min.z(); z < box.max.z(); ++z) {
+        std::uint16_t& count = inflation_count_[base + z];
+        count = static_cast<std::uint16_t>(count + delta);
+      }
+    }
+  }
+}
+
+void OccupancyGrid::setLogOdds(VoxelAddress a, float value) {
+  float& current = log_odds_[static_cast<std::size_t>(a)];
+  const VoxelState before = stateAt(a);
+  current = value;
+  const VoxelState after = stateAt(a);
+  if (before == after) return;
+  const bool was_occupied = before == VoxelState::kOccupied;
+  const bool is_occupied = after == VoxelState::kOccupied;
+  if (was_occupied != is_occupied) changeInflation(a, is_occupied ? 1 : -1);
+  if (!exploration_index_box_.contains(geometry_.addressToIndex(a))) return;
+  auto bucket = [this](VoxelState s) -> std::int64_t* {
+    switch (s) {
+      case VoxelState::kFree:
+        return &counts_.free;
+      case VoxelState::kOccupied:
+        return &counts_.occupied;
+      default:
+        return nullptr;
+    }
+  };
+  if (std::int64_t* b = bucket(before)) --*b;
+  if (std::int64_t* b = bucket(after)) ++*b;
+  counts_.known = counts_.free + counts_.occupied;
+}
+
+void OccupancyGrid::applyUpdate(VoxelAddress a, bool hit) {
+  const float old = log_odds_[static_cast<std::size_t>(a)];
+  float base = old;
+  if (old == kUnknownLogOdds) base = config_.first_update_from_occupancy_threshold ? l_occ_ : 0.0f;
+  const float value = std::clamp(base + (hit ? l_hit_ : l_miss_), l_min_, l_max_);
+  if (value != old) setLogOdds(a, value);
+}
+
+void OccupancyGrid::setState(const Index3& i, VoxelState state) {
+  if (!geometry_.contains(i)) {
+    fail("OccupancyGrid::setState: index (", i.transpose(), ") is outside the map of (",
+         geometry_.dims().transpose(), ") voxels");
+  }
+  const VoxelAddress a = geometry_.indexToAddress(i);
+  switch (state) {
+    case VoxelState::kFree:
+      setLogOdds(a, l_min_);
+      return;
+    case VoxelState::kOccupied:
+      setLogOdds(a, l_max_);
+      return;
+    case VoxelState::kUnknown:
+      setLogOdds(a, kUnknownLogOdds);
+      return;
+    case VoxelState::kOutside:
+      break;
+  }
+  fail("OccupancyGrid::setState: state must be free, occupied or unknown, got ", toString(state));
+}
+
+IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                                       const Transform& T_W_C) {
+  stats_ = IntegrationStats{};
+  if (depth.empty()) fail("OccupancyGrid::integrateDepth: depth image is empty");
+  intrinsics.validate();
+  if (!depth.sameShape(intrinsics.width, intrinsics.height)) {
+    fail("OccupancyGrid::integrateDepth: depth image is ", depth.width(), " x ", depth.height(),
+         " px but the intrinsics are ", intrinsics.width, " x ", intrinsics.height, " px");
+  }
+  if (!T_W_C.matrix().allFinite()) fail("OccupancyGrid::integrateDepth: T_W_C is not finite");
+  const Mat3 R_W_C = T_W_C.linear();
+  if (!(R_W_C.transpose() * R_W_C).isIdentity(1e-6)) {
+    fail("OccupancyGrid::integrateDepth: the rotation of T_W_C is not orthonormal");
+  }
+  const Vec3 camera_W = T_W_C.translation();
+  if (!geometry_.contains(camera_W)) {
+    stats_.camera_outside_map = true;
+    return {};
+  }
+
+  if (frame_ >= kMaxFrame) {
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    frame_ = 0;
+  }
+  ++frame_;
+  const std::uint32_t frame_bits = frame_ << 2;
+  touched_.clear();
+
+  const double inv_res = 1.0 / geometry_.resolution();
+  const Vec3 origin = geometry_.origin();
+  const Index3 dims = geometry_.dims();
+  const std::int64_t stride_x = static_cast<std::int64_t>(dims.y()) * dims.z();
+  const std::int64_t stride_y = dims.z();
+  auto addressOf = [&](const Index3& i) -> VoxelAddress {
+    return i.x() * stride_x + i.y() * stride_y + i.z();
+  };
+  // Map box in grid units, shrunk a little so clipped end points floor into the map.
+  const Vec3 grid_max = dims.cast<double>().array() - 1e-6;
+  const AlignedBox grid_box{Vec3::Constant(1e-6), grid_max};
+
+  const Vec3 camera_g = (camera_W - origin) * inv_res;
+  const Index3 camera_index = camera_g.array().floor().cast<int>();
+  IndexBox box;
+  box.extend(camera_index);
+
+  auto touch = [&](VoxelAddress a, bool hit) {
+    std::uint32_t& s = stamp_[static_cast<std::size_t>(a)];
+    if ((s >> 2) != frame_) {
+      s = frame_bits | (hit ? kStampHit : 0u);
+      touched_.push_back(a);
+    } else if (hit) {
+      s |= kStampHit;
+    }
+  };
+
+  const double max_len = config_.max_ray_length_m;
+  const double min_depth = config_.min_depth_m;
+  const int skip = config_.pixel_skip;
+  const int margin = config_.border_margin_px;
+  const int width = depth.width();
+  const int height = depth.height();
+  const float* pixels = depth.data();
+  // The camera->world map in grid units: p_g = A * p_C + b.
+  const Mat3 A = R_W_C * inv_res;
+  const Vec3 b = camera_g;
+
+  for (int v = margin; v < height - margin; v += skip) {
+    const float* row = pixels + static_cast<std::size_t>(v) * width;
+    for (int u = margin; u < width - margin; u += skip) {
+      const float d = row[u];
+      const Vec3 ray_C = intrinsics.pixelRay(u, v);
+      Vec3 p_C;
+      bool hit = true;
+      if (d == 0.0f || d == std::numeric_limits<float>::infinity()) {
+        if (!config_.clear_no_return) {
+          ++stats_.pixels_skipped;
+          continue;
+        }
+        p_C = ray_C * (max_len / ray_C.norm());
+        hit = false;
+      } else if (!(d >= min_depth) || !std::isfinite(d)) {
+        // NaN, -inf, negative and too close.
+        ++stats_.pixels_skipped;
+        continue;
+      } else {
+        p_C = ray_C * static_cast<double>(d);
+        const double len = p_C.norm();
+        if (len > max_len) {
+          p_C *= max_len / len;
+          hit = false;
+        }
+      }
+      ++stats_.pixels_used;
+      Vec3 start_g = camera_g;
+      Vec3 end_g = A * p_C + b;
+      if (!grid_box.contains(end_g)) {
+        if (!clipSegmentToBox(grid_box, start_g, end_g)) {
+          ++stats_.pixels_skipped;
+          continue;
+        }
+        start_g = camera_g;
+        hit = false;
+      }
+      const Index3 end_index = end_g.array().floor().cast<int>();
+      const VoxelAddress end_address = addressOf(end_index);
+      touch(end_address, hit);
+      std::uint32_t& end_stamp = stamp_[static_cast<std::size_t>(end_address)];
+      if (end_stamp & kStampCast) continue;  // same frame (touch() just refreshed the stamp)
+      end_stamp |= kStampCast;
+      box.extend(end_index);
+      ++stats_.rays_cast;
+      VoxelRayIterator it(start_g, end_g);
+      stats_.voxel_steps += it.remaining();
+      for (; !it.atEnd(); it.next()) touch(addressOf(it.index()), false);
+    }
+  }
+
+  for (const VoxelAddress a : touched_) {
+    const bool hit = (stamp_[static_cast<std::size_t>(a)] & kStampHit) != 0;
+    stats_.hit_voxels += hit ? 1 : 0;
+    applyUpdate(a, hit);
+  }
+  stats_.voxels_updated = static_cast<std::int64_t>(touched_.size());
+  return box;
+}
+
+RayCastResult OccupancyGrid::castRay(const Vec3& from_W, const Vec3& to_W, RayBlocking rule,
+                                     bool check_end_voxel) const {
+  RayCastResult result;
+  auto blocks = [&](VoxelAddress a) {
+    switch (rule) {
+      case RayBlocking::kOccupiedOrUnknown:
+        return stateAt(a) != VoxelState::kFree;
+      case RayBlocking::kInflatedOrUnknown:
+        return isInflatedOccupiedAt(a) || stateAt(a) == VoxelState::kUnknown;
+      case RayBlocking::kOccupied:
+        return stateAt(a) == VoxelState::kOccupied;
+      case RayBlocking::kInflated:
+        return isInflatedOccupiedAt(a);
+    }
+    return true;
+  };
+  if (!from_W.allFinite() || !to_W.allFinite()) {
+    result.blocked = true;
+    result.blocking_state = VoxelState::kOutside;
+    return result;
+  }
+  const double inv_res = 1.0 / geometry_.resolution();
+  const Vec3 start_g = (from_W - geometry_.origin()) * inv_res;
+  const Vec3 end_g = (to_W - geometry_.origin()) * inv_res;
+  const Index3 start_index = start_g.array().floor().cast<int>();
+  if (!geometry_.contains(start_index)) {
+    result.blocked = true;
+    result.blocking_index = start_index;
+    result.blocking_state = VoxelState::kOutside;
+    return result;
+  }
+  const Index3 end_index = end_g.array().floor().cast<int>();
+  const bool end_inside = geometry_.contains(end_index);
+  for (VoxelRayIterator it(start_g, end_g); !it.done(); it.next()) {
+    const Index3& i = it.index();
+    if (it.atEnd() && !check_end_voxel && end_inside) break;
+    if (!geometry_.contains(i)) {
+      result.blocked = true;
+      result.blocking_index = i;
+      result.blocking_state = VoxelState::kOutside;
+      return result;
+    }
+    const VoxelAddress a = geometry_.indexToAddress(i);
+    if (blocks(a)) {
+      result.blocked = true;
+      result.blocking_index = i;
+      result.blocking_state = stateAt(a);
+      return result;
+    }
+  }
+  return result;
+}
+
+}  // namespace stem

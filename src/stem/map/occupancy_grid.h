@@ -1,0 +1,217 @@
+#pragma once
+// Dense log-odds occupancy grid (FUEL's volumetric map, fuel_spec.md section 1, re-implemented):
+// flat per-voxel arrays addressed by GridGeometry, depth-image integration by voxel traversal,
+// incremental obstacle inflation and incremental known-voxel counts in the exploration box.
+//
+// Thread-safety: none; one grid is owned and driven by one thread (the planning loop).
+
+#include <cstdint>
+#include <limits>
+#include <string_view>
+#include <vector>
+
+#include "stem/core/camera.h"
+#include "stem/core/grid.h"
+#include "stem/core/image.h"
+#include "stem/core/types.h"
+
+namespace stem {
+
+/// Occupancy classification of one voxel. kOutside is returned for queries outside the map: it is
+/// neither free, occupied nor unknown (callers treat it as "not traversable").
+enum class VoxelState : std::uint8_t { kUnknown, kFree, kOccupied, kOutside };
+std::string_view toString(VoxelState state);
+
+/// Parameters of the occupancy grid and of depth integration. Defaults: FUEL's algorithm.xml
+/// (fuel_spec.md 1.2) and STEM's sensing (skip 4, 3 m); stemOriginal() gives the original STEM tuning.
+struct OccupancyConfig {
+  double resolution_m = 0.1;  ///< voxel edge [m], > 0
+  double p_hit = 0.65;        ///< hit probability, in (0.5, 1)
+  double p_miss = 0.35;       ///< miss probability, in (0, 0.5)
+  double p_min = 0.12;        ///< lower clamp, in (0, p_occ)
+  double p_max = 0.90;        ///< upper clamp, in (p_occ, 1)
+  double p_occ = 0.80;        ///< occupied iff probability > p_occ
+  /// FUEL's first-touch rule: the first update of an unknown voxel starts from logit(p_occ) instead of
+  /// 0, so a single hit makes a voxel occupied and a single miss makes it free. False = start at 0.
+  bool first_update_from_occupancy_threshold = true;
+  double inflation_radius_m = 0.2;  ///< obstacle inflation: a cube of ceil(r / resolution) voxels
+  int pixel_skip = 4;               ///< use every n-th row and column, >= 1
+  int border_margin_px = 2;         ///< pixels skipped on each image border, >= 0
+  double min_depth_m = 0.2;         ///< depths (z along the optical axis) below are skipped
+  double max_ray_length_m = 3.0;    ///< rays are truncated to this length; the truncated end is free
+  /// Pixels without a return (depth 0 or +inf) clear space along their ray up to max_ray_length_m.
+  bool clear_no_return = true;
+
+  /// Throws stem::Error naming OccupancyConfig.<field>, its value and the accepted range.
+  void validate() const;
+  /// The original STEM tuning (stem_original.md 1.4): p_hit 0.68, p_miss 0.48, p_max 0.99,
+  /// p_occ 0.70, max ray 3 m; remaining values as the defaults.
+  static OccupancyConfig stemOriginal();
+
+  float logOddsHit() const;
+  float logOddsMiss() const;
+  float logOddsMin() const;
+  float logOddsMax() const;
+  float logOddsOccupied() const;
+  /// Inflation half-width in voxels: ceil(inflation_radius_m / resolution_m - 1e-9).
+  int inflationVoxels() const;
+};
+
+/// Counters of one depth integration, for benchmarks and diagnostics.
+struct IntegrationStats {
+  std::int64_t pixels_used = 0;       ///< sampled pixels that produced a ray
+  std::int64_t pixels_skipped = 0;    ///< sampled pixels skipped (NaN, negative, too close, ...)
+  std::int64_t rays_cast = 0;         ///< rays traversed (rays ending in an already cast voxel are not)
+  std::int64_t voxel_steps = 0;       ///< voxels visited by all traversals
+  std::int64_t voxels_updated = 0;    ///< distinct voxels updated (= one update each)
+  std::int64_t hit_voxels = 0;        ///< of which updated as hits
+  bool camera_outside_map = false;    ///< frame ignored because the camera is outside the map
+};
+
+/// Counts of voxels in the exploration box, maintained incrementally.
+struct ExplorationCounts {
+  std::int64_t total = 0;     ///< voxels of the exploration index box
+  std::int64_t known = 0;     ///< free + occupied
+  std::int64_t free = 0;
+  std::int64_t occupied = 0;
+};
+
+/// Which voxels stop OccupancyGrid::castRay. Voxels outside the map always block.
+enum class RayBlocking : std::uint8_t {
+  kOccupiedOrUnknown,  ///< visibility through known free space only (plain occupancy)
+  kInflatedOrUnknown,  ///< as FUEL's viewpoint visibility: inflated-occupied or unknown blocks
+  kOccupied,           ///< only occupied voxels block (unknown is transparent)
+  kInflated,           ///< only inflated-occupied voxels block (optimistic path checks)
+};
+
+/// Answer of OccupancyGrid::castRay.
+struct RayCastResult {
+  bool blocked = false;
+  Index3 blocking_index = Index3::Zero();          ///< first blocking voxel (when blocked)
+  VoxelState blocking_state = VoxelState::kFree;   ///< its state (kOutside when it left the map)
+};
+
+/// Dense occupancy grid over `map_bounds` (all voxels start unknown). The exploration box is a
+/// sub-box of the map used for counts and by planners to confine frontiers and viewpoints; the
+/// whole map receives sensor updates.
+class OccupancyGrid {
+ public:
+  /// Validates the config; throws stem::Error for invalid bounds or an exploration box that is
+  /// invalid or not inside the map bounds.
+  OccupancyGrid(const OccupancyConfig& config, const AlignedBox& map_bounds,
+                const AlignedBox& exploration_box);
+
+  const OccupancyConfig& config() const { return config_; }
+  const GridGeometry& geometry() const { return geometry_; }
+  /// Exploration box as given [m] and as voxel index box (voxels overlapping it, clipped to the map).
+  const AlignedBox& explorationBox() const { return exploration_box_; }
+  const IndexBox& explorationIndexBox() const { return exploration_index_box_; }
+  bool inExplorationBox(const Index3& i) const { return exploration_index_box_.contains(i); }
+
+  /// Integrates one depth image taken at camera pose T_W_C (C optical frame) and returns the update
+  /// box: the index box of every voxel touched in this frame (possibly empty). Voxels whose inflated
+  /// state changed lie in updateBox.inflated(config().inflationVoxels()) clipped to the map.
+  /// Rules (per sampled pixel (u, v), u, v = margin, margin + skip, ... < size - margin):
+  ///  * depth NaN, -inf or negative: pixel skipped; 0 < depth < min_depth_m: skipped;
+  ///  * depth 0 or +inf ("no return"): free ray of max_ray_length_m if clear_no_return, else skipped;
+  ///  * otherwise the point (pixelRay(u, v) * depth) is a hit; if its distance from the camera exceeds
+  ///    max_ray_length_m the ray is truncated there and its end voxel is free;
+  ///  * rays leaving the map are clipped at the map border and their end voxel is free;
+  ///  * every voxel touched in the frame receives exactly one update: a hit if any ray ended in it as
+  ///    a hit, otherwise a miss (the camera voxel included); rays ending in a voxel already used as the
+  ///    end of a ray this frame are not traversed again.
+  /// Throws stem::Error for an empty depth image, a size different from the intrinsics, invalid
+  /// intrinsics (e.g. zero focal length) or a non-finite pose. A camera outside the map ignores the
+  /// frame (empty box, lastIntegrationStats().camera_outside_map = true).
+  /// Work is proportional to the rays and touched voxels, never to the map size.
+  IndexBox integrateDepth(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                          const Transform& T_W_C);
+  /// Counters of the last integrateDepth call.
+  const IntegrationStats& lastIntegrationStats() const { return stats_; }
+
+  // ---- Per-voxel queries. Index/address variants require the voxel to be in the map except
+  // state(), which returns kOutside; position variants return kOutside / false outside the map.
+  VoxelState state(const Index3& i) const {
+    return geometry_.contains(i) ? stateAt(geometry_.indexToAddress(i)) : VoxelState::kOutside;
+  }
+  VoxelState state(const Vec3& p_W) const {
+    return geometry_.contains(p_W) ? state(geometry_.positionToIndex(p_W)) : VoxelState::kOutside;
+  }
+  /// Address must be valid (asserted).
+  VoxelState stateAt(VoxelAddress a) const {
+    STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
+    const float v = log_odds_[static_cast<std::size_t>(a)];
+    if (v == kUnknownLogOdds) return VoxelState::kUnknown;
+    return v > l_occ_ ? VoxelState::kOccupied : VoxelState::kFree;
+  }
+  bool isOccupied(const Index3& i) const { return state(i) == VoxelState::kOccupied; }
+  bool isFree(const Index3& i) const { return state(i) == VoxelState::kFree; }
+  bool isUnknown(const Index3& i) const { return state(i) == VoxelState::kUnknown; }
+  bool isOccupiedAt(VoxelAddress a) const { return stateAt(a) == VoxelState::kOccupied; }
+  bool isFreeAt(VoxelAddress a) const { return stateAt(a) == VoxelState::kFree; }
+  bool isUnknownAt(VoxelAddress a) const { return stateAt(a) == VoxelState::kUnknown; }
+  bool isOccupied(const Vec3& p_W) const { return state(p_W) == VoxelState::kOccupied; }
+  bool isFree(const Vec3& p_W) const { return state(p_W) == VoxelState::kFree; }
+  bool isUnknown(const Vec3& p_W) const { return state(p_W) == VoxelState::kUnknown; }
+  /// Inflated occupancy: an occupied voxel lies within inflationVoxels() on every axis (a cube).
+  /// Outside the map: false (check state() for kOutside).
+  bool isInflatedOccupied(const Index3& i) const {
+    return geometry_.contains(i) && isInflatedOccupiedAt(geometry_.indexToAddress(i));
+  }
+  bool isInflatedOccupied(const Vec3& p_W) const {
+    return geometry_.contains(p_W) && isInflatedOccupied(geometry_.positionToIndex(p_W));
+  }
+  bool isInflatedOccupiedAt(VoxelAddress a) const {
+    STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
+    return inflation_count_[static_cast<std::size_t>(a)] > 0;
+  }
+  /// Log-odds of a voxel; kUnknownLogOdds (-inf) when unknown.
+  float logOddsAt(VoxelAddress a) const { return log_odds_[static_cast<std::size_t>(a)]; }
+  static constexpr float kUnknownLogOdds = -std::numeric_limits<float>::infinity();
+
+  /// Casts the segment from_W -> to_W through the grid and reports the first voxel that blocks it
+  /// under `rule` (voxels outside the map always block). The start voxel is checked; the end voxel
+  /// is checked unless check_end_voxel is false (e.g. when casting to an occupied target surface).
+  RayCastResult castRay(const Vec3& from_W, const Vec3& to_W,
+                        RayBlocking rule = RayBlocking::kOccupiedOrUnknown,
+                        bool check_end_voxel = true) const;
+  /// !castRay(...).blocked.
+  bool isSegmentClear(const Vec3& from_W, const Vec3& to_W,
+                      RayBlocking rule = RayBlocking::kOccupiedOrUnknown,
+                      bool check_end_voxel = true) const {
+    return !castRay(from_W, to_W, rule, check_end_voxel).blocked;
+  }
+
+  /// Counts of the exploration index box (O(1)).
+  const ExplorationCounts& explorationCounts() const { return counts_; }
+  /// Known volume of the exploration box [m^3].
+  double knownVolumeM3() const;
+
+  /// Forces a voxel to free (log-odds p_min) or occupied (p_max) or back to unknown, keeping counts
+  /// and inflation consistent. For tests, priors and hand-made maps. Throws for an index outside the
+  /// map or kOutside.
+  void setState(const Index3& i, VoxelState state);
+
+ private:
+  void applyUpdate(VoxelAddress a, bool hit);
+  void setLogOdds(VoxelAddress a, float value);
+  void changeInflation(VoxelAddress a, int delta);
+
+  OccupancyConfig config_;
+  GridGeometry geometry_;
+  AlignedBox exploration_box_;
+  IndexBox exploration_index_box_;
+  float l_hit_ = 0, l_miss_ = 0, l_min_ = 0, l_max_ = 0, l_occ_ = 0;
+  int inflation_voxels_ = 0;
+
+  std::vector<float> log_odds_;                ///< per voxel; kUnknownLogOdds when never updated
+  std::vector<std::uint16_t> inflation_count_; ///< occupied voxels within the inflation cube
+  /// Per-voxel frame stamp: (frame << 2) | kStampHit | kStampCast, so per-frame marks need no clearing.
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t frame_ = 0;
+  std::vector<VoxelAddress> touched_;  ///< voxels touched in the current frame (reused buffer)
+  ExplorationCounts counts_;
+  IntegrationStats stats_;
+};
+
+}  // namespace stem

@@ -1,0 +1,130 @@
+#pragma once
+// Voxel traversal of a line segment (Amanatides & Woo, "A fast voxel traversal algorithm for ray
+// tracing", 1987), using the true continuous direction of the segment.
+//
+// Coordinates: the traversal works in *grid units* g = (p_W - origin) / resolution, so voxel index
+// i covers [i, i + 1) on every axis (see GridGeometry). Helpers convert world points.
+//
+// Contract (tested against a slow reference in tests/map/raycast_test.cpp): the iterator visits
+// every voxel whose interior the segment crosses, each exactly once, in order of increasing
+// distance from the start; the first voxel is floor(start), the last is floor(end); consecutive
+// voxels are face neighbours; the number of visited voxels is |end - start|_1 + 1 in voxel index
+// space. Segments that graze an edge or a corner exactly may pick either neighbour of the corner.
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "stem/core/error.h"
+#include "stem/core/grid.h"
+#include "stem/core/types.h"
+
+namespace stem {
+
+/// Iterator over the voxels of a segment, start voxel first, end voxel last. Cheap to construct, no
+/// allocation. Usage: `for (VoxelRayIterator it(a, b); !it.done(); it.next()) use(it.index());`
+class VoxelRayIterator {
+ public:
+  /// Segment from `start_grid` to `end_grid` in grid units. Both must be finite (asserted).
+  VoxelRayIterator(const Vec3& start_grid, const Vec3& end_grid) {
+    STEM_ASSERT(start_grid.allFinite() && end_grid.allFinite(), "ray end points must be finite");
+    const Vec3 direction = end_grid - start_grid;
+    int total = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int from = static_cast<int>(std::floor(start_grid[axis]));
+      const int to = static_cast<int>(std::floor(end_grid[axis]));
+      current_[axis] = from;
+      const int delta = to - from;
+      step_[axis] = delta > 0 ? 1 : (delta < 0 ? -1 : 0);
+      remaining_[axis] = delta > 0 ? delta : -delta;
+      total += remaining_[axis];
+      const double abs_dir = std::abs(direction[axis]);
+      if (step_[axis] == 0 || abs_dir == 0.0) {
+        t_max_[axis] = std::numeric_limits<double>::infinity();
+        t_delta_[axis] = std::numeric_limits<double>::infinity();
+      } else {
+        const double boundary = step_[axis] > 0 ? from + 1.0 : static_cast<double>(from);
+        t_max_[axis] = std::abs(boundary - start_grid[axis]) / abs_dir;
+        t_delta_[axis] = 1.0 / abs_dir;
+      }
+    }
+    left_ = total + 1;
+  }
+
+  /// Convenience: world-frame segment on `geometry`.
+  VoxelRayIterator(const GridGeometry& geometry, const Vec3& from_W, const Vec3& to_W)
+      : VoxelRayIterator((from_W - geometry.origin()) / geometry.resolution(),
+                         (to_W - geometry.origin()) / geometry.resolution()) {}
+
+  /// True once every voxel has been visited.
+  bool done() const { return left_ <= 0; }
+  /// Current voxel index (valid while !done()). Not clipped to any grid.
+  const Index3& index() const { return current_; }
+  /// Number of voxels still to visit, the current one included.
+  int remaining() const { return left_; }
+  /// True when the current voxel is the last one (the end voxel).
+  bool atEnd() const { return left_ == 1; }
+
+  /// Advances to the next voxel along the segment.
+  void next() {
+    --left_;
+    if (left_ <= 0) return;
+    // Smallest boundary crossing among the axes that still have to move; restricting the choice to
+    // those axes guarantees termination exactly in the end voxel despite rounding.
+    int axis = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (remaining_[a] > 0 && (axis < 0 || t_max_[a] < best)) {
+        axis = a;
+        best = t_max_[a];
+      }
+    }
+    current_[axis] += step_[axis];
+    t_max_[axis] += t_delta_[axis];
+    --remaining_[axis];
+  }
+
+ private:
+  Index3 current_ = Index3::Zero();
+  std::array<int, 3> step_{};
+  std::array<int, 3> remaining_{};
+  std::array<double, 3> t_max_{};
+  std::array<double, 3> t_delta_{};
+  int left_ = 0;
+};
+
+/// Calls `visit(const Index3&)` for every voxel of the segment in order (grid units). `visit` returns
+/// true to continue, false to stop. Returns true when the traversal ran to the end voxel.
+template <typename Visitor>
+bool forEachVoxelOnSegment(const Vec3& start_grid, const Vec3& end_grid, Visitor&& visit) {
+  for (VoxelRayIterator it(start_grid, end_grid); !it.done(); it.next()) {
+    if (!visit(it.index())) return false;
+  }
+  return true;
+}
+
+/// Clips the segment [a, b] to the closed box `box` (Liang-Barsky). Returns false when the segment
+/// misses the box; otherwise updates a and b to the clipped end points. Inputs must be finite.
+inline bool clipSegmentToBox(const AlignedBox& box, Vec3& a, Vec3& b) {
+  double t0 = 0.0;
+  double t1 = 1.0;
+  const Vec3 d = b - a;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (d[axis] == 0.0) {
+      if (a[axis] < box.min[axis] || a[axis] > box.max[axis]) return false;
+      continue;
+    }
+    double ta = (box.min[axis] - a[axis]) / d[axis];
+    double tb = (box.max[axis] - a[axis]) / d[axis];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  const Vec3 a0 = a;
+  a = a0 + t0 * d;
+  b = a0 + t1 * d;
+  return true;
+}
+
+}  // namespace stem

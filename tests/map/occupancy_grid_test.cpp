@@ -1,0 +1,145 @@
+#include "stem/map/occupancy_grid.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "stem/core/error.h"
+
+namespace stem {
+namespace {
+
+AlignedBox box(const Vec3& lo, const Vec3& hi) { return AlignedBox{lo, hi}; }
+
+OccupancyGrid makeGrid(OccupancyConfig config = {}) {
+  return OccupancyGrid(config, box(Vec3(-5, -5, -1), Vec3(5, 5, 3)),
+                       box(Vec3(-4, -4, 0), Vec3(4, 4, 2)));
+}
+
+TEST(OccupancyConfig, DefaultsAndPresetValidate) {
+  EXPECT_NO_THROW(OccupancyConfig{}.validate());
+  const OccupancyConfig original = OccupancyConfig::stemOriginal();
+  EXPECT_NO_THROW(original.validate());
+  EXPECT_DOUBLE_EQ(original.p_hit, 0.68);
+  EXPECT_DOUBLE_EQ(original.p_miss, 0.48);
+  EXPECT_DOUBLE_EQ(original.p_max, 0.99);
+  EXPECT_DOUBLE_EQ(original.p_occ, 0.70);
+  EXPECT_NEAR(OccupancyConfig{}.logOddsHit(), 0.6190, 1e-4);
+  EXPECT_NEAR(OccupancyConfig{}.logOddsMin(), -1.9924, 1e-4);
+  EXPECT_NEAR(OccupancyConfig{}.logOddsMax(), 2.1972, 1e-4);
+  EXPECT_NEAR(OccupancyConfig{}.logOddsOccupied(), 1.3863, 1e-4);
+  EXPECT_EQ(OccupancyConfig{}.inflationVoxels(), 2);
+}
+
+TEST(OccupancyConfig, RejectsBadValuesNamingTheField) {
+  auto expectError = [](OccupancyConfig c, const std::string& field) {
+    try {
+      c.validate();
+      ADD_FAILURE() << "expected an error for " << field;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("OccupancyConfig." + field), std::string::npos)
+          << e.what();
+    }
+  };
+  OccupancyConfig c;
+  c.resolution_m = 0.0;
+  expectError(c, "resolution_m");
+  c = {};
+  c.resolution_m = -0.1;
+  expectError(c, "resolution_m");
+  c = {};
+  c.p_hit = 0.4;
+  expectError(c, "p_hit");
+  c = {};
+  c.p_miss = 0.6;
+  expectError(c, "p_miss");
+  c = {};
+  c.p_min = 0.85;
+  expectError(c, "p_min");
+  c = {};
+  c.p_max = 0.7;
+  expectError(c, "p_max");
+  c = {};
+  c.pixel_skip = 0;
+  expectError(c, "pixel_skip");
+  c = {};
+  c.max_ray_length_m = std::numeric_limits<double>::quiet_NaN();
+  expectError(c, "max_ray_length_m");
+  c = {};
+  c.resolution_m = 0.0;
+  EXPECT_THROW(makeGrid(c), Error);
+}
+
+TEST(OccupancyGrid, StartsUnknownAndRejectsBadBoxes) {
+  const OccupancyGrid grid = makeGrid();
+  EXPECT_EQ(grid.geometry().dims(), Index3(100, 100, 40));
+  EXPECT_EQ(grid.explorationCounts().total, 80 * 80 * 20);
+  EXPECT_EQ(grid.explorationCounts().known, 0);
+  EXPECT_TRUE(grid.isUnknown(Vec3(0, 0, 0)));
+  EXPECT_EQ(grid.state(Vec3(50, 0, 0)), VoxelState::kOutside);
+  EXPECT_EQ(grid.state(Index3(-1, 0, 0)), VoxelState::kOutside);
+  EXPECT_FALSE(grid.isInflatedOccupied(Vec3(50, 0, 0)));
+  EXPECT_THROW(OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(2, 1, 1))),
+               Error);
+  EXPECT_THROW(OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(0, 1, 1))),
+               Error);
+  EXPECT_THROW(OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(-1, 1, 1)), box(Vec3(0, 0, 0), Vec3(1, 1, 1))),
+               Error);
+}
+
+TEST(OccupancyGrid, SetStateKeepsCountsAndInflation) {
+  OccupancyGrid grid = makeGrid();
+  const Index3 c = grid.geometry().positionToIndex(Vec3(0.05, 0.05, 1.05));
+  grid.setState(c, VoxelState::kOccupied);
+  EXPECT_TRUE(grid.isOccupied(c));
+  EXPECT_EQ(grid.explorationCounts().occupied, 1);
+  EXPECT_EQ(grid.explorationCounts().known, 1);
+  EXPECT_TRUE(grid.isInflatedOccupied(Index3(c + Index3(2, -2, 2))));
+  EXPECT_FALSE(grid.isInflatedOccupied(Index3(c + Index3(3, 0, 0))));
+  grid.setState(c, VoxelState::kFree);
+  EXPECT_EQ(grid.explorationCounts().occupied, 0);
+  EXPECT_EQ(grid.explorationCounts().free, 1);
+  EXPECT_FALSE(grid.isInflatedOccupied(c));
+  grid.setState(c, VoxelState::kUnknown);
+  EXPECT_EQ(grid.explorationCounts().known, 0);
+  EXPECT_THROW(grid.setState(Index3(-1, 0, 0), VoxelState::kFree), Error);
+  EXPECT_THROW(grid.setState(c, VoxelState::kOutside), Error);
+}
+
+TEST(OccupancyGrid, CastRayRules) {
+  OccupancyGrid grid = makeGrid();
+  const GridGeometry& g = grid.geometry();
+  // A free corridor along x at y = z = 0.05 + 1.
+  for (int x = 0; x < 100; ++x) grid.setState(Index3(x, 50, 20), VoxelState::kFree);
+  const Vec3 a = g.indexToPosition(Index3(10, 50, 20));
+  const Vec3 b = g.indexToPosition(Index3(90, 50, 20));
+  EXPECT_FALSE(grid.castRay(a, b).blocked);
+  grid.setState(Index3(60, 50, 20), VoxelState::kOccupied);
+  RayCastResult r = grid.castRay(a, b);
+  EXPECT_TRUE(r.blocked);
+  EXPECT_EQ(r.blocking_index, Index3(60, 50, 20));
+  EXPECT_EQ(r.blocking_state, VoxelState::kOccupied);
+  // Inflation blocks 2 voxels earlier under the inflated rule.
+  r = grid.castRay(a, b, RayBlocking::kInflatedOrUnknown);
+  EXPECT_EQ(r.blocking_index, Index3(58, 50, 20));
+  // A ray off the corridor sees unknown space: blocked for occupied-or-unknown, clear for occupied.
+  const Vec3 c = g.indexToPosition(Index3(10, 60, 20));
+  r = grid.castRay(a, c);
+  EXPECT_TRUE(r.blocked);
+  EXPECT_EQ(r.blocking_state, VoxelState::kUnknown);
+  EXPECT_FALSE(grid.castRay(a, c, RayBlocking::kOccupied).blocked);
+  // End voxel exclusion: casting to the occupied voxel itself.
+  const Vec3 target = g.indexToPosition(Index3(60, 50, 20));
+  EXPECT_TRUE(grid.castRay(a, target).blocked);
+  EXPECT_FALSE(grid.castRay(a, target, RayBlocking::kOccupiedOrUnknown, false).blocked);
+  // Leaving the map blocks; non-finite input blocks.
+  r = grid.castRay(a, Vec3(a.x(), 100.0, a.z()), RayBlocking::kOccupied);
+  EXPECT_TRUE(r.blocked);
+  EXPECT_EQ(r.blocking_state, VoxelState::kOutside);
+  EXPECT_TRUE(grid.castRay(Vec3(100, 0, 0), a, RayBlocking::kOccupied).blocked);
+  EXPECT_TRUE(grid.castRay(a, Vec3(std::nan(""), 0, 0), RayBlocking::kOccupied).blocked);
+}
+
+}  // namespace
+}  // namespace stem

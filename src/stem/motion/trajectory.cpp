@@ -1,0 +1,380 @@
+#include "stem/motion/trajectory.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/core/error.h"
+
+namespace stem::motion {
+
+void MotionLimits::validate() const {
+  checkField(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, "MotionLimits", "max_speed_m_s",
+             max_speed_m_s, "must be > 0");
+  checkField(std::isfinite(max_acceleration_m_s2) && max_acceleration_m_s2 > 0, "MotionLimits",
+             "max_acceleration_m_s2", max_acceleration_m_s2, "must be > 0");
+  checkField(std::isfinite(max_yaw_rate_rad_s) && max_yaw_rate_rad_s > 0, "MotionLimits",
+             "max_yaw_rate_rad_s", max_yaw_rate_rad_s, "must be > 0");
+}
+
+void TrajectoryConfig::validate() const {
+  limits.validate();
+  checkField(sample_period_s > 0 && sample_period_s <= 1.0, "TrajectoryConfig", "sample_period_s",
+             sample_period_s, "must be in (0, 1] s");
+  checkField(corner_blend_m >= 0 && std::isfinite(corner_blend_m), "TrajectoryConfig",
+             "corner_blend_m", corner_blend_m, "must be >= 0");
+  checkField(path_step_m > 0 && path_step_m <= 0.5, "TrajectoryConfig", "path_step_m", path_step_m,
+             "must be in (0, 0.5] m");
+  checkField(acceleration_share > 0 && acceleration_share <= std::sqrt(0.5), "TrajectoryConfig",
+             "acceleration_share", acceleration_share, "must be in (0, 0.7071]");
+  checkField(look_ahead_s >= 0 && std::isfinite(look_ahead_s), "TrajectoryConfig", "look_ahead_s",
+             look_ahead_s, "must be >= 0");
+  checkField(relax_time_s >= 0 && std::isfinite(relax_time_s), "TrajectoryConfig", "relax_time_s",
+             relax_time_s, "must be >= 0");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trajectory
+
+Trajectory::Trajectory(std::vector<TrajectorySample> samples) : samples_(std::move(samples)) {
+  for (std::size_t i = 1; i < samples_.size(); ++i) {
+    STEM_ASSERT(samples_[i].t_s > samples_[i - 1].t_s, "trajectory samples must increase in time");
+  }
+}
+
+TrajectorySample Trajectory::at(double t_s) const {
+  STEM_ASSERT(!samples_.empty(), "Trajectory::at on an empty trajectory");
+  if (t_s <= samples_.front().t_s) {
+    TrajectorySample s = samples_.front();
+    s.t_s = t_s;
+    return s;
+  }
+  if (t_s >= samples_.back().t_s) {
+    TrajectorySample s = samples_.back();
+    s.t_s = t_s;
+    s.velocity_W.setZero();
+    s.yaw_rate_rad_s = 0.0;
+    return s;
+  }
+  const auto next = std::upper_bound(samples_.begin(), samples_.end(), t_s,
+                                     [](double t, const TrajectorySample& s) { return t < s.t_s; });
+  const TrajectorySample& b = *next;
+  const TrajectorySample& a = *(next - 1);
+  const double h = b.t_s - a.t_s;
+  const double x = (t_s - a.t_s) / h;
+  // Cubic Hermite on position with the sample velocities as tangents.
+  const double h00 = 2 * x * x * x - 3 * x * x + 1, h10 = x * x * x - 2 * x * x + x;
+  const double h01 = -2 * x * x * x + 3 * x * x, h11 = x * x * x - x * x;
+  const double d00 = (6 * x * x - 6 * x) / h, d10 = 3 * x * x - 4 * x + 1;
+  const double d01 = (-6 * x * x + 6 * x) / h, d11 = 3 * x * x - 2 * x;
+  TrajectorySample s;
+  s.t_s = t_s;
+  s.position_W = h00 * a.position_W + h10 * h * a.velocity_W + h01 * b.position_W +
+                 h11 * h * b.velocity_W;
+  s.velocity_W = d00 * a.position_W + d10 * a.velocity_W + d01 * b.position_W + d11 * b.velocity_W;
+  const double dyaw = wrapAngle(b.yaw_rad - a.yaw_rad);
+  s.yaw_rad = wrapAngle(a.yaw_rad + x * dyaw);
+  s.yaw_rate_rad_s = dyaw / h;
+  return s;
+}
+
+double Trajectory::length() const {
+  double total = 0.0;
+  for (std::size_t i = 1; i < samples_.size(); ++i) {
+    total += (samples_[i].position_W - samples_[i - 1].position_W).norm();
+  }
+  return total;
+}
+
+Trajectory Trajectory::truncatedAt(double t_s) const {
+  if (samples_.empty() || t_s >= endTime()) return *this;
+  std::vector<TrajectorySample> kept;
+  for (const auto& s : samples_) {
+    if (s.t_s < t_s) kept.push_back(s);
+  }
+  kept.push_back(at(t_s));
+  return Trajectory(std::move(kept));
+}
+
+TrajectoryExtremes measureExtremes(const Trajectory& trajectory) {
+  TrajectoryExtremes out;
+  const auto& s = trajectory.samples();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    out.max_speed_m_s = std::max(out.max_speed_m_s, s[i].velocity_W.norm());
+    if (i == 0) continue;
+    const double dt = s[i].t_s - s[i - 1].t_s;
+    out.max_acceleration_m_s2 =
+        std::max(out.max_acceleration_m_s2, (s[i].velocity_W - s[i - 1].velocity_W).norm() / dt);
+    out.max_yaw_rate_rad_s = std::max(out.max_yaw_rate_rad_s,
+                                      std::abs(wrapAngle(s[i].yaw_rad - s[i - 1].yaw_rad)) / dt);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Planning
+
+namespace {
+
+constexpr double kSamePointM = 1e-6;
+
+/// Dense geometric path: points about `path_step_m` apart; `stop` marks corners that are not
+/// blended (the vehicle must be at rest there).
+struct DensePath {
+  std::vector<Vec3> points;
+  std::vector<bool> stop;
+
+  void add(const Vec3& p, bool must_stop) {
+    if (!points.empty() && (points.back() - p).norm() < kSamePointM) {
+      stop.back() = stop.back() || must_stop;
+      return;
+    }
+    points.push_back(p);
+    stop.push_back(must_stop);
+  }
+  void addLine(const Vec3& a, const Vec3& b, double step) {
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    for (int i = 1; i <= n; ++i) add(a + (b - a) * (static_cast<double>(i) / n), false);
+  }
+};
+
+Vec3 bezier(const Vec3& a, const Vec3& p, const Vec3& c, double tau) {
+  return (1 - tau) * (1 - tau) * a + 2 * tau * (1 - tau) * p + tau * tau * c;
+}
+
+/// Samples the quadratic blend a -> (control p) -> c; empty when `is_free` rejects it.
+std::vector<Vec3> blendSamples(const Vec3& a, const Vec3& p, const Vec3& c, double step,
+                               const SegmentFreeFn& is_free) {
+  const double approx_length = (p - a).norm() + (c - p).norm();
+  const int n = std::max(4, static_cast<int>(std::ceil(approx_length / step)));
+  std::vector<Vec3> out;
+  out.reserve(n);
+  for (int i = 1; i <= n; ++i) out.push_back(bezier(a, p, c, static_cast<double>(i) / n));
+  // Check the blend as a coarse polyline (8 chords): the curve lies in the triangle (a, p, c),
+  // whose sides a-p and p-c are already known to be free.
+  Vec3 from = a;
+  for (int i = 1; i <= 8; ++i) {
+    const Vec3 to = bezier(a, p, c, i / 8.0);
+    if (!is_free(from, to)) return {};
+    from = to;
+  }
+  return out;
+}
+
+DensePath buildDensePath(const std::vector<Vec3>& corners, const TrajectoryConfig& config,
+                         const SegmentFreeFn& is_free) {
+  DensePath path;
+  path.add(corners.front(), false);
+  Vec3 cursor = corners.front();
+  for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
+    const Vec3& p = corners[i];
+    const Vec3 in = p - corners[i - 1];
+    const Vec3 out = corners[i + 1] - p;
+    const Vec3 u_in = in.normalized(), u_out = out.normalized();
+    const double turn = std::acos(std::clamp(u_in.dot(u_out), -1.0, 1.0));
+    if (turn < 1e-3) continue;  // straight through: no corner
+    double d = std::min({config.corner_blend_m, 0.5 * in.norm(), 0.5 * out.norm()});
+    std::vector<Vec3> blend;
+    // A reversal cannot be blended; shrink the blend until the curve is free.
+    for (int attempt = 0; attempt < 3 && d > 0.02 && turn < kPi - 1e-3; ++attempt, d *= 0.5) {
+      blend = blendSamples(p - d * u_in, p, p + d * u_out, config.path_step_m, is_free);
+      if (!blend.empty()) break;
+    }
+    if (blend.empty()) {
+      path.addLine(cursor, p, config.path_step_m);
+      path.stop.back() = true;
+      cursor = p;
+      continue;
+    }
+    const Vec3 blend_start = p - d * u_in;
+    path.addLine(cursor, blend_start, config.path_step_m);
+    for (const Vec3& q : blend) path.add(q, false);
+    cursor = p + d * u_out;
+  }
+  path.addLine(cursor, corners.back(), config.path_step_m);
+  return path;
+}
+
+/// Rate-limited yaw: one step from `yaw` towards `desired` of at most `max_step`.
+double stepYaw(double yaw, double desired, double max_step) {
+  const double error = wrapAngle(desired - yaw);
+  return wrapAngle(yaw + std::clamp(error, -max_step, max_step));
+}
+
+void requireFinite(const Vec3& v, const char* what) {
+  if (!v.allFinite()) fail("planTrajectory: ", what, " is not finite");
+}
+
+}  // namespace
+
+Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& waypoints,
+                          double goal_yaw_rad, const TrajectoryConfig& config,
+                          const SegmentFreeFn& is_free) {
+  config.validate();
+  requireFinite(start.position_W, "start position");
+  requireFinite(start.velocity_W, "start velocity");
+  if (!std::isfinite(start.yaw_rad) || !std::isfinite(goal_yaw_rad) || !std::isfinite(start.t_s)) {
+    fail("planTrajectory: start time, start yaw or goal yaw is not finite");
+  }
+  for (const Vec3& w : waypoints) requireFinite(w, "a waypoint");
+
+  const MotionLimits& limits = config.limits;
+  const double a_t = config.acceleration_share * limits.max_acceleration_m_s2;
+  const double a_n = a_t;
+  const double v0 = std::min(start.velocity_W.norm(), limits.max_speed_m_s);
+
+  // Corner points: start, optional braking prefix along the current velocity, the waypoints.
+  std::vector<Vec3> corners{start.position_W};
+  std::vector<Vec3> rest;
+  for (const Vec3& w : waypoints) {
+    const Vec3& last = rest.empty() ? start.position_W : rest.back();
+    if ((w - last).norm() > kSamePointM) rest.push_back(w);
+  }
+  double start_speed = 0.0;
+  if (v0 > 1e-3) {
+    const Vec3 prefix = start.position_W + start.velocity_W.normalized() *
+                                               (v0 * v0 / (2 * a_t) + config.corner_blend_m);
+    const bool prefix_free = is_free(start.position_W, prefix) &&
+                             (rest.empty() || is_free(prefix, rest.front()));
+    if (prefix_free) {
+      corners.push_back(prefix);
+      start_speed = v0;
+    }
+  }
+  corners.insert(corners.end(), rest.begin(), rest.end());
+
+  const double dt = config.sample_period_s;
+  std::vector<TrajectorySample> samples;
+  samples.push_back({start.t_s, start.position_W, start_speed > 0 ? start.velocity_W : Vec3::Zero(),
+                     wrapAngle(start.yaw_rad), 0.0});
+
+  if (corners.size() >= 2) {
+    const DensePath path = buildDensePath(corners, config, is_free);
+    const std::size_t n = path.points.size();
+    // Speed limits from curvature and corner stops.
+    std::vector<double> v_limit(n, limits.max_speed_m_s);
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      if (path.stop[k]) {
+        v_limit[k] = 0.0;
+        continue;
+      }
+      const Vec3 a = path.points[k] - path.points[k - 1];
+      const Vec3 b = path.points[k + 1] - path.points[k];
+      const double turn =
+          std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+      if (turn > 0.5) {
+        v_limit[k] = 0.0;
+      } else if (turn > 1e-9) {
+        const double curvature = turn / (0.5 * (a.norm() + b.norm()));
+        v_limit[k] = std::min(v_limit[k], std::sqrt(a_n / curvature));
+      }
+    }
+    v_limit.back() = 0.0;
+    std::vector<double> ds(n, 0.0);
+    for (std::size_t k = 1; k < n; ++k) ds[k] = (path.points[k] - path.points[k - 1]).norm();
+    std::vector<double> v(v_limit);
+    v[0] = start_speed;
+    for (std::size_t k = 1; k < n; ++k) v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2 * a_t * ds[k]));
+    for (std::size_t k = n - 1; k-- > 1;) v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2 * a_t * ds[k + 1]));
+    // A start speed the path cannot absorb (only when the braking prefix was blocked) is capped.
+    v[0] = std::min(v[0], std::sqrt(v[1] * v[1] + 2 * a_t * ds[1]));
+
+    // Time of each dense point; constant acceleration between points.
+    // A step between two rests (two corner stops a step apart) accelerates for its first half and
+    // brakes for its second half.
+    std::vector<double> t(n, 0.0);
+    for (std::size_t k = 1; k < n; ++k) {
+      const double mean_speed = 0.5 * (v[k - 1] + v[k]);
+      t[k] = t[k - 1] + (mean_speed > 0 ? ds[k] / mean_speed : 2 * std::sqrt(ds[k] / a_t));
+    }
+    STEM_ASSERT(std::isfinite(t.back()), "non-finite trajectory duration");
+    const double duration = t.back();
+    // Unit tangents at the dense points (mean of the adjacent segment directions), so that the
+    // velocity direction turns smoothly between points instead of jumping at each one. At a
+    // corner stop the speed is zero and each side keeps its own segment direction.
+    std::vector<Vec3> direction(n);
+    for (std::size_t j = 1; j < n; ++j) direction[j] = (path.points[j] - path.points[j - 1]) / ds[j];
+    std::vector<Vec3> tangent(n);
+    tangent[0] = direction[1];
+    tangent[n - 1] = direction[n - 1];
+    for (std::size_t j = 1; j + 1 < n; ++j) {
+      const Vec3 mean = direction[j] + direction[j + 1];
+      tangent[j] = mean.norm() > 1e-9 ? mean.normalized() : direction[j + 1];
+    }
+    std::size_t k = 0;
+    for (int i = 1;; ++i) {
+      const double ti = std::min(i * dt, duration);
+      while (k + 2 < n && t[k + 1] <= ti) ++k;
+      const double tau = ti - t[k];
+      const double h = t[k + 1] - t[k];
+      double s = 0.0, speed = 0.0;
+      if (v[k] + v[k + 1] > 0) {
+        const double acc = (v[k + 1] - v[k]) / h;
+        s = v[k] * tau + 0.5 * acc * tau * tau;
+        speed = v[k] + acc * tau;
+      } else if (tau < 0.5 * h) {  // rest-to-rest step: accelerate ...
+        s = 0.5 * a_t * tau * tau;
+        speed = a_t * tau;
+      } else {  // ... then brake
+        const double left = h - tau;
+        s = ds[k + 1] - 0.5 * a_t * left * left;
+        speed = a_t * left;
+      }
+      s = std::clamp(s, 0.0, ds[k + 1]);
+      const Vec3& d = direction[k + 1];
+      const Vec3 from = path.stop[k] ? d : tangent[k];
+      const Vec3 to = path.stop[k + 1] ? d : tangent[k + 1];
+      const Vec3 heading = (from + (to - from) * (s / ds[k + 1])).normalized();
+      TrajectorySample sample;
+      sample.t_s = start.t_s + ti;
+      sample.position_W = path.points[k] + d * s;
+      sample.velocity_W = heading * std::max(0.0, speed);
+      samples.push_back(sample);
+      if (ti >= duration) break;
+    }
+    samples.back().velocity_W.setZero();
+  }
+
+  // Yaw: look at the point look_ahead_s ahead; during the last relax_time_s turn to the goal.
+  // The final turn starts early enough to reach the goal yaw at omega_max by the end of the path.
+  const double path_end = samples.back().t_s;
+  double relax_s = config.relax_time_s;
+  if (samples.size() >= 2) {
+    const Vec3 last_leg = samples.back().position_W - samples.front().position_W;
+    if (last_leg.head<2>().norm() > 0.05) {
+      const Vec3 final_direction = corners.back() - corners[corners.size() - 2];
+      const double final_heading = std::atan2(final_direction.y(), final_direction.x());
+      relax_s = std::max(relax_s, angleDistance(final_heading, goal_yaw_rad) / limits.max_yaw_rate_rad_s);
+    }
+  }
+  const double omega = limits.max_yaw_rate_rad_s;
+  std::size_t ahead = 0;
+  double desired = samples.front().yaw_rad;
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const double ti = samples[i].t_s;
+    while (ahead + 1 < samples.size() && samples[ahead + 1].t_s <= ti + config.look_ahead_s) ++ahead;
+    const Vec3 look = samples[ahead].position_W - samples[i].position_W;
+    if (ti >= path_end - relax_s) {
+      desired = goal_yaw_rad;
+    } else if (look.head<2>().norm() > 0.05) {
+      desired = std::atan2(look.y(), look.x());
+    }
+    samples[i].yaw_rad =
+        stepYaw(samples[i - 1].yaw_rad, desired, omega * (ti - samples[i - 1].t_s));
+  }
+  // Hover and finish the turn if the path was too short for it.
+  while (std::abs(wrapAngle(goal_yaw_rad - samples.back().yaw_rad)) > 1e-9) {
+    TrajectorySample hold = samples.back();
+    hold.t_s += dt;
+    hold.velocity_W.setZero();
+    hold.yaw_rad = stepYaw(hold.yaw_rad, goal_yaw_rad, omega * dt);
+    samples.push_back(hold);
+  }
+  for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
+    samples[i].yaw_rate_rad_s =
+        wrapAngle(samples[i + 1].yaw_rad - samples[i].yaw_rad) / (samples[i + 1].t_s - samples[i].t_s);
+  }
+  samples.back().yaw_rate_rad_s = 0.0;
+  return Trajectory(std::move(samples));
+}
+
+}  // namespace stem::motion

@@ -251,6 +251,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   const double max_len = config_.max_ray_length_m;
   const double min_depth = config_.min_depth_m;
   const int skip = config_.pixel_skip;
+  const bool deduplicate = config_.deduplicate_rays;
   const int margin = config_.border_margin_px;
   const int width = depth.width();
   const int height = depth.height();
@@ -300,7 +301,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
       const VoxelAddress end_address = addressOf(end_index);
       touch(end_address, hit);
       std::uint32_t& end_stamp = stamp_[static_cast<std::size_t>(end_address)];
-      if (end_stamp & kStampCast) continue;  // same frame (touch() just refreshed the stamp)
+      if (deduplicate && (end_stamp & kStampCast)) continue;  // same frame (touch() just refreshed the stamp)
       end_stamp |= kStampCast;
       box.extend(end_index);
       ++stats_.rays_cast;

@@ -41,6 +41,11 @@ struct OccupancyConfig {
   double max_ray_length_m = 3.0;    ///< rays are truncated to this length; the truncated end is free
   /// Pixels without a return (depth 0 or +inf) clear space along their ray up to max_ray_length_m.
   bool clear_no_return = true;
+  /// FUEL's ray de-duplication: a ray whose end voxel already ended a traversed ray in this frame is
+  /// not traversed again (its end voxel is still updated). Much faster for dense images; rays into
+  /// the same end voxel may cross slightly different voxels, so a few voxels that only such a ray
+  /// would cross stay untouched in that frame. False traverses every ray.
+  bool deduplicate_rays = true;
 
   /// Throws stem::Error naming OccupancyConfig.<field>, its value and the accepted range.
   void validate() const;
@@ -118,8 +123,8 @@ class OccupancyGrid {
   ///    max_ray_length_m the ray is truncated there and its end voxel is free;
   ///  * rays leaving the map are clipped at the map border and their end voxel is free;
   ///  * every voxel touched in the frame receives exactly one update: a hit if any ray ended in it as
-  ///    a hit, otherwise a miss (the camera voxel included); rays ending in a voxel already used as the
-  ///    end of a ray this frame are not traversed again.
+  ///    a hit, otherwise a miss (the camera voxel included); with deduplicate_rays, rays ending in a
+  ///    voxel already used as the end of a traversed ray this frame are not traversed again.
   /// Throws stem::Error for an empty depth image, a size different from the intrinsics, invalid
   /// intrinsics (e.g. zero focal length) or a non-finite pose. A camera outside the map ignores the
   /// frame (empty box, lastIntegrationStats().camera_outside_map = true).

@@ -1,1 +1,1 @@
-stem_add_test(semantics)
+stem_add_test(semantics DEPS nlohmann_json::nlohmann_json)

@@ -9,20 +9,14 @@
 #include <string>
 
 #include "stem/core/error.h"
+#include "test_util.h"
 
 namespace stem {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string errorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using test::errorOf;
 
 TEST(PriorityTable, EarthquakeMatchesOriginalTable) {
   const PriorityTable table = PriorityTable::earthquake();

@@ -8,7 +8,7 @@ foreach(module ${STEM_APP_MODULES})
     target_link_libraries(stem PRIVATE stem::${module})
   endif()
 endforeach()
-target_link_libraries(stem PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(stem PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::PLPLOT)
 target_compile_definitions(stem PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                         STEM_VERSION="${PROJECT_VERSION}")
 stem_apply_warnings(stem)

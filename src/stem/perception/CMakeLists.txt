@@ -1,0 +1,1 @@
+stem_add_module(perception DEPS stem::map PRIVATE_DEPS nanoflann::nanoflann)

@@ -1,0 +1,1 @@
+stem_add_module(route DEPS stem::core)

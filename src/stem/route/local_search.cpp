@@ -1,0 +1,200 @@
+#include "stem/route/local_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace stem::route {
+
+bool improves(double candidate, double reference) {
+  return candidate < reference - 1e-10 * std::max(1.0, std::abs(reference));
+}
+
+namespace {
+
+enum class Neighbourhood { kTwoOpt, kOrOpt1, kOrOpt2, kOrOpt3, kSwap };
+
+struct Move {
+  double objective = std::numeric_limits<double>::infinity();
+  int a = 0, b = 0, c = 0;
+  bool reverse = false;
+};
+
+class Descent {
+ public:
+  Descent(RouteState& state, const LocalSearchOptions& options)
+      : state_(state), options_(options) {}
+
+  void updatePositions() {
+    const auto& route = state_.route();
+    // The route holds engine nodes 0..m-1; size the table by the largest node id.
+    int max_node = 0;
+    for (int v : route) max_node = std::max(max_node, v);
+    position_.assign(static_cast<std::size_t>(max_node) + 1, -1);
+    for (std::size_t k = 0; k < route.size(); ++k) position_[static_cast<std::size_t>(route[k])] = static_cast<int>(k);
+  }
+
+  int positionOf(int node) const {
+    return node < static_cast<int>(position_.size()) ? position_[static_cast<std::size_t>(node)] : -1;
+  }
+
+  void consider(Move& best, double objective, int a, int b, int c, bool reverse) const {
+    if (objective < best.objective) best = Move{objective, a, b, c, reverse};
+  }
+
+  Move bestTwoOpt() const {
+    Move best;
+    const int last = state_.lastMovable();
+    if (options_.neighbours == nullptr) {
+      for (int i = 1; i < last; ++i) {
+        for (int j = i + 1; j <= last; ++j) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
+      }
+      return best;
+    }
+    const auto& route = state_.route();
+    for (int i = 1; i < last; ++i) {
+      // New arc (route[i-1], route[j]).
+      for (int u : (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i - 1)])]) {
+        const int j = positionOf(u);
+        if (j > i && j <= last) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
+      }
+      // New arc (route[i], route[j+1]).
+      for (int u : (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i)])]) {
+        const int j = positionOf(u) - 1;
+        if (j > i && j <= last) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
+      }
+    }
+    return best;
+  }
+
+  void considerOrOpt(Move& best, int i, int len, int p) const {
+    const int e = i + len - 1;
+    if (p < 0 || p > state_.lastMovable() || (p >= i - 1 && p <= e)) return;
+    consider(best, state_.evalOrOpt(i, len, p, false), i, len, p, false);
+    if (len > 1) consider(best, state_.evalOrOpt(i, len, p, true), i, len, p, true);
+  }
+
+  Move bestOrOpt(int len) const {
+    Move best;
+    const int last = state_.lastMovable();
+    const auto& route = state_.route();
+    for (int i = 1; i + len - 1 <= last; ++i) {
+      if (options_.neighbours == nullptr) {
+        for (int p = 0; p <= last; ++p) considerOrOpt(best, i, len, p);
+        continue;
+      }
+      for (int end : {i, i + len - 1}) {
+        for (int u : (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(end)])]) {
+          const int q = positionOf(u);
+          if (q < 0) continue;
+          considerOrOpt(best, i, len, q);
+          considerOrOpt(best, i, len, q - 1);
+        }
+      }
+    }
+    return best;
+  }
+
+  Move bestSwap() const {
+    Move best;
+    const int last = state_.lastMovable();
+    for (int i = 1; i < last; ++i) {
+      for (int j = i + 1; j <= last; ++j) consider(best, state_.evalSwap(i, j), i, j, 0, false);
+    }
+    return best;
+  }
+
+  bool tryImprove(Neighbourhood n) {
+    Move move;
+    switch (n) {
+      case Neighbourhood::kTwoOpt: move = bestTwoOpt(); break;
+      case Neighbourhood::kOrOpt1: move = bestOrOpt(1); break;
+      case Neighbourhood::kOrOpt2: move = bestOrOpt(2); break;
+      case Neighbourhood::kOrOpt3: move = bestOrOpt(3); break;
+      case Neighbourhood::kSwap: move = bestSwap(); break;
+    }
+    if (!improves(move.objective, state_.objective())) return false;
+    switch (n) {
+      case Neighbourhood::kTwoOpt: state_.applyTwoOpt(move.a, move.b); break;
+      case Neighbourhood::kOrOpt1:
+      case Neighbourhood::kOrOpt2:
+      case Neighbourhood::kOrOpt3: state_.applyOrOpt(move.a, move.b, move.c, move.reverse); break;
+      case Neighbourhood::kSwap: state_.applySwap(move.a, move.b); break;
+    }
+    if (options_.neighbours != nullptr) updatePositions();
+    return true;
+  }
+
+ private:
+  RouteState& state_;
+  const LocalSearchOptions& options_;
+  std::vector<int> position_;
+};
+
+}  // namespace
+
+double localSearch(RouteState& state, Random& rng, const LocalSearchOptions& options) {
+  if (state.lastMovable() < 2) return state.objective();
+  std::vector<Neighbourhood> all{Neighbourhood::kTwoOpt};
+  if (options.or_opt) {
+    all.push_back(Neighbourhood::kOrOpt1);
+    all.push_back(Neighbourhood::kOrOpt2);
+    all.push_back(Neighbourhood::kOrOpt3);
+  }
+  if (options.swap) all.push_back(Neighbourhood::kSwap);
+  Descent descent(state, options);
+  if (options.neighbours != nullptr) descent.updatePositions();
+  std::vector<Neighbourhood> remaining = all;
+  while (!remaining.empty()) {
+    const auto k = static_cast<std::size_t>(
+        rng.uniformInt(0, static_cast<std::int64_t>(remaining.size()) - 1));
+    if (descent.tryImprove(remaining[k])) {
+      remaining = all;
+    } else {
+      remaining.erase(remaining.begin() + static_cast<std::ptrdiff_t>(k));
+    }
+  }
+  return state.objective();
+}
+
+void cheapestInsertion(RouteState& state, std::vector<int> nodes, Random* rng, double noise) {
+  const bool noisy = rng != nullptr && noise > 0.0;
+  while (!nodes.empty()) {
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_node = 0;
+    int best_position = 0;
+    const int last = state.lastMovable();
+    const double base = state.objective();
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      for (int p = 0; p <= last; ++p) {
+        double objective = state.evalInsert(nodes[k], p);
+        if (noisy) objective = base + (objective - base) * rng->uniform(1.0 - noise, 1.0 + noise);
+        if (objective < best) {
+          best = objective;
+          best_node = k;
+          best_position = p;
+        }
+      }
+    }
+    state.applyInsert(nodes[best_node], best_position);
+    nodes.erase(nodes.begin() + static_cast<std::ptrdiff_t>(best_node));
+  }
+}
+
+void doubleBridge(RouteState& state, Random& rng) {
+  const int last = state.lastMovable();
+  if (last < 2) return;
+  if (last < 3) {
+    state.applySwap(1, 2);
+    return;
+  }
+  const int max_length = std::max(1, last / 3);
+  const int a = static_cast<int>(rng.uniformInt(1, last - 1));
+  const int len_y = static_cast<int>(rng.uniformInt(1, std::min(max_length, last - a)));
+  const int b = a + len_y;  // <= last
+  const int len_z = static_cast<int>(rng.uniformInt(1, std::min(max_length, last + 1 - b)));
+  // Move the segment Y = [a, b-1] to just after Z = [b, b + len_z - 1]: an or-opt of a long block.
+  state.applyOrOpt(a, len_y, b + len_z - 1, false);
+}
+
+}  // namespace stem::route

@@ -1,0 +1,51 @@
+#pragma once
+// The routing problems of the target search planner and of its baselines.
+//
+// Nodes 0..n-1 with node 0 the start (the robot). A tour is an order `order` of all n nodes with
+// order[0] == 0. Arrival times: a(order[0]) = 0, a(order[k]) = a(order[k-1]) + c(order[k-1], order[k]).
+//  * kWmlp       open path, minimise sum_{i >= 1} w_i a_i  (the paper's weighted minimum latency).
+//  * kMlp        open path, unit weights (classical minimum latency / traveling repairman).
+//  * kMlpClosed  unit weights plus the arrival back at node 0 (the literature's MLP convention,
+//                n latencies in total: n - 1 customers and the return).
+//  * kTspOpen    open path from node 0 with a free end, minimise its length a(order[n-1]).
+//  * kTspClosed  closed tour, length including the return arc to node 0.
+
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "stem/route/cost_matrix.h"
+
+namespace stem::route {
+
+enum class Objective { kWmlp, kMlp, kMlpClosed, kTspOpen, kTspClosed };
+
+/// "wmlp", "mlp", "mlp-closed", "tsp-open", "tsp".
+std::string_view toString(Objective objective);
+/// Inverse of toString; throws stem::Error listing the accepted names.
+Objective parseObjective(std::string_view name);
+
+struct RouteProblem {
+  /// n x n travel costs (row = from), finite and >= 0; node 0 = start.
+  CostMatrix costs;
+  /// Node weights w_i >= 0 (finite), size n; w_0 is ignored. Used by kWmlp only; may be empty for
+  /// the other objectives.
+  std::vector<double> weights;
+  Objective objective = Objective::kWmlp;
+
+  int numNodes() const { return costs.size(); }
+  /// Throws stem::Error naming RouteProblem.<field> for: n == 0, bad costs, weights of the wrong
+  /// size (kWmlp) or negative / non-finite weights.
+  void validate() const;
+  /// Weight of node i under the objective (0 for TSP, 1 for MLP, w_i for WMLP; 0 for node 0).
+  double weightOf(int node) const;
+};
+
+/// Throws stem::Error unless `order` is a permutation of 0..n-1 starting with 0.
+void checkTour(const RouteProblem& problem, std::span<const int> order);
+/// Objective value of `order` (checked with checkTour), computed the obvious way.
+double evaluateTour(const RouteProblem& problem, std::span<const int> order);
+/// Arrival time at every node (indexed by node, not by position), a(0) = 0.
+std::vector<double> arrivalTimes(const CostMatrix& costs, std::span<const int> order);
+
+}  // namespace stem::route

@@ -1,0 +1,199 @@
+#include "stem/route/route_state.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "stem/core/error.h"
+
+namespace stem::route {
+
+SearchInstance::SearchInstance(const RouteProblem& problem) {
+  n_ = problem.numNodes();
+  closed_ = problem.objective == Objective::kMlpClosed || problem.objective == Objective::kTspClosed;
+  m_ = n_ + (closed_ ? 1 : 0);
+  beta_ = (problem.objective == Objective::kTspOpen || problem.objective == Objective::kTspClosed)
+              ? 1.0
+              : 0.0;
+  cost_.assign(static_cast<std::size_t>(m_) * static_cast<std::size_t>(m_), 0.0);
+  weight_.assign(static_cast<std::size_t>(m_), 0.0);
+  auto original = [this](int v) { return v == n_ ? 0 : v; };
+  for (int i = 0; i < m_; ++i) {
+    for (int j = 0; j < m_; ++j) {
+      cost_[static_cast<std::size_t>(i) * static_cast<std::size_t>(m_) +
+            static_cast<std::size_t>(j)] = problem.costs(original(i), original(j));
+    }
+  }
+  for (int v = 0; v < n_; ++v) weight_[static_cast<std::size_t>(v)] = problem.weightOf(v);
+  if (closed_) weight_[static_cast<std::size_t>(n_)] = problem.objective == Objective::kMlpClosed ? 1.0 : 0.0;
+}
+
+std::vector<std::vector<int>> SearchInstance::nearestNeighbours(int k) const {
+  std::vector<std::vector<int>> lists(static_cast<std::size_t>(m_));
+  std::vector<int> customers;
+  for (int v = 1; v < n_; ++v) customers.push_back(v);
+  for (int v = 0; v < m_; ++v) {
+    std::vector<int> others;
+    for (int u : customers) {
+      if (u != v) others.push_back(u);
+    }
+    const int keep = std::min<int>(k, static_cast<int>(others.size()));
+    std::partial_sort(others.begin(), others.begin() + keep, others.end(), [&](int a, int b) {
+      const double ca = cost(v, a), cb = cost(v, b);
+      return ca < cb || (ca == cb && a < b);
+    });
+    others.resize(static_cast<std::size_t>(keep));
+    lists[static_cast<std::size_t>(v)] = std::move(others);
+  }
+  return lists;
+}
+
+RouteState::RouteState(const SearchInstance& instance) : instance_(&instance) { resetToStart(); }
+
+void RouteState::assign(std::vector<int> route) {
+  STEM_ASSERT(!route.empty() && route.front() == 0, "route must start at node 0");
+  STEM_ASSERT(!instance_->closed() || route.back() == instance_->numProblemNodes(),
+              "closed route must end with the end copy");
+  route_ = std::move(route);
+  rebuild();
+}
+
+void RouteState::resetToStart() {
+  std::vector<int> route{0};
+  if (instance_->closed()) route.push_back(instance_->numProblemNodes());
+  assign(std::move(route));
+}
+
+void RouteState::rebuild() {
+  const std::size_t s = route_.size();
+  fwd_.assign(s, 0.0);
+  bwd_.assign(s, 0.0);
+  mass_.assign(s + 1, 0.0);
+  wfwd_.assign(s + 1, 0.0);
+  wbwd_.assign(s + 1, 0.0);
+  for (std::size_t k = 1; k < s; ++k) {
+    fwd_[k] = fwd_[k - 1] + instance_->cost(route_[k - 1], route_[k]);
+    bwd_[k] = bwd_[k - 1] + instance_->cost(route_[k], route_[k - 1]);
+  }
+  for (std::size_t k = 0; k < s; ++k) {
+    const double w = instance_->weight(route_[k]);
+    mass_[k + 1] = mass_[k] + w;
+    wfwd_[k + 1] = wfwd_[k] + w * fwd_[k];
+    wbwd_[k + 1] = wbwd_[k] + w * bwd_[k];
+  }
+}
+
+Piece RouteState::forward(int i, int j) const {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  Piece p;
+  p.d = fwd_[b] - fwd_[a];
+  p.m = mass_[b + 1] - mass_[a];
+  p.l = (wfwd_[b + 1] - wfwd_[a]) - fwd_[a] * p.m;
+  p.first = route_[a];
+  p.last = route_[b];
+  return p;
+}
+
+Piece RouteState::reversed(int i, int j) const {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  Piece p;
+  p.d = bwd_[b] - bwd_[a];
+  p.m = mass_[b + 1] - mass_[a];
+  p.l = bwd_[b] * p.m - (wbwd_[b + 1] - wbwd_[a]);
+  p.first = route_[b];
+  p.last = route_[a];
+  return p;
+}
+
+Piece RouteState::single(int node) const {
+  Piece p;
+  p.m = instance_->weight(node);
+  p.first = node;
+  p.last = node;
+  return p;
+}
+
+Piece RouteState::join(const Piece& a, const Piece& b) const {
+  const double t = instance_->cost(a.last, b.first);
+  Piece p;
+  p.d = a.d + t + b.d;
+  p.l = a.l + b.m * (a.d + t) + b.l;
+  p.m = a.m + b.m;
+  p.first = a.first;
+  p.last = b.last;
+  return p;
+}
+
+double RouteState::evalTwoOpt(int i, int j) const {
+  Piece p = join(forward(0, i - 1), reversed(i, j));
+  if (j + 1 < size()) p = join(p, forward(j + 1, size() - 1));
+  return objectiveOf(p);
+}
+
+void RouteState::applyTwoOpt(int i, int j) {
+  std::reverse(route_.begin() + i, route_.begin() + j + 1);
+  rebuild();
+}
+
+double RouteState::evalOrOpt(int i, int len, int p, bool reverse) const {
+  const int e = i + len - 1;
+  const Piece block = reverse ? reversed(i, e) : forward(i, e);
+  Piece r;
+  int tail;
+  if (p < i) {
+    r = join(join(forward(0, p), block), forward(p + 1, i - 1));
+    tail = e + 1;
+  } else {
+    r = join(join(forward(0, i - 1), forward(e + 1, p)), block);
+    tail = p + 1;
+  }
+  if (tail < size()) r = join(r, forward(tail, size() - 1));
+  return objectiveOf(r);
+}
+
+void RouteState::applyOrOpt(int i, int len, int p, bool reverse) {
+  std::vector<int> block(route_.begin() + i, route_.begin() + i + len);
+  if (reverse) std::reverse(block.begin(), block.end());
+  if (p < i) {
+    route_.erase(route_.begin() + i, route_.begin() + i + len);
+    route_.insert(route_.begin() + p + 1, block.begin(), block.end());
+  } else {
+    route_.insert(route_.begin() + p + 1, block.begin(), block.end());
+    route_.erase(route_.begin() + i, route_.begin() + i + len);
+  }
+  rebuild();
+}
+
+double RouteState::evalSwap(int i, int j) const {
+  Piece r = join(forward(0, i - 1), single(route_[static_cast<std::size_t>(j)]));
+  if (j > i + 1) r = join(r, forward(i + 1, j - 1));
+  r = join(r, single(route_[static_cast<std::size_t>(i)]));
+  if (j + 1 < size()) r = join(r, forward(j + 1, size() - 1));
+  return objectiveOf(r);
+}
+
+void RouteState::applySwap(int i, int j) {
+  std::swap(route_[static_cast<std::size_t>(i)], route_[static_cast<std::size_t>(j)]);
+  rebuild();
+}
+
+double RouteState::evalInsert(int node, int p) const {
+  Piece r = join(forward(0, p), single(node));
+  if (p + 1 < size()) r = join(r, forward(p + 1, size() - 1));
+  return objectiveOf(r);
+}
+
+void RouteState::applyInsert(int node, int p) {
+  route_.insert(route_.begin() + p + 1, node);
+  rebuild();
+}
+
+void RouteState::removePositions(std::vector<int> positions) {
+  std::sort(positions.begin(), positions.end(), std::greater<>());
+  for (int p : positions) {
+    STEM_ASSERT(p >= 1 && p <= lastMovable(), "only movable positions can be removed");
+    route_.erase(route_.begin() + p);
+  }
+  rebuild();
+}
+
+}  // namespace stem::route

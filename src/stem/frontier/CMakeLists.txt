@@ -1,0 +1,1 @@
+stem_add_module(frontier DEPS stem::core stem::map)

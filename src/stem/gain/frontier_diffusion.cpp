@@ -1,0 +1,125 @@
+#include "stem/gain/frontier_diffusion.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/map/priority_grid.h"
+
+namespace stem {
+
+void DiffusionConfig::validate() const {
+  constexpr const char* kOwner = "DiffusionConfig";
+  checkField(std::isfinite(sigma_voxels) && sigma_voxels > 0.0, kOwner, "sigma_voxels",
+             sigma_voxels, "must be finite and > 0 [voxels]");
+  checkField(window >= 1 && window <= 31 && window % 2 == 1, kOwner, "window", window,
+             "must be odd and in [1, 31] [voxels]");
+  checkField(std::isfinite(p_max) && p_max >= 1.0, kOwner, "p_max", p_max,
+             "must be finite and >= 1");
+  for (int axis = 0; axis < 3; ++axis) {
+    const double h = local_half_extent_m[axis];
+    checkField(std::isfinite(h) && h >= 0.0, kOwner, "local_half_extent_m", h,
+               "every component must be finite and >= 0 [m]");
+  }
+  checkField(std::isfinite(change_tolerance) && change_tolerance >= 0.0, kOwner, "change_tolerance",
+             change_tolerance, "must be finite and >= 0");
+}
+
+FrontierDiffusion::FrontierDiffusion(const DiffusionConfig& config, const GridGeometry& geometry)
+    : config_(config), geometry_(geometry) {
+  config_.validate();
+  values_.assign(static_cast<std::size_t>(geometry_.numVoxels()), 0.0f);
+  const int h = config_.halfWindow();
+  const Index3& dims = geometry_.dims();
+  for (int dx = -h; dx <= h; ++dx) {
+    for (int dy = -h; dy <= h; ++dy) {
+      for (int dz = -h; dz <= h; ++dz) {
+        const Index3 d(dx, dy, dz);
+        offsets_.push_back(d);
+        address_offsets_.push_back((static_cast<VoxelAddress>(dx) * dims.y() + dy) * dims.z() + dz);
+        weights_.push_back(weight(d));
+      }
+    }
+  }
+}
+
+double FrontierDiffusion::weight(const Index3& offset) const {
+  const int h = config_.halfWindow();
+  if ((offset.array().abs() > h).any()) return 0.0;
+  const double r2 = static_cast<double>(offset.squaredNorm());
+  return std::exp(-r2 / (2.0 * config_.sigma_voxels * config_.sigma_voxels));
+}
+
+double FrontierDiffusion::convolve(const PriorityGrid& priorities, const Index3& i) const {
+  const int h = config_.halfWindow();
+  double num = 0.0;
+  double den = 0.0;
+  const Index3& dims = geometry_.dims();
+  const bool interior = (i.array() >= h).all() && (i.array() < dims.array() - h).all();
+  if (interior) {
+    const VoxelAddress center = geometry_.indexToAddress(i);
+    for (std::size_t k = 0; k < weights_.size(); ++k) {
+      const float p = priorities.priorityAt(center + address_offsets_[k]);
+      if (p == PriorityGrid::kNoPriority) continue;
+      num += weights_[k] * static_cast<double>(p);
+      den += weights_[k];
+    }
+  } else {
+    for (std::size_t k = 0; k < weights_.size(); ++k) {
+      const Index3 n = i + offsets_[k];
+      if (!geometry_.contains(n)) continue;
+      const float p = priorities.priorityAt(geometry_.indexToAddress(n));
+      if (p == PriorityGrid::kNoPriority) continue;
+      num += weights_[k] * static_cast<double>(p);
+      den += weights_[k];
+    }
+  }
+  if (den <= 0.0) return kMinValue;
+  return std::clamp(num / den, kMinValue, config_.p_max);
+}
+
+void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
+                                std::span<const VoxelAddress> voxels,
+                                std::vector<VoxelAddress>* changed) {
+  const GridGeometry& pg = priorities.geometry();
+  if (pg.dims() != geometry_.dims() || pg.origin() != geometry_.origin() ||
+      pg.resolution() != geometry_.resolution()) {
+    fail("FrontierDiffusion::diffuse: the priority grid's geometry differs from the diffusion's");
+  }
+  stats_ = {};
+  const VoxelAddress n = geometry_.numVoxels();
+  for (const VoxelAddress a : voxels) {
+    if (a < 0 || a >= n) {
+      fail("FrontierDiffusion::diffuse: voxel address ", a, " outside the grid [0, ", n, ")");
+    }
+    const Index3 i = geometry_.addressToIndex(a);
+    const double d = convolve(priorities, i);
+    ++stats_.voxels_processed;
+    if (d == kMinValue) ++stats_.voxels_without_input;
+    const double old = value(a);
+    const bool unset = values_[static_cast<std::size_t>(a)] == 0.0f;
+    if (std::abs(d - old) > config_.change_tolerance || (unset && d != kMinValue)) {
+      values_[static_cast<std::size_t>(a)] = static_cast<float>(d);
+      ++stats_.voxels_changed;
+      if (changed != nullptr) changed->push_back(a);
+    } else if (unset) {
+      values_[static_cast<std::size_t>(a)] = static_cast<float>(kMinValue);
+    }
+  }
+}
+
+void FrontierDiffusion::reset(VoxelAddress a) {
+  if (a < 0 || a >= geometry_.numVoxels()) {
+    fail("FrontierDiffusion::reset: voxel address ", a, " outside the grid [0, ",
+         geometry_.numVoxels(), ")");
+  }
+  values_[static_cast<std::size_t>(a)] = 0.0f;
+}
+
+IndexBox FrontierDiffusion::localBox(const Vec3& center_W) const {
+  if (!center_W.allFinite()) fail("FrontierDiffusion::localBox: non-finite centre");
+  const Vec3& h = config_.local_half_extent_m;
+  const IndexBox box = geometry_.indexBoxOf(AlignedBox{center_W - h, center_W + h});
+  return box.intersected(geometry_.indexBounds());
+}
+
+}  // namespace stem

@@ -1,0 +1,17 @@
+#pragma once
+// Mesh files through assimp: OBJ, PLY (ascii/binary), STL (ascii/binary), Collada DAE and whatever
+// else assimp reads. Node transforms and Collada units are applied; Collada files are returned
+// z-up as Gazebo shows them (a Y_UP file is rotated to z-up, a Z_UP file is unchanged).
+
+#include <string>
+
+#include "stem/sim/mesh.h"
+
+namespace stem::sim {
+
+/// Loads every triangle of every mesh in the file into one mesh in the file's frame [file units,
+/// metres by convention]. Throws stem::Error naming the file when it is missing, unreadable or has
+/// no triangles. Points and lines are ignored; polygons are triangulated.
+TriangleMesh loadMeshFile(const std::string& path);
+
+}  // namespace stem::sim

@@ -1,0 +1,158 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/sim/renderer.h"
+#include "stem/sim/scene_analysis.h"
+#include "stem/sim/scene_generators.h"
+#include "stem/sim/scene_loader.h"
+
+namespace stem::sim {
+namespace {
+
+/// Centres of the marker cubes of one object: markers are 12-triangle boxes added in order.
+std::vector<Vec3> markerCentres(const Scene& scene, ObjectId id) {
+  std::vector<Vec3> centres;
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < scene.numTriangles(); ++i) {
+    if (scene.tags()[i].object != id || !scene.tags()[i].is_marker) continue;
+    for (int k = 0; k < 3; ++k) sum += scene.corner(i, k);
+    if (++n == 12) {
+      centres.push_back(sum / 36.0);
+      sum.setZero();
+      n = 0;
+    }
+  }
+  return centres;
+}
+
+const Scene& earthquake() {
+  static const Scene scene = builtinScene("earthquake");
+  return scene;
+}
+
+TEST(Earthquake, PublishedSetUp) {
+  const Scene& s = earthquake();
+  EXPECT_NO_THROW(s.validate());
+  EXPECT_EQ(s.exploration_box.min, Vec3(-6, -6, 0));
+  EXPECT_EQ(s.exploration_box.max, Vec3(6, 6, 1.5));
+  EXPECT_NEAR(s.start.position_W.x(), -4.5, 1e-12);
+  EXPECT_NEAR(s.start.position_W.y(), -4.5, 1e-12);
+  EXPECT_NEAR(s.start.yaw_rad, 1.57, 1e-12);
+  ASSERT_EQ(s.targets.size(), 1u);
+  EXPECT_EQ(s.object(s.targets[0]).name, "human");
+  EXPECT_EQ(s.targetValue(), 1);
+}
+
+TEST(Earthquake, MarkersWhereTheTableSays) {
+  const Scene& s = earthquake();
+  struct Expected {
+    const char* object;
+    const char* label;
+    int id;
+    std::vector<Vec3> centres;
+  };
+  const std::vector<Expected> table = {
+      {"human", "human", 1, {{5.068, 1.391, 0.446}, {4.760, 0.468, 0.432}, {4.829, 0.984, 0.453}, {5.181, 0.815, 0.408}}},
+      {"blood_spills", "blood", 3, {{4.144, -0.945, 0.473}, {4.429, 1.998, 0.485}}},
+      {"dog", "dog", 12, {{4.620, 3.257, 0.536}}},
+      {"table", "table", 5, {{2.165, 3.472, 0.428}}},
+      {"flashlight", "flashlight", 10, {{2.037, 3.469, 0.939}}},
+      {"debris_1_1", "rubble", 9, {{1.717, -1.403, 0.456}, {2.131, -2.397, 0.522}, {1.053, -2.072, 0.429}}},
+      {"carpet", "carpet", 22, {{1.926, 3.695, 0.390}, {2.452, 3.531, 0.370}}},
+      {"plant", "plant", 23, {{2.426, 3.469, 0.863}}},
+  };
+  for (const auto& e : table) {
+    const ObjectId id = s.findObject(e.object);
+    ASSERT_NE(id, kNoObject) << e.object;
+    EXPECT_EQ(s.object(id).label, e.id) << e.object;
+    EXPECT_EQ(*s.labels().value(e.label), e.id);
+    EXPECT_EQ(s.object(id).mode, SegmentationMode::kMarker);
+    const auto centres = markerCentres(s, id);
+    ASSERT_EQ(centres.size(), e.centres.size()) << e.object;
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      EXPECT_LT((centres[i] - e.centres[i]).norm(), 1e-5) << e.object << " marker " << i;
+    }
+  }
+}
+
+TEST(Earthquake, TargetOccludedFromStartAndReachable) {
+  const Scene& s = earthquake();
+  EXPECT_FALSE(isTargetVisibleFrom(s, s.start.position_W));
+  // Sanity: the same check sees the human from just east of it.
+  EXPECT_TRUE(isTargetVisibleFrom(s, Vec3(5.8, 0.8, 1.2)));
+  EXPECT_TRUE(isReachable(s, s.start.position_W, Vec3(5.5, 0.8, 1.0), 0.2, 0.25));
+}
+
+TEST(Cave, PublishedSetUpTargetHiddenAndReachable) {
+  const Scene s = builtinScene("cave");
+  EXPECT_NO_THROW(s.validate());
+  EXPECT_EQ(s.start.position_W, Vec3(0, 0, 1.0));
+  ASSERT_EQ(s.targets.size(), 1u);
+  EXPECT_FALSE(isTargetVisibleFrom(s, s.start.position_W));
+  EXPECT_TRUE(isReachable(s, s.start.position_W, Vec3(10.4, -6.3, 1.0), 0.2, 0.25));
+  // The tunnel is closed: looking along it from the start, every ray hits rock within the map.
+  const Renderer renderer(s);
+  for (double yaw = 0; yaw < 2 * kPi; yaw += 0.3) {
+    const RayHit hit = renderer.castRay(s.start.position_W, Vec3(std::cos(yaw), std::sin(yaw), 0.1));
+    EXPECT_TRUE(hit.hit()) << yaw;
+  }
+  // Every published marker lies in free space (no collision within half its edge).
+  const CollisionChecker checker(s);
+  for (const char* name : {"human_2_clone", "dog_1", "dog_2", "marker_10_1", "radios", "coffee_spill"}) {
+    const ObjectId id = s.findObject(name);
+    ASSERT_NE(id, kNoObject) << name;
+    for (const Vec3& c : markerCentres(s, id)) {
+      const auto n = checker.nearest(c, 0.2);
+      EXPECT_TRUE(n.object == kNoObject || n.object == id || s.object(n.object).name != "cave_rock") << name;
+    }
+  }
+}
+
+class GeneratedScenes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GeneratedScenes, RulesHoldAndSeedsAreDeterministic) {
+  const std::string family = GetParam();
+  for (std::uint64_t seed : {0ull, 1ull, 2ull}) {
+    const Scene a = builtinScene(family + ":" + std::to_string(seed));
+    const Scene b = builtinScene(family + ":" + std::to_string(seed));
+    EXPECT_NO_THROW(a.validate());
+    ASSERT_EQ(a.numTriangles(), b.numTriangles());
+    EXPECT_EQ(a.vertices(), b.vertices());
+    ASSERT_EQ(a.targets.size(), 1u);
+    EXPECT_FALSE(isTargetVisibleFrom(a, a.start.position_W)) << family << " " << seed;
+    // Clue rules: horizontal distance of each clue's marker to the target's marker.
+    const Vec3 target = markerCentres(a, a.targets[0]).at(0);
+    for (const ClueRule& rule : defaultClueRules()) {
+      for (int k = 1; k <= rule.count; ++k) {
+        const ObjectId id = a.findObject(rule.label + "_" + std::to_string(k));
+        ASSERT_NE(id, kNoObject) << rule.label;
+        const Vec3 c = markerCentres(a, id).at(0);
+        const double d = (c - target).head<2>().norm();
+        if (rule.max_distance_m > 0) {
+          EXPECT_GE(d, rule.min_distance_m - 1e-9) << rule.label;
+          EXPECT_LE(d, rule.max_distance_m + 1e-9) << rule.label;
+        }
+        EXPECT_TRUE(a.exploration_box.contains(c)) << rule.label << " " << c.transpose();
+      }
+    }
+  }
+  EXPECT_NE(builtinScene(family + ":0").vertices(), builtinScene(family + ":1").vertices());
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, GeneratedScenes, ::testing::Values("earthquake-gen", "cave-gen"));
+
+TEST(BuiltinScenes, NamesAndErrors) {
+  EXPECT_TRUE(isBuiltinScene("earthquake"));
+  EXPECT_TRUE(isBuiltinScene("cave-gen:12"));
+  EXPECT_FALSE(isBuiltinScene("cave:3"));
+  EXPECT_FALSE(isBuiltinScene("cave-gen:x"));
+  EXPECT_THROW(builtinScene("volcano"), Error);
+  EXPECT_THROW(loadScene("volcano"), Error);
+  EXPECT_THROW(generateScene("volcano", 0), Error);
+}
+
+}  // namespace
+}  // namespace stem::sim

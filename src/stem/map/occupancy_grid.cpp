@@ -1,6 +1,7 @@
 #include "stem/map/occupancy_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "stem/core/error.h"
@@ -226,6 +227,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   const Index3 dims = geometry_.dims();
   const std::int64_t stride_x = static_cast<std::int64_t>(dims.y()) * dims.z();
   const std::int64_t stride_y = dims.z();
+  const std::array<std::int64_t, 3> strides{stride_x, stride_y, 1};
   auto addressOf = [&](const Index3& i) -> VoxelAddress {
     return i.x() * stride_x + i.y() * stride_y + i.z();
   };
@@ -307,7 +309,14 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
       ++stats_.rays_cast;
       VoxelRayIterator it(start_g, end_g);
       stats_.voxel_steps += it.remaining();
-      for (; !it.atEnd(); it.next()) touch(addressOf(it.index()), false);
+      VoxelAddress a = addressOf(it.index());
+      while (!it.atEnd()) {
+        touch(a, false);
+        it.next();
+        // Follow the address along the traversal instead of recomputing it from the index.
+        const int axis = it.lastAxis();
+        a += it.stepSign(axis) * strides[static_cast<std::size_t>(axis)];
+      }
     }
   }
 
@@ -354,7 +363,7 @@ RayCastResult OccupancyGrid::castRay(const Vec3& from_W, const Vec3& to_W, RayBl
   const Index3 end_index = end_g.array().floor().cast<int>();
   const bool end_inside = geometry_.contains(end_index);
   for (VoxelRayIterator it(start_g, end_g); !it.done(); it.next()) {
-    const Index3& i = it.index();
+    const Index3 i = it.index();
     if (it.atEnd() && !check_end_voxel && end_inside) break;
     if (!geometry_.contains(i)) {
       result.blocked = true;

@@ -11,6 +11,7 @@
 // voxels are face neighbours; the number of visited voxels is |end - start|_1 + 1 in voxel index
 // space. Segments that graze an edge or a corner exactly may pick either neighbour of the corner.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -29,25 +30,36 @@ class VoxelRayIterator {
   VoxelRayIterator(const Vec3& start_grid, const Vec3& end_grid) {
     STEM_ASSERT(start_grid.allFinite() && end_grid.allFinite(), "ray end points must be finite");
     const Vec3 direction = end_grid - start_grid;
+    int cell[3];
+    int step[3];
+    int remaining[3];
+    double t_max[3];
+    double t_delta[3];
     int total = 0;
     for (int axis = 0; axis < 3; ++axis) {
       const int from = static_cast<int>(std::floor(start_grid[axis]));
       const int to = static_cast<int>(std::floor(end_grid[axis]));
-      current_[axis] = from;
+      cell[axis] = from;
       const int delta = to - from;
-      step_[axis] = delta > 0 ? 1 : (delta < 0 ? -1 : 0);
-      remaining_[axis] = delta > 0 ? delta : -delta;
-      total += remaining_[axis];
+      step[axis] = delta > 0 ? 1 : (delta < 0 ? -1 : 0);
+      remaining[axis] = delta > 0 ? delta : -delta;
+      total += remaining[axis];
       const double abs_dir = std::abs(direction[axis]);
-      if (step_[axis] == 0 || abs_dir == 0.0) {
-        t_max_[axis] = std::numeric_limits<double>::infinity();
-        t_delta_[axis] = std::numeric_limits<double>::infinity();
+      if (step[axis] == 0 || abs_dir == 0.0) {  // no boundary to cross on this axis
+        t_max[axis] = kInfinity;
+        t_delta[axis] = kInfinity;
       } else {
-        const double boundary = step_[axis] > 0 ? from + 1.0 : static_cast<double>(from);
-        t_max_[axis] = std::abs(boundary - start_grid[axis]) / abs_dir;
-        t_delta_[axis] = 1.0 / abs_dir;
+        const double boundary = step[axis] > 0 ? from + 1.0 : static_cast<double>(from);
+        t_max[axis] = std::abs(boundary - start_grid[axis]) / abs_dir;
+        t_delta[axis] = 1.0 / abs_dir;
       }
     }
+    // Scalars (not arrays) so that an inlined iterator lives in registers.
+    x_ = cell[0], y_ = cell[1], z_ = cell[2];
+    sx_ = step[0], sy_ = step[1], sz_ = step[2];
+    rx_ = remaining[0], ry_ = remaining[1], rz_ = remaining[2];
+    tx_ = t_max[0], ty_ = t_max[1], tz_ = t_max[2];
+    dx_ = t_delta[0], dy_ = t_delta[1], dz_ = t_delta[2];
     left_ = total + 1;
   }
 
@@ -59,38 +71,45 @@ class VoxelRayIterator {
   /// True once every voxel has been visited.
   bool done() const { return left_ <= 0; }
   /// Current voxel index (valid while !done()). Not clipped to any grid.
-  const Index3& index() const { return current_; }
+  Index3 index() const { return Index3(x_, y_, z_); }
   /// Number of voxels still to visit, the current one included.
   int remaining() const { return left_; }
   /// True when the current voxel is the last one (the end voxel).
   bool atEnd() const { return left_ == 1; }
 
-  /// Advances to the next voxel along the segment.
+  /// Advances to the next voxel along the segment: across the nearest voxel face, ties going to
+  /// the lowest axis. An axis that reached the end voxel's coordinate gets t = inf, which
+  /// guarantees termination exactly in the end voxel despite rounding.
   void next() {
     --left_;
     if (left_ <= 0) return;
-    // Smallest boundary crossing among the axes that still have to move; restricting the choice to
-    // those axes guarantees termination exactly in the end voxel despite rounding.
-    int axis = -1;
-    double best = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a) {
-      if (remaining_[a] > 0 && (axis < 0 || t_max_[a] < best)) {
-        axis = a;
-        best = t_max_[a];
-      }
+    if (tx_ <= ty_ && tx_ <= tz_) {
+      x_ += sx_;
+      tx_ = --rx_ == 0 ? kInfinity : tx_ + dx_;
+      last_axis_ = 0;
+    } else if (ty_ <= tz_) {
+      y_ += sy_;
+      ty_ = --ry_ == 0 ? kInfinity : ty_ + dy_;
+      last_axis_ = 1;
+    } else {
+      z_ += sz_;
+      tz_ = --rz_ == 0 ? kInfinity : tz_ + dz_;
+      last_axis_ = 2;
     }
-    current_[axis] += step_[axis];
-    t_max_[axis] += t_delta_[axis];
-    --remaining_[axis];
   }
+  /// Axis (0, 1, 2) of the last step, -1 before the first; the step went by stepSign(axis).
+  int lastAxis() const { return last_axis_; }
+  int stepSign(int axis) const { return axis == 0 ? sx_ : (axis == 1 ? sy_ : sz_); }
 
  private:
-  Index3 current_ = Index3::Zero();
-  std::array<int, 3> step_{};
-  std::array<int, 3> remaining_{};
-  std::array<double, 3> t_max_{};
-  std::array<double, 3> t_delta_{};
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  int x_ = 0, y_ = 0, z_ = 0;
+  int sx_ = 0, sy_ = 0, sz_ = 0;
+  int rx_ = 0, ry_ = 0, rz_ = 0;
+  double tx_ = 0, ty_ = 0, tz_ = 0;
+  double dx_ = 0, dy_ = 0, dz_ = 0;
   int left_ = 0;
+  int last_axis_ = -1;
 };
 
 /// Calls `visit(const Index3&)` for every voxel of the segment in order (grid units). `visit` returns

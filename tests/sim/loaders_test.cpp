@@ -1,0 +1,355 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "stem/core/error.h"
+#include "stem/sim/mesh_loader.h"
+#include "stem/sim/pcd_loader.h"
+#include "stem/sim/scene_loader.h"
+#include "stem/sim/sdf_loader.h"
+
+namespace stem::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Loaders : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) /
+           ("stem_sim_loaders_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+  /// Expects a stem::Error whose message contains every fragment.
+  template <typename F>
+  void expectError(F f, std::initializer_list<const char*> fragments) {
+    try {
+      f();
+      ADD_FAILURE() << "no error thrown";
+    } catch (const Error& e) {
+      for (const char* fragment : fragments) {
+        EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
+            << "message '" << e.what() << "' lacks '" << fragment << "'";
+      }
+    }
+  }
+  fs::path dir_;
+};
+
+const char* kObj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+const char* kPly =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+const char* kStl =
+    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 2 0 0\nvertex 0 2 0\nendloop\n"
+    "endfacet\nendsolid t\n";
+
+std::string dae(const char* up_axis, const char* positions) {
+  return std::string(R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>)") + up_axis + R"(</up_axis></asset>
+  <library_geometries><geometry id="tri" name="tri"><mesh>
+    <source id="tri-pos"><float_array id="tri-pos-array" count="9">)" + positions + R"(</float_array>
+      <technique_common><accessor source="#tri-pos-array" count="3" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="tri-vtx"><input semantic="POSITION" source="#tri-pos"/></vertices>
+    <triangles count="1"><input semantic="VERTEX" source="#tri-vtx" offset="0"/><p>0 1 2</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="Scene"><node id="n"><instance_geometry url="#tri"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#Scene"/></scene>
+</COLLADA>
+)";
+}
+
+TEST_F(Loaders, MeshFormats) {
+  const TriangleMesh obj = loadMeshFile(write("quad.obj", kObj));
+  EXPECT_EQ(obj.size(), 2u);
+  const TriangleMesh ply = loadMeshFile(write("tri.ply", kPly));
+  ASSERT_EQ(ply.size(), 1u);
+  const TriangleMesh stl = loadMeshFile(write("tri.stl", kStl));
+  ASSERT_EQ(stl.size(), 1u);
+  double max_x = 0;
+  for (const Vec3& v : stl.vertices) max_x = std::max(max_x, v.x());
+  EXPECT_DOUBLE_EQ(max_x, 2.0);
+  // Binary STL: 80-byte header, count, one 50-byte facet.
+  std::string bin(80, '\0');
+  const std::uint32_t count = 1;
+  bin.append(reinterpret_cast<const char*>(&count), 4);
+  const float facet[12] = {0, 0, 1, 0, 0, 0, 3, 0, 0, 0, 3, 0};
+  bin.append(reinterpret_cast<const char*>(facet), sizeof(facet));
+  bin.append(2, '\0');
+  EXPECT_EQ(loadMeshFile(write("bin.stl", bin)).size(), 1u);
+  // Collada: a Z_UP file keeps z; a Y_UP file is turned z-up as Gazebo shows it.
+  const TriangleMesh zup = loadMeshFile(write("zup.dae", dae("Z_UP", "0 0 1  1 0 1  0 1 1")));
+  ASSERT_EQ(zup.size(), 1u);
+  for (const Vec3& v : zup.vertices) EXPECT_NEAR(v.z(), 1.0, 1e-6);
+  const TriangleMesh yup = loadMeshFile(write("yup.dae", dae("Y_UP", "0 1 0  1 1 0  0 1 1")));
+  for (const Vec3& v : yup.vertices) EXPECT_NEAR(v.z(), 1.0, 1e-6);
+}
+
+TEST_F(Loaders, MeshErrors) {
+  expectError([&] { loadMeshFile((dir_ / "absent.obj").string()); }, {"absent.obj", "not found"});
+  expectError([&] { loadMeshFile(write("garbage.ply", "ply\nthis is not a ply file\n")); }, {"garbage.ply"});
+  expectError([&] { loadMeshFile(write("empty.obj", "v 0 0 0\n")); }, {"empty.obj"});
+}
+
+TEST_F(Loaders, YamlSceneWithPrimitivesMeshesMarkersAndIncludes) {
+  write("meshes/quad.obj", kObj);
+  write("base.yaml", R"(
+labels: [drone]
+objects:
+  - name: floor
+    label: ground
+    shapes: [{type: plane, size: [10, 10]}]
+)");
+  const std::string path = write("scene.yaml", R"(
+name: test
+include: [base.yaml]
+map_bounds: {min: [-5, -5, -1], max: [5, 5, 3]}
+exploration_box: {min: [-4, -4, 0], max: [4, 4, 2]}
+start: {position: [-3, 0, 1], yaw: 0.5}
+target: {label: human, objects: [person]}
+objects:
+  - name: person
+    label: human
+    segmentation: marker
+    pose: {position: [2, 0, 0], yaw: 1.5707963267948966}
+    shapes:
+      - {type: box, size: [0.4, 1.2, 0.3], pose: {position: [0, 0, 0.15]}}
+      - {type: sphere, radius: 0.1, rings: 4, pose: {position: [0, 0.7, 0.1]}}
+    markers:
+      - {position: [1, 0, 0.5], edge: 0.2}
+  - name: post
+    shapes:
+      - {type: cylinder, radius: 0.1, length: 2, segments: 8, pose: {position: [0, 3, 1], rpy: [0, 0, 0]}}
+  - name: sculpture
+    label: drone
+    collision: false
+    shapes:
+      - {type: mesh, file: meshes/quad.obj, scale: [2, 2, 1]}
+      - {type: mesh, file: meshes/missing.obj, fallback_size: [1, 1, 1]}
+)");
+  SceneLoadReport report;
+  const Scene s = loadSceneYaml(path, {}, &report);
+  EXPECT_EQ(s.name, "test");
+  EXPECT_NO_THROW(s.validate());
+  EXPECT_NEAR(s.start.yaw_rad, 0.5, 1e-12);
+  ASSERT_EQ(s.targets.size(), 1u);
+  EXPECT_EQ(s.object(s.targets[0]).name, "person");
+  EXPECT_TRUE(s.labels().find("drone"));
+  const ObjectId person = s.findObject("person");
+  EXPECT_EQ(s.object(person).mode, SegmentationMode::kMarker);
+  EXPECT_EQ(s.object(person).num_triangles, 12u + 2u * 8u * 3u + 12u);
+  EXPECT_EQ(s.object(s.findObject("post")).num_triangles, 32u);
+  EXPECT_EQ(s.object(s.findObject("sculpture")).num_triangles, 2u + 12u);  // mesh + fallback box
+  EXPECT_FALSE(s.object(s.findObject("sculpture")).collision);
+  ASSERT_EQ(report.warnings.size(), 1u);
+  EXPECT_NE(report.warnings[0].find("missing.obj"), std::string::npos);
+  // Marker in the object frame: (1, 0, 0.5) rotated by yaw 90 degrees around (2, 0, 0) -> (2, 1, 0.5).
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t i = 0; i < s.numTriangles(); ++i) {
+    if (s.tags()[i].is_marker) sum += s.corner(i, 0) + s.corner(i, 1) + s.corner(i, 2);
+  }
+  EXPECT_LT((sum / 36.0 - Vec3(2, 1, 0.5)).norm(), 1e-6);
+  // Mesh scale: the 1 x 1 quad scaled by 2 spans 2 m.
+  const AlignedBox g = s.geometryBounds();
+  EXPECT_NEAR(g.max.x(), 5.0, 1e-6);  // the included floor plane
+  // Strict mode turns the missing mesh into an error naming file and key.
+  SceneLoadOptions strict;
+  strict.strict = true;
+  expectError([&] { loadSceneYaml(path, strict); }, {"scene.yaml", "objects[2].shapes[1].file", "missing.obj"});
+}
+
+TEST_F(Loaders, YamlErrorsNameFileAndKey) {
+  auto load = [&](const std::string& text) { return loadSceneYaml(write("bad.yaml", text)); };
+  expectError([&] { load("objects:\n  - name: a\n    colour: red\n"); }, {"bad.yaml", "objects[0].colour"});
+  expectError([&] { load("mapbounds: {min: [0, 0, 0], max: [1, 1, 1]}\n"); }, {"bad.yaml", "mapbounds"});
+  expectError([&] { load("objects:\n  - name: a\n    pose: {position: [0, .nan, 0]}\n"); },
+              {"bad.yaml", "objects[0].pose.position", "finite"});
+  expectError([&] { load("objects:\n  - name: a\n    pose: {position: [0, 0]}\n"); }, {"objects[0].pose.position"});
+  expectError([&] { load("objects:\n  - name: a\n    shapes: [{type: cone}]\n"); }, {"objects[0].shapes[0].type", "cone"});
+  expectError([&] { load("objects:\n  - name: a\n    shapes: [{type: box, size: [1, -1, 1]}]\n"); },
+              {"objects[0].shapes[0].size"});
+  expectError([&] { load("objects:\n  - name: a\n    segmentation: pixel\n"); }, {"segmentation", "pixel"});
+  expectError([&] { load("objects:\n  - {name: a}\n  - {name: a}\n"); }, {"duplicate", "'a'"});
+  expectError([&] { load("include: [nowhere.yaml]\n"); }, {"bad.yaml", "nowhere.yaml", "not found"});
+  expectError([&] { load("objects: [\n"); }, {"bad.yaml", "syntax"});
+  expectError([&] { load("map_bounds: {min: [0, 0, 0], max: [1, -1, 1]}\n"); }, {"map_bounds"});
+  expectError([&] { load("target: {objects: [ghost]}\n"); }, {"ghost"});
+  write("loop_a.yaml", "include: loop_b.yaml\n");
+  write("loop_b.yaml", "include: loop_a.yaml\n");
+  expectError([&] { loadSceneYaml((dir_ / "loop_a.yaml").string()); }, {"cycle"});
+  expectError([&] { loadSceneYaml((dir_ / "absent.yaml").string()); }, {"absent.yaml"});
+}
+
+TEST_F(Loaders, SdfWorldWithPrimitivesMeshNestedModelsIncludeAndMarkers) {
+  write("models/statue/meshes/tri.obj", kObj);
+  write("models/aruco_visual_marker_12/model.config",
+        R"(<?xml version="1.0"?><model><name>aruco_visual_marker_12</name><version>1.0</version><sdf version="1.7">model.sdf</sdf></model>)");
+  write("models/aruco_visual_marker_12/model.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.7"><model name="aruco_visual_marker_12"><static>true</static>
+  <link name="marker"><visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
+</model></sdf>)");
+  const std::string world = write("world.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.7">
+  <world name="testworld">
+    <model name="crate">
+      <static>true</static>
+      <pose>1 0 0 0 0 0</pose>
+      <link name="body">
+        <pose>0 0 0.5 0 0 0</pose>
+        <visual name="v"><geometry><box><size>1 1 1</size></box></geometry></visual>
+        <collision name="c"><geometry><box><size>1 1 1</size></box></geometry></collision>
+      </link>
+    </model>
+    <model name="post">
+      <static>true</static>
+      <link name="l"><pose>0 3 1 0 0 0</pose>
+        <visual name="v"><geometry><cylinder><radius>0.2</radius><length>2</length></cylinder></geometry></visual>
+      </link>
+    </model>
+    <model name="statue">
+      <static>true</static>
+      <pose>-2 0 0 0 0 1.5707963267948966</pose>
+      <link name="l"><visual name="v"><geometry><mesh><uri>model://statue/meshes/tri.obj</uri><scale>2 2 2</scale></mesh></geometry></visual></link>
+    </model>
+    <model name="lost">
+      <static>true</static>
+      <link name="l"><visual name="v"><geometry><mesh><uri>model://nothing/x.dae</uri></mesh></geometry></visual></link>
+    </model>
+    <include><uri>model://aruco_visual_marker_12</uri><pose>0 -3 0.5 0 0 0</pose></include>
+    <model name="outer">
+      <static>true</static>
+      <pose>5 0 0 0 0 0</pose>
+      <model name="inner"><pose>0 1 0 0 0 0</pose>
+        <link name="l"><pose>0 0 1 0 0 0</pose><visual name="v"><geometry><sphere><radius>0.3</radius></sphere></geometry></visual></link>
+      </model>
+    </model>
+  </world>
+</sdf>)");
+  const std::string labels = write("labels.yaml", R"(
+rules:
+  - {pattern: "statue*", label: plant}
+  - {pattern: "crate::*", label: rubble, segmentation: marker}
+)");
+  SceneLoadOptions options;
+  options.search_path = {(dir_ / "models").string()};
+  options.label_map_file = labels;
+  SceneLoadReport report;
+  const Scene s = loadSdf(world, options, &report);
+  EXPECT_EQ(s.name, "testworld");
+  auto bounds = [&](const std::string& name) {
+    const ObjectId id = s.findObject(name);
+    EXPECT_NE(id, kNoObject) << name;
+    AlignedBox b{Vec3::Constant(1e9), Vec3::Constant(-1e9)};
+    for (std::size_t i = 0; i < s.numTriangles(); ++i) {
+      if (s.tags()[i].object != id) continue;
+      for (int k = 0; k < 3; ++k) {
+        b.min = b.min.cwiseMin(s.corner(i, k));
+        b.max = b.max.cwiseMax(s.corner(i, k));
+      }
+    }
+    return b;
+  };
+  // Box: model pose (1, 0, 0) * link pose (0, 0, 0.5); its collision is a separate invisible object.
+  EXPECT_LT((bounds("crate::body").center() - Vec3(1, 0, 0.5)).norm(), 1e-6);
+  EXPECT_FALSE(s.object(s.findObject("crate::body")).collision);
+  EXPECT_TRUE(s.object(s.findObject("crate::body/collision")).collision);
+  EXPECT_FALSE(s.object(s.findObject("crate::body/collision")).visible);
+  EXPECT_EQ(s.object(s.findObject("crate::body")).label, *s.labels().value("rubble"));
+  EXPECT_EQ(s.object(s.findObject("crate::body")).mode, SegmentationMode::kMarker);
+  EXPECT_LT((bounds("post::l").center() - Vec3(0, 3, 1)).norm(), 1e-6);
+  EXPECT_NEAR(bounds("post::l").size().z(), 2.0, 1e-6);
+  // Mesh via model://, scaled 2 and rotated 90 degrees: the unit quad spans x in [-4, -2], y in [0, 2].
+  const AlignedBox statue = bounds("statue::l");
+  EXPECT_NEAR(statue.min.x(), -4.0, 1e-6);
+  EXPECT_NEAR(statue.max.y(), 2.0, 1e-6);
+  EXPECT_EQ(s.object(s.findObject("statue::l")).label, *s.labels().value("plant"));
+  // Nested: outer (5, 0, 0) * inner (0, 1, 0) * link (0, 0, 1).
+  EXPECT_LT((bounds("outer::inner::l").center() - Vec3(5, 1, 1)).norm(), 1e-6);
+  // Included ArUco marker model: id 12 -> label index 11 (dog).
+  const ObjectId marker = s.findObject("aruco_visual_marker_12::marker");
+  ASSERT_NE(marker, kNoObject);
+  EXPECT_EQ(s.object(marker).label, 12);
+  EXPECT_EQ(s.labels().name(11), "dog");
+  EXPECT_LT((bounds("aruco_visual_marker_12::marker").center() - Vec3(0, -3, 0.5)).norm(), 1e-6);
+  // The missing mesh is reported by name and skipped; strict makes it an error.
+  bool reported = false;
+  for (const auto& w : report.warnings) reported |= w.find("model://nothing/x.dae") != std::string::npos;
+  EXPECT_TRUE(reported);
+  options.strict = true;
+  expectError([&] { loadSdf(world, options); }, {"world.sdf", "model://nothing/x.dae"});
+  // GAZEBO_MODEL_PATH is searched too.
+  options.strict = false;
+  options.search_path.clear();
+  setenv("GAZEBO_MODEL_PATH", (dir_ / "models").c_str(), 1);
+  EXPECT_NO_THROW(loadSdf(world, options));
+  unsetenv("GAZEBO_MODEL_PATH");
+}
+
+TEST_F(Loaders, SdfErrors) {
+  expectError([&] { loadSdf((dir_ / "none.sdf").string()); }, {"none.sdf", "not found"});
+  expectError([&] { loadSdf(write("broken.sdf", "<sdf version='1.7'><world name='w'><model name='m'>")); },
+              {"broken.sdf"});
+  expectError([&] { loadSdf(write("empty.world", "<?xml version='1.0'?><sdf version='1.7'><world name='w'></world></sdf>")); },
+              {"empty.world", "no triangles"});
+  SceneLoadOptions options;
+  options.label_map_file = write("labels.yaml", "rules:\n  - {pattern: a, lable: b}\n");
+  expectError([&] { loadSdf(write("one.sdf", "<?xml version='1.0'?><sdf version='1.7'><model name='m'><link name='l'><visual name='v'><geometry><box><size>1 1 1</size></box></geometry></visual></link></model></sdf>"), options); },
+              {"labels.yaml", "rules[0]"});
+}
+
+std::string pcdHeader(const char* data, int points) {
+  return "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " +
+         std::to_string(points) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(points) +
+         "\nDATA " + data + "\n";
+}
+
+TEST_F(Loaders, PcdAsciiAndBinary) {
+  const std::string ascii = write("a.pcd", pcdHeader("ascii", 3) + "0.05 0.05 0.05 1\n0.06 0.07 0.02 1\n1.05 0.05 0.05 1\n");
+  const auto points = loadPcdPoints(ascii);
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_NEAR(points[2].x(), 1.05, 1e-6);
+  const Scene a = loadPcdScene(ascii, 0.1, "rubble");
+  EXPECT_EQ(a.numTriangles(), 24u);  // two occupied voxels
+  EXPECT_EQ(a.objects()[0].label, *a.labels().value("rubble"));
+  const AlignedBox g = a.geometryBounds();
+  EXPECT_NEAR(g.min.x(), 0.0, 1e-6);
+  EXPECT_NEAR(g.max.x(), 1.1, 1e-6);
+  std::string bin = pcdHeader("binary", 3);
+  const float values[12] = {0.05f, 0.05f, 0.05f, 1, 0.06f, 0.07f, 0.02f, 1, 1.05f, 0.05f, 0.05f, 1};
+  bin.append(reinterpret_cast<const char*>(values), sizeof(values));
+  const Scene b = loadPcdScene(write("b.pcd", bin), 0.1);
+  EXPECT_EQ(b.vertices(), a.vertices());
+  // Through the generic entry point by extension.
+  SceneLoadOptions options;
+  options.pcd_voxel_m = 0.5;
+  EXPECT_EQ(loadSceneFile(ascii, options).numTriangles(), 24u);
+}
+
+TEST_F(Loaders, PcdErrors) {
+  expectError([&] { loadPcdPoints(write("t.pcd", pcdHeader("ascii", 3) + "0 0 0 1\n")); }, {"t.pcd", "truncated"});
+  std::string bin = pcdHeader("binary", 2) + std::string(20, '\0');
+  expectError([&] { loadPcdPoints(write("tb.pcd", bin)); }, {"tb.pcd", "truncated"});
+  expectError([&] { loadPcdPoints(write("c.pcd", pcdHeader("binary_compressed", 1))); }, {"binary_compressed"});
+  expectError([&] { loadPcdPoints(write("n.pcd", pcdHeader("ascii", 1) + "0 zero 0 1\n")); }, {"n.pcd", "zero"});
+  expectError([&] { loadPcdPoints(write("h.pcd", "VERSION 0.7\nFIELDS x y\n")); }, {"h.pcd", "DATA"});
+  expectError([&] { loadPcdPoints(write("k.pcd", "VERSION 0.7\nCOLOUR red\n")); }, {"k.pcd", "COLOUR"});
+  expectError([&] { loadPcdScene(write("ok.pcd", pcdHeader("ascii", 1) + "0 0 0 1\n"), -1.0); }, {"voxel"});
+  expectError([&] { loadSceneFile(write("x.xyz", "1 2 3\n")); }, {"x.xyz", "unknown scene file type"});
+}
+
+}  // namespace
+}  // namespace stem::sim

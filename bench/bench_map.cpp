@@ -5,13 +5,12 @@
 //   bench_map --benchmark_repetitions=5
 
 #include <benchmark/benchmark.h>
+#include <octomap/OcTree.h>
 
 #include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <octomap/OcTree.h>
 
 #include "map/analytic_scene.h"
 #include "stem/core/random.h"
@@ -23,10 +22,10 @@ namespace {
 using stem::AlignedBox;
 using stem::CameraIntrinsics;
 using stem::DepthImage;
+using stem::Index3;
 using stem::OccupancyConfig;
 using stem::OccupancyGrid;
 using stem::Transform;
-using stem::Index3;
 using stem::Vec3;
 
 constexpr int kFrames = 8;
@@ -56,7 +55,8 @@ const Dataset& dataset() {
       const Vec3 p(random.uniform(-4, 4), random.uniform(-4, 4), random.uniform(0.8, 1.6));
       bool inside = false;
       for (const AlignedBox& b : scene.solids) {
-        inside = inside || ((p.array() > b.min.array() - 0.3).all() && (p.array() < b.max.array() + 0.3).all());
+        inside = inside || ((p.array() > b.min.array() - 0.3).all() &&
+                            (p.array() < b.max.array() + 0.3).all());
       }
       if (inside) continue;
       d.poses.push_back(stem::test::levelCamera(p, random.uniform(-stem::kPi, stem::kPi)));
@@ -90,8 +90,10 @@ void runStem(benchmark::State& state, bool deduplicate) {
     rays += grid.lastIntegrationStats().rays_cast;
     frame = (frame + 1) % d.depths.size();
   }
-  state.counters["voxel_steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
-  state.counters["rays_per_frame"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kAvgIterations);
+  state.counters["voxel_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["rays_per_frame"] =
+      benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kAvgIterations);
   state.counters["known_voxels"] = static_cast<double>(grid.explorationCounts().known);
 }
 
@@ -137,8 +139,9 @@ void BM_OctomapInsertPointCloud(benchmark::State& state) {
   std::size_t frame = 0;
   for (auto _ : state) {
     const Vec3 o = d.poses[frame].translation();
-    tree.insertPointCloud(clouds[frame], octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
-                                                          static_cast<float>(o.z())),
+    tree.insertPointCloud(clouds[frame],
+                          octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                           static_cast<float>(o.z())),
                           kMaxRange);
     frame = (frame + 1) % clouds.size();
   }
@@ -167,16 +170,24 @@ void BM_VoxelTraversal(benchmark::State& state) {
   }
   std::int64_t total = 0;
   for (const auto& [a, b] : rays) {
-    total += (Index3(b.array().floor().cast<int>()) - Index3(a.array().floor().cast<int>())).cwiseAbs().sum() + 1;
+    total += (Index3(b.array().floor().cast<int>()) - Index3(a.array().floor().cast<int>()))
+                 .cwiseAbs()
+                 .sum() +
+             1;
   }
   state.counters["voxel_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(total) * static_cast<double>(state.iterations()) / 4096.0, benchmark::Counter::kIsRate);
+      static_cast<double>(total) * static_cast<double>(state.iterations()) / 4096.0,
+      benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_VoxelTraversal);
 
 BENCHMARK(BM_StemIntegrate)->ArgName("skip")->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StemIntegrateNoDedup)->ArgName("skip")->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_OctomapInsertPointCloud)->ArgName("skip")->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OctomapInsertPointCloud)
+    ->ArgName("skip")
+    ->Arg(1)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond);
 
 /// Console output plus, at the end, the OctoMap / stem ratio of the median (or single) times.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -191,7 +202,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\nOctoMap insertPointCloud / stem integrateDepth, ms per frame (medians), ratio:\n");
+    std::printf(
+        "\nOctoMap insertPointCloud / stem integrateDepth, ms per frame (medians), ratio:\n");
     for (const char* skip : {"1", "4"}) {
       const std::string s = std::string("skip:") + skip;
       for (const char* variant : {"BM_StemIntegrate", "BM_StemIntegrateNoDedup"}) {
@@ -200,9 +212,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
         if (stem_it == times_ms_.end() || octo_it == times_ms_.end()) continue;
         const Times& st = stem_it->second;
         const Times& ot = octo_it->second;
-        std::printf("  %-24s %-7s real: stem %8.3f octomap %8.3f ratio %5.1fx | cpu: stem %8.3f octomap %8.3f ratio %5.1fx\n",
-                    variant, s.c_str(), st.real_ms, ot.real_ms, ot.real_ms / st.real_ms, st.cpu_ms,
-                    ot.cpu_ms, ot.cpu_ms / st.cpu_ms);
+        std::printf(
+            "  %-24s %-7s real: stem %8.3f octomap %8.3f ratio %5.1fx | cpu: stem %8.3f octomap "
+            "%8.3f ratio %5.1fx\n",
+            variant, s.c_str(), st.real_ms, ot.real_ms, ot.real_ms / st.real_ms, st.cpu_ms,
+            ot.cpu_ms, ot.cpu_ms / st.cpu_ms);
       }
     }
   }

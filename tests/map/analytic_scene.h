@@ -52,7 +52,8 @@ struct AnalyticScene {
     return best;
   }
 
-  /// Depth image (z along the optical axis) from T_W_C; pixels without a surface get 0 ("no return").
+  /// Depth image (z along the optical axis) from T_W_C; pixels without a surface get 0 ("no
+  /// return").
   DepthImage render(const CameraIntrinsics& intrinsics, const Transform& T_W_C) const {
     DepthImage depth(intrinsics.width, intrinsics.height, 0.0f);
     const Mat3 R = T_W_C.linear();

@@ -33,8 +33,8 @@ AnalyticScene boxRoom() {
 }
 
 struct Expected {
-  IndexSet occupied;     ///< voxels of unambiguous hit points
-  IndexSet may_occupy;   ///< both voxels of hit points within 1e-6 of a voxel face
+  IndexSet occupied;    ///< voxels of unambiguous hit points
+  IndexSet may_occupy;  ///< both voxels of hit points within 1e-6 of a voxel face
   std::vector<std::pair<Vec3, Vec3>> free_segments;  ///< camera -> 0.25 m before the end (world)
 };
 
@@ -50,7 +50,8 @@ Expected expectedVoxels(const AnalyticScene& scene, const CameraIntrinsics& intr
          u += config.pixel_skip) {
       const Vec3 dir = T_W_C.linear() * intrinsics.pixelRay(u, v);
       const double t = scene.intersect(o, dir);
-      const double range = std::isfinite(t) ? t * dir.norm() : std::numeric_limits<double>::infinity();
+      const double range =
+          std::isfinite(t) ? t * dir.norm() : std::numeric_limits<double>::infinity();
       const double length = std::min(range, config.max_ray_length_m);
       const Vec3 unit = dir.normalized();
       if (range <= config.max_ray_length_m) {
@@ -94,7 +95,8 @@ void checkBoxRoom(bool deduplicate_rays) {
     if (grid.isOccupiedAt(a)) occupied.insert(key(g.addressToIndex(a)));
   }
   for (const auto& k : e.occupied) {
-    EXPECT_TRUE(occupied.count(k)) << std::get<0>(k) << " " << std::get<1>(k) << " " << std::get<2>(k);
+    EXPECT_TRUE(occupied.count(k))
+        << std::get<0>(k) << " " << std::get<1>(k) << " " << std::get<2>(k);
   }
   for (const auto& k : occupied) EXPECT_TRUE(e.occupied.count(k) || e.may_occupy.count(k));
 
@@ -150,7 +152,8 @@ TEST(DepthIntegration, OneUpdatePerVoxelPerFrameHitsWin) {
   const AnalyticScene scene = boxRoom();
   const Transform T_W_C = levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1);
   grid.integrateDepth(scene.render(intrinsics, T_W_C), intrinsics, T_W_C);
-  const float after_hit = std::min(config.logOddsOccupied() + config.logOddsHit(), config.logOddsMax());
+  const float after_hit =
+      std::min(config.logOddsOccupied() + config.logOddsHit(), config.logOddsMax());
   const float after_miss = config.logOddsOccupied() + config.logOddsMiss();
   const GridGeometry& g = grid.geometry();
   int hits = 0;
@@ -183,8 +186,8 @@ TEST(DepthIntegration, HitWinsOverMissInTheSameVoxel) {
   intrinsics.cy = 0.0;
   const Transform T_W_C = levelCamera(Vec3(0.05, 0.05, 1.05), 0.0);
   DepthImage depth(2, 1);
-  depth.at(0, 0) = 1.0f;   // hit at x = 1.05 (voxel centre)
-  depth.at(1, 0) = 2.0f;   // ray (0.01, 0, 1) * 2: crosses x = 1.05 at y offset 0.0105 -> same voxel
+  depth.at(0, 0) = 1.0f;  // hit at x = 1.05 (voxel centre)
+  depth.at(1, 0) = 2.0f;  // ray (0.01, 0, 1) * 2: crosses x = 1.05 at y offset 0.0105 -> same voxel
   grid.integrateDepth(depth, intrinsics, T_W_C);
   EXPECT_TRUE(grid.isOccupied(Vec3(1.05, 0.05, 1.05)));
   EXPECT_TRUE(grid.isOccupied(Vec3(2.05, 0.05 - 0.02, 1.05)));
@@ -228,7 +231,8 @@ TEST(DepthIntegration, LogOddsClampingAndThresholdsWithoutFirstTouchRule) {
   config.first_update_from_occupancy_threshold = false;  // plain log-odds from 0
   PixelProbe probe(config);
   const Vec3 target(-0.45, 0.05, 1.05);  // 2.0 m ahead
-  const VoxelAddress a = probe.grid.geometry().indexToAddress(probe.grid.geometry().positionToIndex(target));
+  const VoxelAddress a =
+      probe.grid.geometry().indexToAddress(probe.grid.geometry().positionToIndex(target));
   const float h = config.logOddsHit();
   const float m = config.logOddsMiss();
   probe.shoot(2.0f);
@@ -237,7 +241,7 @@ TEST(DepthIntegration, LogOddsClampingAndThresholdsWithoutFirstTouchRule) {
   probe.shoot(2.0f);
   EXPECT_FALSE(probe.grid.isOccupiedAt(a));  // 1.24
   probe.shoot(2.0f);
-  EXPECT_TRUE(probe.grid.isOccupiedAt(a));   // 1.86 > 1.386
+  EXPECT_TRUE(probe.grid.isOccupiedAt(a));  // 1.86 > 1.386
   probe.shoot(2.0f);
   EXPECT_FLOAT_EQ(probe.grid.logOddsAt(a), config.logOddsMax());  // clamped at logit(0.9)
   for (int k = 0; k < 5; ++k) probe.shoot(2.0f);
@@ -334,7 +338,8 @@ TEST(DepthIntegration, ChangedVoxelsLieInTheUpdateBox) {
   const Transform first = levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1);
   grid.integrateDepth(scene.render(intrinsics, first), intrinsics, first);
   std::vector<float> before(static_cast<std::size_t>(g.numVoxels()));
-  for (VoxelAddress a = 0; a < g.numVoxels(); ++a) before[static_cast<std::size_t>(a)] = grid.logOddsAt(a);
+  for (VoxelAddress a = 0; a < g.numVoxels(); ++a)
+    before[static_cast<std::size_t>(a)] = grid.logOddsAt(a);
   const Transform second = levelCamera(Vec3(0.0, -1.0, 1.2), 1.8);
   const IndexBox box = grid.integrateDepth(scene.render(intrinsics, second), intrinsics, second);
   int changed = 0;

@@ -80,12 +80,15 @@ TEST(OccupancyGrid, StartsUnknownAndRejectsBadBoxes) {
   EXPECT_EQ(grid.state(Vec3(50, 0, 0)), VoxelState::kOutside);
   EXPECT_EQ(grid.state(Index3(-1, 0, 0)), VoxelState::kOutside);
   EXPECT_FALSE(grid.isInflatedOccupied(Vec3(50, 0, 0)));
-  EXPECT_THROW(OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(2, 1, 1))),
-               Error);
-  EXPECT_THROW(OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(0, 1, 1))),
-               Error);
-  EXPECT_THROW(OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(-1, 1, 1)), box(Vec3(0, 0, 0), Vec3(1, 1, 1))),
-               Error);
+  EXPECT_THROW(
+      OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(2, 1, 1))),
+      Error);
+  EXPECT_THROW(
+      OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(0, 1, 1))),
+      Error);
+  EXPECT_THROW(
+      OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(-1, 1, 1)), box(Vec3(0, 0, 0), Vec3(1, 1, 1))),
+      Error);
 }
 
 TEST(OccupancyGrid, SetStateKeepsCountsAndInflation) {

@@ -79,11 +79,11 @@ TEST(PriorityGrid, SkipsInvalidOutsideAndNonOccupiedAndClamps) {
   PriorityGrid grid({}, f.g);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const PriorityCloud cloud = {
-      {f.wall_W, 0.0f},                                     // no label
-      {f.wall_W, nan},                                      // invalid priority
-      {Vec3(std::nan(""), 0, 0), 3.0f},                     // invalid position
-      {Vec3(10, 0, 0), 3.0f},                               // outside the map
-      {f.wall_W + Vec3(-0.1, 0, 0), 3.0f},                  // unknown voxel, not occupied
+      {f.wall_W, 0.0f},                     // no label
+      {f.wall_W, nan},                      // invalid priority
+      {Vec3(std::nan(""), 0, 0), 3.0f},     // invalid position
+      {Vec3(10, 0, 0), 3.0f},               // outside the map
+      {f.wall_W + Vec3(-0.1, 0, 0), 3.0f},  // unknown voxel, not occupied
   };
   const IndexBox box = grid.integrate(cloud, f.occupancy);
   EXPECT_TRUE(box.empty());

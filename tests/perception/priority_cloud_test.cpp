@@ -26,17 +26,17 @@ TEST(BackProjection, LabelledValidPixelsBecomeWorldPoints) {
   config.border_margin_px = 0;
   DepthImage depth(8, 4, 1.0f);
   PriorityMask mask(8, 4, 0);
-  mask.at(4, 2) = 5;                 // straight ahead at 1 m
+  mask.at(4, 2) = 5;  // straight ahead at 1 m
   mask.at(0, 0) = 3;
   depth.at(0, 0) = std::numeric_limits<float>::quiet_NaN();  // invalid depth: dropped
   mask.at(1, 0) = 3;
-  depth.at(1, 0) = 0.0f;             // no return: dropped
+  depth.at(1, 0) = 0.0f;  // no return: dropped
   mask.at(2, 0) = 3;
-  depth.at(2, 0) = 0.1f;             // too close: dropped
+  depth.at(2, 0) = 0.1f;  // too close: dropped
   mask.at(3, 0) = 3;
-  depth.at(3, 0) = 4.0f;             // beyond max range: dropped
+  depth.at(3, 0) = 4.0f;  // beyond max range: dropped
   mask.at(7, 3) = 2;
-  depth.at(7, 3) = 2.0f;             // kept
+  depth.at(7, 3) = 2.0f;  // kept
   const Transform T_W_C = levelCamera(Vec3(1, 2, 1), 0.0);
   const PriorityCloud cloud = backProjectPriorityMask(depth, mask, intrinsics, T_W_C, config);
   ASSERT_EQ(cloud.size(), 2u);
@@ -51,9 +51,9 @@ TEST(BackProjection, SamplingMatchesTheOccupancySkipAndMargin) {
   const CameraIntrinsics intrinsics;
   const DepthImage depth(848, 480, 1.5f);
   const PriorityMask mask(848, 480, 1);
-  const PriorityCloud cloud = backProjectPriorityMask(
-      depth, mask, intrinsics, levelCamera(Vec3::Zero(), 0.0),
-      BackProjectionConfig::fromOccupancy(OccupancyConfig{}));
+  const PriorityCloud cloud =
+      backProjectPriorityMask(depth, mask, intrinsics, levelCamera(Vec3::Zero(), 0.0),
+                              BackProjectionConfig::fromOccupancy(OccupancyConfig{}));
   EXPECT_EQ(cloud.size(), 119u * 211u);
 }
 
@@ -67,11 +67,13 @@ TEST(BackProjection, BadInputThrows) {
                Error);
   CameraIntrinsics zero = intrinsics;
   zero.fy = 0.0;
-  EXPECT_THROW(backProjectPriorityMask(DepthImage(848, 480), PriorityMask(848, 480), zero, T), Error);
+  EXPECT_THROW(backProjectPriorityMask(DepthImage(848, 480), PriorityMask(848, 480), zero, T),
+               Error);
   Transform bad = T;
   bad.translation().z() = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(backProjectPriorityMask(DepthImage(848, 480), PriorityMask(848, 480), intrinsics, bad),
-               Error);
+  EXPECT_THROW(
+      backProjectPriorityMask(DepthImage(848, 480), PriorityMask(848, 480), intrinsics, bad),
+      Error);
   BackProjectionConfig config;
   config.pixel_skip = 0;
   EXPECT_THROW(config.validate(), Error);
@@ -96,15 +98,15 @@ TEST(VoxelGridFilter, AveragesPerLeaf) {
 PriorityCloud planeWithOutliers(Random& random, int plane_points, int outliers) {
   PriorityCloud cloud;
   for (int i = 0; i < plane_points; ++i) {
-    cloud.push_back({Vec3(random.uniform(0, 2), random.uniform(0, 2), 1.0 + random.normal(0, 0.005)),
-                     3.0f});
+    cloud.push_back(
+        {Vec3(random.uniform(0, 2), random.uniform(0, 2), 1.0 + random.normal(0, 0.005)), 3.0f});
   }
   for (int i = 0; i < outliers; ++i) {
-    // Isolated: 0.5 to 0.65 m off the plane, alternating sides, 0.13 m apart in x, so no other point
-    // lies within 0.26 m of an outlier.
+    // Isolated: 0.5 to 0.65 m off the plane, alternating sides, 0.13 m apart in x, so no other
+    // point lies within 0.26 m of an outlier.
     const double side = i % 2 == 0 ? 1.0 : -1.0;
-    cloud.push_back({Vec3(0.05 + 0.13 * i, random.uniform(0, 2), 1.0 + side * (0.5 + 0.05 * (i % 4))),
-                     7.0f});
+    cloud.push_back(
+        {Vec3(0.05 + 0.13 * i, random.uniform(0, 2), 1.0 + side * (0.5 + 0.05 * (i % 4))), 7.0f});
   }
   return cloud;
 }
@@ -122,8 +124,9 @@ TEST(OutlierRemoval, StatisticalKeepsAPlaneAndDropsIsolatedPoints) {
   EXPECT_THROW(removeStatisticalOutliers(cloud, 0, 1.0), Error);
   EXPECT_THROW(removeStatisticalOutliers(cloud, 5, -1.0), Error);
   // Small clouds are returned unchanged.
-  EXPECT_EQ(removeStatisticalOutliers(PriorityCloud(cloud.begin(), cloud.begin() + 5), 10, 1.0).size(),
-            5u);
+  EXPECT_EQ(
+      removeStatisticalOutliers(PriorityCloud(cloud.begin(), cloud.begin() + 5), 10, 1.0).size(),
+      5u);
 }
 
 TEST(OutlierRemoval, RadiusKeepsAPlaneAndDropsIsolatedPoints) {

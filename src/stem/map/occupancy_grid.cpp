@@ -124,9 +124,9 @@ double OccupancyGrid::knownVolumeM3() const {
 
 void OccupancyGrid::changeInflation(VoxelAddress a, int delta) {
   const Index3 c = geometry_.addressToIndex(a);
-  const IndexBox box =
-      IndexBox{c, Index3(c.array() + 1)}.inflated(inflation_voxels_).intersected(
-          geometry_.indexBounds());
+  const IndexBox box = IndexBox{c, Index3(c.array() + 1)}
+                           .inflated(inflation_voxels_)
+                           .intersected(geometry_.indexBounds());
   const Index3& dims = geometry_.dims();
   for (int x = box.min.x(); x < box.max.x(); ++x) {
     for (int y = box.min.y(); y < box.max.y(); ++y) {
@@ -303,7 +303,8 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
       const VoxelAddress end_address = addressOf(end_index);
       touch(end_address, hit);
       std::uint32_t& end_stamp = stamp_[static_cast<std::size_t>(end_address)];
-      if (deduplicate && (end_stamp & kStampCast)) continue;  // same frame (touch() just refreshed the stamp)
+      if (deduplicate && (end_stamp & kStampCast))
+        continue;  // same frame (touch() just refreshed the stamp)
       end_stamp |= kStampCast;
       box.extend(end_index);
       ++stats_.rays_cast;

@@ -23,7 +23,8 @@ enum class VoxelState : std::uint8_t { kUnknown, kFree, kOccupied, kOutside };
 std::string_view toString(VoxelState state);
 
 /// Parameters of the occupancy grid and of depth integration. Defaults: FUEL's algorithm.xml
-/// (fuel_spec.md 1.2) and STEM's sensing (skip 4, 3 m); stemOriginal() gives the original STEM tuning.
+/// (fuel_spec.md 1.2) and STEM's sensing (skip 4, 3 m); stemOriginal() gives the original STEM
+/// tuning.
 struct OccupancyConfig {
   double resolution_m = 0.1;  ///< voxel edge [m], > 0
   double p_hit = 0.65;        ///< hit probability, in (0.5, 1)
@@ -31,20 +32,21 @@ struct OccupancyConfig {
   double p_min = 0.12;        ///< lower clamp, in (0, p_occ)
   double p_max = 0.90;        ///< upper clamp, in (p_occ, 1)
   double p_occ = 0.80;        ///< occupied iff probability > p_occ
-  /// FUEL's first-touch rule: the first update of an unknown voxel starts from logit(p_occ) instead of
-  /// 0, so a single hit makes a voxel occupied and a single miss makes it free. False = start at 0.
+  /// FUEL's first-touch rule: the first update of an unknown voxel starts from logit(p_occ) instead
+  /// of 0, so a single hit makes a voxel occupied and a single miss makes it free. False = start at
+  /// 0.
   bool first_update_from_occupancy_threshold = true;
   double inflation_radius_m = 0.2;  ///< obstacle inflation: a cube of ceil(r / resolution) voxels
   int pixel_skip = 4;               ///< use every n-th row and column, >= 1
   int border_margin_px = 2;         ///< pixels skipped on each image border, >= 0
   double min_depth_m = 0.2;         ///< depths (z along the optical axis) below are skipped
-  double max_ray_length_m = 3.0;    ///< rays are truncated to this length; the truncated end is free
+  double max_ray_length_m = 3.0;  ///< rays are truncated to this length; the truncated end is free
   /// Pixels without a return (depth 0 or +inf) clear space along their ray up to max_ray_length_m.
   bool clear_no_return = true;
-  /// FUEL's ray de-duplication: a ray whose end voxel already ended a traversed ray in this frame is
-  /// not traversed again (its end voxel is still updated). Much faster for dense images; rays into
-  /// the same end voxel may cross slightly different voxels, so a few voxels that only such a ray
-  /// would cross stay untouched in that frame. False traverses every ray.
+  /// FUEL's ray de-duplication: a ray whose end voxel already ended a traversed ray in this frame
+  /// is not traversed again (its end voxel is still updated). Much faster for dense images; rays
+  /// into the same end voxel may cross slightly different voxels, so a few voxels that only such a
+  /// ray would cross stay untouched in that frame. False traverses every ray.
   bool deduplicate_rays = true;
 
   /// Throws stem::Error naming OccupancyConfig.<field>, its value and the accepted range.
@@ -64,19 +66,19 @@ struct OccupancyConfig {
 
 /// Counters of one depth integration, for benchmarks and diagnostics.
 struct IntegrationStats {
-  std::int64_t pixels_used = 0;       ///< sampled pixels that produced a ray
-  std::int64_t pixels_skipped = 0;    ///< sampled pixels skipped (NaN, negative, too close, ...)
-  std::int64_t rays_cast = 0;         ///< rays traversed (rays ending in an already cast voxel are not)
-  std::int64_t voxel_steps = 0;       ///< voxels visited by all traversals
-  std::int64_t voxels_updated = 0;    ///< distinct voxels updated (= one update each)
-  std::int64_t hit_voxels = 0;        ///< of which updated as hits
-  bool camera_outside_map = false;    ///< frame ignored because the camera is outside the map
+  std::int64_t pixels_used = 0;     ///< sampled pixels that produced a ray
+  std::int64_t pixels_skipped = 0;  ///< sampled pixels skipped (NaN, negative, too close, ...)
+  std::int64_t rays_cast = 0;    ///< rays traversed (rays ending in an already cast voxel are not)
+  std::int64_t voxel_steps = 0;  ///< voxels visited by all traversals
+  std::int64_t voxels_updated = 0;  ///< distinct voxels updated (= one update each)
+  std::int64_t hit_voxels = 0;      ///< of which updated as hits
+  bool camera_outside_map = false;  ///< frame ignored because the camera is outside the map
 };
 
 /// Counts of voxels in the exploration box, maintained incrementally.
 struct ExplorationCounts {
-  std::int64_t total = 0;     ///< voxels of the exploration index box
-  std::int64_t known = 0;     ///< free + occupied
+  std::int64_t total = 0;  ///< voxels of the exploration index box
+  std::int64_t known = 0;  ///< free + occupied
   std::int64_t free = 0;
   std::int64_t occupied = 0;
 };
@@ -92,8 +94,8 @@ enum class RayBlocking : std::uint8_t {
 /// Answer of OccupancyGrid::castRay.
 struct RayCastResult {
   bool blocked = false;
-  Index3 blocking_index = Index3::Zero();          ///< first blocking voxel (when blocked)
-  VoxelState blocking_state = VoxelState::kFree;   ///< its state (kOutside when it left the map)
+  Index3 blocking_index = Index3::Zero();         ///< first blocking voxel (when blocked)
+  VoxelState blocking_state = VoxelState::kFree;  ///< its state (kOutside when it left the map)
 };
 
 /// Dense occupancy grid over `map_bounds` (all voxels start unknown). The exploration box is a
@@ -108,23 +110,27 @@ class OccupancyGrid {
 
   const OccupancyConfig& config() const { return config_; }
   const GridGeometry& geometry() const { return geometry_; }
-  /// Exploration box as given [m] and as voxel index box (voxels overlapping it, clipped to the map).
+  /// Exploration box as given [m] and as voxel index box (voxels overlapping it, clipped to the
+  /// map).
   const AlignedBox& explorationBox() const { return exploration_box_; }
   const IndexBox& explorationIndexBox() const { return exploration_index_box_; }
   bool inExplorationBox(const Index3& i) const { return exploration_index_box_.contains(i); }
 
   /// Integrates one depth image taken at camera pose T_W_C (C optical frame) and returns the update
-  /// box: the index box of every voxel touched in this frame (possibly empty). Voxels whose inflated
-  /// state changed lie in updateBox.inflated(config().inflationVoxels()) clipped to the map.
-  /// Rules (per sampled pixel (u, v), u, v = margin, margin + skip, ... < size - margin):
+  /// box: the index box of every voxel touched in this frame (possibly empty). Voxels whose
+  /// inflated state changed lie in updateBox.inflated(config().inflationVoxels()) clipped to the
+  /// map. Rules (per sampled pixel (u, v), u, v = margin, margin + skip, ... < size - margin):
   ///  * depth NaN, -inf or negative: pixel skipped; 0 < depth < min_depth_m: skipped;
-  ///  * depth 0 or +inf ("no return"): free ray of max_ray_length_m if clear_no_return, else skipped;
-  ///  * otherwise the point (pixelRay(u, v) * depth) is a hit; if its distance from the camera exceeds
+  ///  * depth 0 or +inf ("no return"): free ray of max_ray_length_m if clear_no_return, else
+  ///  skipped;
+  ///  * otherwise the point (pixelRay(u, v) * depth) is a hit; if its distance from the camera
+  ///  exceeds
   ///    max_ray_length_m the ray is truncated there and its end voxel is free;
   ///  * rays leaving the map are clipped at the map border and their end voxel is free;
-  ///  * every voxel touched in the frame receives exactly one update: a hit if any ray ended in it as
-  ///    a hit, otherwise a miss (the camera voxel included); with deduplicate_rays, rays ending in a
-  ///    voxel already used as the end of a traversed ray this frame are not traversed again.
+  ///  * every voxel touched in the frame receives exactly one update: a hit if any ray ended in it
+  ///  as
+  ///    a hit, otherwise a miss (the camera voxel included); with deduplicate_rays, rays ending in
+  ///    a voxel already used as the end of a traversed ray this frame are not traversed again.
   /// Throws stem::Error for an empty depth image, a size different from the intrinsics, invalid
   /// intrinsics (e.g. zero focal length) or a non-finite pose. A camera outside the map ignores the
   /// frame (empty box, lastIntegrationStats().camera_outside_map = true).
@@ -193,8 +199,8 @@ class OccupancyGrid {
   double knownVolumeM3() const;
 
   /// Forces a voxel to free (log-odds p_min) or occupied (p_max) or back to unknown, keeping counts
-  /// and inflation consistent. For tests, priors and hand-made maps. Throws for an index outside the
-  /// map or kOutside.
+  /// and inflation consistent. For tests, priors and hand-made maps. Throws for an index outside
+  /// the map or kOutside.
   void setState(const Index3& i, VoxelState state);
 
  private:
@@ -209,9 +215,10 @@ class OccupancyGrid {
   float l_hit_ = 0, l_miss_ = 0, l_min_ = 0, l_max_ = 0, l_occ_ = 0;
   int inflation_voxels_ = 0;
 
-  std::vector<float> log_odds_;                ///< per voxel; kUnknownLogOdds when never updated
-  std::vector<std::uint16_t> inflation_count_; ///< occupied voxels within the inflation cube
-  /// Per-voxel frame stamp: (frame << 2) | kStampHit | kStampCast, so per-frame marks need no clearing.
+  std::vector<float> log_odds_;                 ///< per voxel; kUnknownLogOdds when never updated
+  std::vector<std::uint16_t> inflation_count_;  ///< occupied voxels within the inflation cube
+  /// Per-voxel frame stamp: (frame << 2) | kStampHit | kStampCast, so per-frame marks need no
+  /// clearing.
   std::vector<std::uint32_t> stamp_;
   std::uint32_t frame_ = 0;
   std::vector<VoxelAddress> touched_;  ///< voxels touched in the current frame (reused buffer)

@@ -26,8 +26,8 @@ using PriorityCloud = std::vector<PriorityPoint>;
 
 /// Parameters of the priority update. Defaults: the paper's table (alpha 0.9, p_max 8).
 struct PriorityConfig {
-  double alpha = 0.9;   ///< learning rate of p <- (1 - alpha) p + alpha p_w, in (0, 1]
-  double p_max = 8.0;   ///< largest priority; larger point priorities are clamped, >= 1
+  double alpha = 0.9;  ///< learning rate of p <- (1 - alpha) p + alpha p_w, in (0, 1]
+  double p_max = 8.0;  ///< largest priority; larger point priorities are clamped, >= 1
   /// Only voxels that are occupied in the occupancy grid are updated (the original STEM rule: the
   /// points lie on surfaces). False updates any voxel in the map.
   bool only_occupied = true;
@@ -47,11 +47,11 @@ struct PriorityConfig {
 
 /// Counters of the last PriorityGrid::integrate call.
 struct PriorityUpdateStats {
-  std::int64_t points = 0;            ///< points in the cloud
-  std::int64_t points_invalid = 0;    ///< non-finite position or priority < 1 (ignored)
-  std::int64_t points_outside = 0;    ///< outside the map (ignored)
+  std::int64_t points = 0;               ///< points in the cloud
+  std::int64_t points_invalid = 0;       ///< non-finite position or priority < 1 (ignored)
+  std::int64_t points_outside = 0;       ///< outside the map (ignored)
   std::int64_t points_not_occupied = 0;  ///< rejected by only_occupied
-  std::int64_t voxels_updated = 0;    ///< distinct voxels updated
+  std::int64_t voxels_updated = 0;       ///< distinct voxels updated
 };
 
 /// Copy of the priorities in a bounded box: dense values in the grid's address order (x-major, z
@@ -75,8 +75,8 @@ class PriorityGrid {
   const PriorityConfig& config() const { return config_; }
   const GridGeometry& geometry() const { return geometry_; }
 
-  /// Updates the grid from a cloud. `occupancy` must have the same geometry (throws otherwise); it is
-  /// read for the only_occupied rule and should already contain the same frame's depth. Invalid
+  /// Updates the grid from a cloud. `occupancy` must have the same geometry (throws otherwise); it
+  /// is read for the only_occupied rule and should already contain the same frame's depth. Invalid
   /// points (non-finite position, priority NaN or < 1) and points outside the map are ignored;
   /// priorities above p_max are clamped. Returns the index box of the updated voxels. Work is
   /// O(n log n) in the cloud size, independent of the map size.
@@ -118,7 +118,8 @@ class PriorityGrid {
   }
 
   /// Sets a voxel's priority directly (tests, priors); kNoPriority resets it to never observed.
-  /// Throws for an index outside the map or a priority that is neither kNoPriority nor in [1, p_max].
+  /// Throws for an index outside the map or a priority that is neither kNoPriority nor in [1,
+  /// p_max].
   void setPriority(const Index3& i, float priority);
 
  private:

@@ -112,8 +112,8 @@ class VoxelRayIterator {
   int last_axis_ = -1;
 };
 
-/// Calls `visit(const Index3&)` for every voxel of the segment in order (grid units). `visit` returns
-/// true to continue, false to stop. Returns true when the traversal ran to the end voxel.
+/// Calls `visit(const Index3&)` for every voxel of the segment in order (grid units). `visit`
+/// returns true to continue, false to stop. Returns true when the traversal ran to the end voxel.
 template <typename Visitor>
 bool forEachVoxelOnSegment(const Vec3& start_grid, const Vec3& end_grid, Visitor&& visit) {
   for (VoxelRayIterator it(start_grid, end_grid); !it.done(); it.next()) {

@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nanoflann.hpp>
 #include <numeric>
 #include <utility>
 #include <vector>
-
-#include <nanoflann.hpp>
 
 #include "stem/core/error.h"
 
@@ -18,15 +17,18 @@ namespace {
 struct CloudAdaptor {
   const PriorityCloud& cloud;
   std::size_t kdtree_get_point_count() const { return cloud.size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return cloud[i].p_W[static_cast<int>(dim)]; }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const {
+    return cloud[i].p_W[static_cast<int>(dim)];
+  }
   template <class Box>
   bool kdtree_get_bbox(Box&) const {
     return false;
   }
 };
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
-                                                   CloudAdaptor, 3, std::size_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
+                                        CloudAdaptor, 3, std::size_t>;
 
 }  // namespace
 
@@ -138,8 +140,9 @@ PriorityCloud voxelGridFilter(const PriorityCloud& cloud, double leaf_m) {
 PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
                                         double stddev_multiplier) {
   checkField(k >= 1 && k <= 1000, "removeStatisticalOutliers", "k", k, "must be in [1, 1000]");
-  checkField(std::isfinite(stddev_multiplier) && stddev_multiplier >= 0, "removeStatisticalOutliers",
-             "stddev_multiplier", stddev_multiplier, "must be finite and >= 0");
+  checkField(std::isfinite(stddev_multiplier) && stddev_multiplier >= 0,
+             "removeStatisticalOutliers", "stddev_multiplier", stddev_multiplier,
+             "must be finite and >= 0");
   const auto kk = static_cast<std::size_t>(k);
   if (cloud.size() <= kk) return cloud;
   for (const PriorityPoint& p : cloud) {
@@ -151,7 +154,8 @@ PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
   std::vector<double> dists_sq(kk + 1);
   std::vector<double> mean_dist(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const std::size_t found = tree.knnSearch(cloud[i].p_W.data(), kk + 1, indices.data(), dists_sq.data());
+    const std::size_t found =
+        tree.knnSearch(cloud[i].p_W.data(), kk + 1, indices.data(), dists_sq.data());
     // The query point itself is among the results (distance 0); skip exactly one self match.
     double sum = 0.0;
     std::size_t used = 0;
@@ -181,7 +185,8 @@ PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
   return out;
 }
 
-PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m, int min_neighbours) {
+PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m,
+                                   int min_neighbours) {
   checkField(std::isfinite(radius_m) && radius_m > 0, "removeRadiusOutliers", "radius_m", radius_m,
              "must be finite and > 0 m");
   checkField(min_neighbours >= 0, "removeRadiusOutliers", "min_neighbours", min_neighbours,
@@ -198,7 +203,8 @@ PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m, 
   PriorityCloud out;
   out.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const std::size_t found = tree.radiusSearch(cloud[i].p_W.data(), radius_m * radius_m, matches, params);
+    const std::size_t found =
+        tree.radiusSearch(cloud[i].p_W.data(), radius_m * radius_m, matches, params);
     // `found` includes the point itself.
     if (found >= static_cast<std::size_t>(min_neighbours) + 1) out.push_back(cloud[i]);
   }
@@ -241,9 +247,11 @@ PriorityCloudFilterConfig PriorityCloudFilterConfig::stemOriginal() {
   return config;
 }
 
-PriorityCloud filterPriorityCloud(const PriorityCloud& cloud, const PriorityCloudFilterConfig& config) {
+PriorityCloud filterPriorityCloud(const PriorityCloud& cloud,
+                                  const PriorityCloudFilterConfig& config) {
   config.validate();
-  PriorityCloud filtered = config.voxel_leaf_m > 0 ? voxelGridFilter(cloud, config.voxel_leaf_m) : cloud;
+  PriorityCloud filtered =
+      config.voxel_leaf_m > 0 ? voxelGridFilter(cloud, config.voxel_leaf_m) : cloud;
   switch (config.outlier_filter) {
     case OutlierFilter::kNone:
       return filtered;

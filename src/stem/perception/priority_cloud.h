@@ -62,12 +62,12 @@ std::string_view toString(OutlierFilter filter);
 
 /// Post-processing pipeline of the paper: voxel-grid filter, then outlier removal.
 struct PriorityCloudFilterConfig {
-  double voxel_leaf_m = 0.08;      ///< voxel-grid leaf (original STEM: 0.08 m); 0 disables
+  double voxel_leaf_m = 0.08;  ///< voxel-grid leaf (original STEM: 0.08 m); 0 disables
   OutlierFilter outlier_filter = OutlierFilter::kStatistical;  ///< the paper's choice
-  int statistical_k = 10;          ///< neighbours for the statistical filter, >= 1
+  int statistical_k = 10;                      ///< neighbours for the statistical filter, >= 1
   double statistical_stddev_multiplier = 2.0;  ///< threshold in standard deviations, >= 0
-  double radius_m = 0.2;           ///< radius filter (original STEM: 0.2 m)
-  int radius_min_neighbours = 3;   ///< radius filter (original STEM: 3)
+  double radius_m = 0.2;                       ///< radius filter (original STEM: 0.2 m)
+  int radius_min_neighbours = 3;               ///< radius filter (original STEM: 3)
 
   void validate() const;
   /// The original STEM code: radius outlier removal (0.2 m, 3 neighbours), leaf 0.08 m.
@@ -75,6 +75,7 @@ struct PriorityCloudFilterConfig {
 };
 
 /// Applies the configured filters in order (voxel grid, then outliers).
-PriorityCloud filterPriorityCloud(const PriorityCloud& cloud, const PriorityCloudFilterConfig& config);
+PriorityCloud filterPriorityCloud(const PriorityCloud& cloud,
+                                  const PriorityCloudFilterConfig& config);
 
 }  // namespace stem

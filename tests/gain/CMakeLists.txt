@@ -1,1 +1,1 @@
-stem_add_test(gain DEPS stem::map)
+stem_add_test(gain DEPS stem::map stem::frontier)

@@ -10,7 +10,7 @@
 #include "stem/core/random.h"
 #include "stem/map/priority_grid.h"
 
-namespace stem {
+namespace stem::gain {
 namespace {
 
 const AlignedBox kMap{Vec3(0, 0, 0), Vec3(2.0, 1.6, 1.2)};  // 20 x 16 x 12 voxels at 0.1 m
@@ -243,4 +243,4 @@ TEST(FrontierDiffusion, LocalBoxCoversTheHalfExtentClippedToTheMap) {
 }
 
 }  // namespace
-}  // namespace stem
+}  // namespace stem::gain

@@ -1,1 +1,1 @@
-stem_add_module(gain DEPS stem::core stem::map)
+stem_add_module(gain DEPS stem::core stem::map stem::frontier)

@@ -5,7 +5,7 @@
 
 #include "stem/map/priority_grid.h"
 
-namespace stem {
+namespace stem::gain {
 
 void DiffusionConfig::validate() const {
   constexpr const char* kOwner = "DiffusionConfig";
@@ -122,4 +122,4 @@ IndexBox FrontierDiffusion::localBox(const Vec3& center_W) const {
   return box.intersected(geometry_.indexBounds());
 }
 
-}  // namespace stem
+}  // namespace stem::gain

@@ -28,10 +28,9 @@
 #include "stem/core/error.h"
 #include "stem/core/grid.h"
 #include "stem/core/types.h"
+#include "stem/map/priority_grid.h"
 
-namespace stem {
-
-class PriorityGrid;
+namespace stem::gain {
 
 /// Parameters of the frontier diffusion. Defaults: the paper's table (sigma 2, W 5, p_max 8).
 struct DiffusionConfig {
@@ -111,4 +110,4 @@ class FrontierDiffusion {
   DiffusionStats stats_;
 };
 
-}  // namespace stem
+}  // namespace stem::gain

@@ -1,0 +1,156 @@
+#pragma once
+// SemanticGain: the per-iteration entry point of the semantic active perception (ARCHITECTURE step
+// 3). It owns the frontier diffusion D and the gains of every frontier viewpoint, keeps them
+// consistent with the priority map and the frontier structure, and hands the planner its nodes.
+//
+// Call once per planning iteration, after PriorityGrid::integrate and FrontierMap::update:
+//
+//   const std::vector<PlannerNode>& nodes = gain.update(priorities, occupancy, frontiers, p_W);
+//
+// What update() does (work bounded by the local region and the changed clusters, never the map):
+//  1. Reconciles its per-cluster cache with frontiers.clusters(): clusters it has not seen are new,
+//     cached clusters that no longer exist are dropped. Cluster ids are never reused and a cluster
+//     never changes during its lifetime (frontier_map.h), so this is exact however often
+//     FrontierMap::update ran in between.
+//  2. Diffusion: every voxel of a new cluster is diffused (so no frontier voxel ever carries a
+//  stale
+//     D from an earlier life, even when the cluster reaches outside the local region); for existing
+//     clusters whose box meets the local region (DiffusionConfig::local_half_extent_m around
+//     robot_position_W) the voxels inside the region are re-diffused. D of frontier voxels outside
+//     the region is kept.
+//  3. Gains: I(nu) is (re)computed for every viewpoint of a new cluster and of every cluster with
+//  at
+//     least one voxel whose D changed (by more than DiffusionConfig::change_tolerance). Unlike
+//     FUEL, which scores coverage once at cluster creation, semantic gains follow D.
+//  4. Planner nodes: ONE node per cluster = its best viewpoint by I(nu) among those with
+//     I(nu) >= I_min (ties: the earlier viewpoint in the cluster's list). Clusters without such a
+//     viewpoint give no node (dormant for the planner).
+//
+// Why one node per cluster (the original implementation's rule, stem_original.md 3.3) rather than
+// the paper's "plan over the viewpoint set": the viewpoints of one cluster are alternative poses
+// that observe (largely) the same frontier cells, so giving each its own weighted node would count
+// those cells' Phi several times in the weighted-latency objective and pull the tour towards
+// clusters that merely have many viewpoints. Each viewpoint's F_nu is a subset of its own cluster's
+// coverage cells (frontier_map.h) and clusters are disjoint, so with one node per cluster every
+// frontier cell contributes its Phi to at most one node. A set-cover assignment (several nodes per
+// cluster over disjoint cell subsets) would be the refinement; it is not implemented.
+//
+// F_nu: the viewpoint's `covered` cells (visible coverage cells of its cluster, computed by the
+// frontier map with frontier::isVoxelVisible when the cluster was created), or, with
+// GainConfig::recast_visibility, the cluster's coverage cells re-tested on the current occupancy
+// grid whenever the gain is recomputed. NOTE for the planner configuration: FrontierMap drops
+// viewpoints that cover fewer than FrontierConfig::min_coverage cells before any gain is known;
+// since I(nu) >= |F_nu|, STEM's I_min on the semantic gain needs FrontierConfig::min_coverage <=
+// I_min (e.g. 1) so that small but semantically hot viewpoints survive to be scored here.
+//
+// Thread-safety: none; owned and driven by the planning loop.
+
+#include <cstdint>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "stem/core/grid.h"
+#include "stem/core/types.h"
+#include "stem/frontier/frontier_map.h"
+#include "stem/gain/frontier_diffusion.h"
+#include "stem/gain/viewpoint_evaluator.h"
+#include "stem/map/occupancy_grid.h"
+#include "stem/map/priority_grid.h"
+
+namespace stem::gain {
+
+/// All parameters of the semantic gain. Defaults: the paper's table.
+struct GainConfig {
+  DiffusionConfig diffusion;
+  ViewpointEvaluatorConfig evaluator;
+  /// False: F_nu = Viewpoint::covered as computed by the frontier map at cluster creation (FUEL).
+  /// True: F_nu = the cluster's coverage cells visible on the current occupancy grid, re-cast with
+  /// frontier::visibleVoxels (camera of the FrontierMap's config) whenever a gain is recomputed.
+  bool recast_visibility = false;
+
+  /// Throws stem::Error naming GainConfig.<sub-config>.<field>.
+  void validate() const;
+};
+
+/// One node of the planner: a cluster represented by its best viewpoint.
+struct PlannerNode {
+  frontier::ClusterId cluster = frontier::kNoCluster;
+  frontier::ViewpointId viewpoint = -1;
+  Vec3 position_W = Vec3::Zero();  ///< viewpoint position (body/camera) [m, world]
+  double yaw_rad = 0.0;            ///< viewpoint yaw in (-pi, pi]
+  double gain = 0.0;               ///< I(nu) of this viewpoint, >= I_min (the planner's weight)
+  int visible = 0;                 ///< |F_nu|
+};
+
+/// Gains of all viewpoints of one cluster (parallel to FrontierCluster::viewpoints).
+struct ClusterGains {
+  frontier::ClusterId cluster = frontier::kNoCluster;
+  std::vector<double> gains;  ///< I(nu) per viewpoint
+  std::vector<int> visible;   ///< |F_nu| per viewpoint
+  int best = -1;              ///< index of the node viewpoint; -1 when none passes I_min
+  std::int64_t evaluated_iteration = -1;  ///< update() call that last computed the gains
+};
+
+/// Counters of the last SemanticGain::update call, for benchmarks and diagnostics.
+struct GainUpdateStats {
+  int clusters = 0;              ///< clusters of the frontier map
+  int clusters_new = 0;          ///< seen for the first time
+  int clusters_dropped = 0;      ///< cached clusters that no longer exist
+  int clusters_in_region = 0;    ///< existing clusters meeting the local region
+  int clusters_reevaluated = 0;  ///< gains recomputed (new + D changed)
+  std::int64_t voxels_diffused = 0;
+  std::int64_t voxels_changed = 0;
+  std::int64_t viewpoints_evaluated = 0;
+  int nodes = 0;
+};
+
+class SemanticGain {
+ public:
+  /// Validates the config; `geometry` is the map's grid geometry (occupancy = priority grid).
+  SemanticGain(const GainConfig& config, const GridGeometry& geometry);
+
+  const GainConfig& config() const { return config_; }
+
+  /// One planning iteration (see the file comment). The three maps must share `geometry` (throws
+  /// stem::Error otherwise), robot_position_W must be finite (throws). Returns the planner nodes in
+  /// ascending cluster id; the reference is valid until the next update().
+  const std::vector<PlannerNode>& update(const PriorityGrid& priorities,
+                                         const OccupancyGrid& occupancy,
+                                         const frontier::FrontierMap& frontiers,
+                                         const Vec3& robot_position_W);
+
+  /// Nodes of the last update().
+  const std::vector<PlannerNode>& nodes() const { return nodes_; }
+  /// Gains of every viewpoint of a cluster as of the last update(); nullptr for unknown clusters.
+  const ClusterGains* clusterGains(frontier::ClusterId id) const;
+  /// The diffusion D(f) (read access for visualisation, tests and other planners).
+  const FrontierDiffusion& diffusion() const { return diffusion_; }
+  const ViewpointEvaluator& evaluator() const { return evaluator_; }
+  const GainUpdateStats& lastStats() const { return stats_; }
+
+ private:
+  struct Entry {
+    ClusterGains gains;
+    std::int64_t seen = -1;  ///< last update() in which the cluster existed
+  };
+
+  void evaluate(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
+                const frontier::FrontierCluster& cluster, ClusterGains& out);
+
+  GainConfig config_;
+  GridGeometry geometry_;
+  FrontierDiffusion diffusion_;
+  ViewpointEvaluator evaluator_;
+  std::unordered_map<frontier::ClusterId, Entry> cache_;
+  std::vector<PlannerNode> nodes_;
+  std::int64_t iteration_ = 0;
+  GainUpdateStats stats_;
+  // Scratch buffers reused across calls.
+  std::vector<VoxelAddress> region_voxels_;
+  std::vector<VoxelAddress> changed_;
+  std::vector<VoxelAddress> visible_cells_;
+  std::vector<std::uint8_t> visible_flags_;
+};
+
+}  // namespace stem::gain

@@ -1,0 +1,198 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/sim/episode.h"
+#include "stem/sim/scene_generators.h"
+
+namespace stem::sim {
+namespace {
+
+CameraIntrinsics smallCamera() {
+  CameraIntrinsics c;
+  c.width = 160;
+  c.height = 120;
+  c.fx = c.fy = 100.0;
+  c.cx = 79.5;
+  c.cy = 59.5;
+  return c;
+}
+
+TEST(Trajectory, WaypointsRespectLimitsAndArrive) {
+  const std::vector<Pose> waypoints = {{Vec3(0, 0, 1), 0.0}, {Vec3(3, 0, 1), 0.0}, {Vec3(3, 0.2, 1), 2.5},
+                                       {Vec3(3, 4, 1.5), -2.0}};
+  const Trajectory traj = Trajectory::throughWaypoints(waypoints, 0.0, 0.5, 0.5, 0.7);
+  Vehicle vehicle(VehicleConfig{}, waypoints[0]);
+  vehicle.setTrajectory(traj);
+  while (vehicle.state().t_s < traj.endTime() + 0.5) vehicle.step(0.01);
+  EXPECT_TRUE(vehicle.violations().empty()) << toString(vehicle.violations()[0].kind) << " "
+                                            << vehicle.violations()[0].peak;
+  EXPECT_LT((vehicle.state().position_W - waypoints.back().position_W).norm(), 1e-9);
+  EXPECT_NEAR(wrapAngle(vehicle.state().yaw_rad - waypoints.back().yaw_rad), 0.0, 1e-9);
+  const double polyline = 3.0 + 0.2 + Vec2(3.8, 0.5).norm();
+  EXPECT_NEAR(vehicle.pathLength(), polyline, 1e-6);
+  // Rest-to-rest 3 m at 0.5 m/s with 0.5 m/s^2 ramps: 3 / 0.5 + 1 = 7 s for the first segment.
+  EXPECT_NEAR(traj.at(7.0).position_W.x(), 3.0, 1e-9);
+  EXPECT_LT(traj.at(6.9).position_W.x(), 3.0);
+}
+
+TEST(Vehicle, RecordsEveryLimitViolation) {
+  // 1 m/s along x for 2 s, then a 2 rad/s spin for 1 s.
+  std::vector<TrajectorySample> samples;
+  for (int k = 0; k <= 200; ++k) samples.push_back({k * 0.01, Vec3(k * 0.01, 0, 1), Vec3(1, 0, 0), 0.0, 0.0});
+  for (int k = 1; k <= 100; ++k) samples.push_back({2.0 + k * 0.01, Vec3(2, 0, 1), Vec3::Zero(), 0.02 * k, 2.0});
+  Vehicle vehicle(VehicleConfig{}, Pose{Vec3(0, 0, 1), 0.0});
+  vehicle.setTrajectory(Trajectory(samples));
+  for (int k = 0; k < 400; ++k) vehicle.step(0.01);
+  int velocity = 0, yaw = 0, accel = 0;
+  for (const auto& v : vehicle.violations()) {
+    if (v.kind == LimitKind::kVelocity) {
+      ++velocity;
+      EXPECT_NEAR(v.t_begin_s, 0.01, 1e-9);
+      EXPECT_NEAR(v.t_end_s, 2.0, 1e-9);
+      EXPECT_NEAR(v.peak, 1.0, 1e-6);
+    }
+    if (v.kind == LimitKind::kYawRate) {
+      ++yaw;
+      EXPECT_NEAR(v.peak, 2.0, 1e-6);
+      EXPECT_NEAR(v.t_end_s, 3.0, 1e-9);
+    }
+    accel += v.kind == LimitKind::kAcceleration;
+  }
+  EXPECT_EQ(velocity, 1);
+  EXPECT_EQ(yaw, 1);
+  EXPECT_GE(accel, 2);  // the instant start and stop
+}
+
+TEST(Vehicle, LagConvergesAndBadInputThrows) {
+  VehicleConfig config;
+  config.lag_time_constant_s = 0.2;
+  Vehicle vehicle(config, Pose{Vec3::Zero(), 0.0});
+  vehicle.setTrajectory(Trajectory({{0.0, Vec3(0.1, 0, 0), Vec3::Zero(), 0.0, 0.0}}));
+  for (int k = 0; k < 200; ++k) vehicle.step(0.01);
+  EXPECT_NEAR(vehicle.state().position_W.x(), 0.1, 1e-4);
+  EXPECT_THROW(vehicle.step(0.0), Error);
+  EXPECT_THROW(Trajectory({{1.0, Vec3::Zero(), Vec3::Zero(), 0, 0}, {1.0, Vec3::Zero(), Vec3::Zero(), 0, 0}}), Error);
+  EXPECT_THROW(Trajectory({{0.0, Vec3(std::nan(""), 0, 0), Vec3::Zero(), 0, 0}}), Error);
+  EXPECT_THROW(Vehicle(config, Pose{Vec3(0, 0, std::nan("")), 0.0}), Error);
+  config.limits.v_max_m_s = -1;
+  EXPECT_THROW(Vehicle(config, Pose{}), Error);
+}
+
+/// A 1 x 1 m labelled square (object mode) facing -x at x = 4, camera flying towards it.
+Scene squareScene() {
+  Scene scene;
+  scene.name = "square";
+  const ObjectId target = scene.addObject({"sign", scene.labelValue("human")});
+  Transform T = Transform::Identity();
+  T.linear() = Eigen::AngleAxisd(-kPi / 2, Vec3::UnitY()).toRotationMatrix();
+  T.translation() = Vec3(4, 0, 1);
+  scene.addMesh(target, makePlane(Vec2(1, 1)), T);
+  scene.targets.push_back(target);
+  const ObjectId wall = scene.addObject({"wall", scene.labelValue("wall")});
+  scene.addMesh(wall, makeBox(Vec3(0.2, 4, 2)), Transform(Eigen::Translation3d(1.5, 3, 1)));
+  scene.map_bounds = {Vec3(-2, -5, 0), Vec3(6, 5, 3)};
+  scene.exploration_box = scene.map_bounds;
+  scene.start = Pose{Vec3(0, 0, 1), 0.0};
+  return scene;
+}
+
+EpisodeConfig testConfig() {
+  EpisodeConfig config;
+  config.intrinsics = smallCamera();
+  config.T_B_C = cameraMount(Vec3::Zero());
+  config.time_limit_s = 30;
+  return config;
+}
+
+TEST(Episode, LambdaDetectionMatchesGeometry) {
+  const Scene scene = squareScene();
+  EpisodeConfig config = testConfig();
+  config.lambda_min = 0.1;
+  Episode episode(scene, config);
+  // Constant 0.5 m/s towards the square (after a 1 s ramp) : distance 4 - x(t).
+  const EpisodeMetrics m = episode.run(makeWaypointPlanner({Pose{Vec3(3.0, 0, 1), 0.0}}));
+  ASSERT_TRUE(m.target_found);
+  // fraction = (f / d)^2 / (w h) >= 0.1  <=>  d <= f / sqrt(0.1 w h) = 2.282 m  <=>  x >= 1.718 m;
+  // x(t) = 0.25 + 0.5 (t - 1) on the cruise part -> t = 3.936 s. One frame is 1/15 s.
+  EXPECT_NEAR(m.time_to_target_s, 3.936, 0.15);
+  // t* is the first frame at or above lambda.
+  for (const auto& [t, f] : m.target_fraction) {
+    if (t < m.time_to_target_s) {
+      EXPECT_LT(f, 0.1);
+    }
+  }
+  EXPECT_TRUE(m.exploration_finished);
+  EXPECT_NEAR(m.path_length_m, 3.0, 1e-6);
+  EXPECT_TRUE(m.collisions.empty());
+  EXPECT_TRUE(m.violations.empty());
+  EXPECT_EQ(m.status, EpisodeStatus::kExplorationFinished);
+}
+
+TEST(Episode, CollisionsAreCountedOncePerContact) {
+  const Scene scene = squareScene();
+  Episode episode(scene, testConfig());
+  // Through the wall at x = 1.5 (y in [1, 5]) and back: two contacts.
+  const EpisodeMetrics m = episode.run(makeWaypointPlanner(
+      {Pose{Vec3(0, 3, 1), 0.0}, Pose{Vec3(3, 3, 1), 0.0}, Pose{Vec3(0, 3, 1), 0.0}}));
+  ASSERT_EQ(m.collisions.size(), 2u);
+  EXPECT_EQ(m.collisions[0].object_name, "wall");
+  // Sphere radius 0.2 touches the wall face x = 1.4 when the centre reaches x = 1.2.
+  EXPECT_NEAR(m.collisions[0].position_W.x(), 1.2, 0.01);
+  EXPECT_NEAR(m.collisions[1].position_W.x(), 1.8, 0.01);
+}
+
+TEST(Episode, DeterministicEarthquakeRunWithNoise) {
+  const Scene scene = builtinScene("earthquake");
+  EpisodeConfig config = testConfig();
+  config.intrinsics = CameraIntrinsics{};
+  config.intrinsics.width = 212;
+  config.intrinsics.height = 120;
+  config.intrinsics.fx = config.intrinsics.fy = 427.75729 / 4;
+  config.intrinsics.cx = 422.86578 / 4;
+  config.intrinsics.cy = 242.46154 / 4;
+  config.camera_rate_hz = 5;
+  config.render.noise.depth_noise_std_per_m2 = 0.005;
+  config.render.noise.label_confusion_probability = 0.01;
+  config.seed = 42;
+  config.time_limit_s = 120;
+  config.stop_when_found = true;
+  // South of wall_2 and pillar_3, round the south end of wall_1, then look at the human.
+  const std::vector<Pose> route = {{Vec3(-4.5, -4.5, 1.0), 0.1}, {Vec3(3.8, -4.0, 1.0), 1.5},
+                                   {Vec3(4.0, -1.5, 1.0), 1.5}, {Vec3(5.6, -1.2, 1.0), 1.8}};
+  auto run = [&](std::uint64_t seed) {
+    config.seed = seed;
+    Episode episode(scene, config);
+    double volume = 0;
+    return episode.run(makeWaypointPlanner(route), [&](double) { return volume += 1.0; });
+  };
+  const EpisodeMetrics a = run(42), b = run(42), c = run(43);
+  EXPECT_TRUE(a.target_found) << a.summary();
+  EXPECT_EQ(a.status, EpisodeStatus::kTargetFound);
+  EXPECT_TRUE(a.collisions.empty()) << a.collisions.front().object_name;
+  EXPECT_EQ(a.time_to_target_s, b.time_to_target_s);
+  EXPECT_EQ(a.path_length_m, b.path_length_m);
+  EXPECT_EQ(a.target_fraction, b.target_fraction);
+  EXPECT_EQ(a.explored_volume, b.explored_volume);
+  EXPECT_NE(a.target_fraction, c.target_fraction);  // the noise depends on the seed
+  EXPECT_FALSE(a.explored_volume.empty());
+  EXPECT_NEAR(a.explored_volume[1].first - a.explored_volume[0].first, 1.0, 1e-9);
+}
+
+TEST(Episode, BadConfigIsAnError) {
+  const Scene scene = squareScene();
+  EpisodeConfig config = testConfig();
+  config.camera_rate_hz = 1000;  // faster than the 100 Hz step
+  EXPECT_THROW(Episode(scene, config), Error);
+  config = testConfig();
+  config.lambda_min = 0;
+  EXPECT_THROW(Episode(scene, config), Error);
+  Scene empty;
+  EXPECT_THROW(Episode(empty, testConfig()), Error);
+  Episode ok(scene, testConfig());
+  EXPECT_THROW(ok.run(PlannerCallback{}), Error);
+}
+
+}  // namespace
+}  // namespace stem::sim

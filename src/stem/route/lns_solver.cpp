@@ -37,8 +37,10 @@ RouteResult WmlpLnsSolver::solve(const RouteProblem& problem, const StopConditio
   double current_objective = best_objective;
   result.history.push_back(Improvement{0, budget.elapsedMs(), best_objective});
 
-  const int max_destroy = std::max(
+  int max_destroy = std::max(
       1, static_cast<int>(std::ceil(config_.max_destroy_fraction * static_cast<double>(customers))));
+  if (config_.max_destroy_count > 0) max_destroy = std::min(max_destroy, config_.max_destroy_count);
+  max_destroy = std::min(max_destroy, customers);
   int rounds = 0;
   int without_improvement = 0;
   std::vector<int> positions(static_cast<std::size_t>(customers));

@@ -181,14 +181,14 @@ void cheapestInsertion(RouteState& state, std::vector<int> nodes, Random* rng, d
   }
 }
 
-void doubleBridge(RouteState& state, Random& rng) {
+void doubleBridge(RouteState& state, Random& rng, int max_segment) {
   const int last = state.lastMovable();
   if (last < 2) return;
   if (last < 3) {
     state.applySwap(1, 2);
     return;
   }
-  const int max_length = std::max(1, last / 3);
+  const int max_length = std::max(1, std::min(max_segment, last / 3));
   const int a = static_cast<int>(rng.uniformInt(1, last - 1));
   const int len_y = static_cast<int>(rng.uniformInt(1, std::min(max_length, last - a)));
   const int b = a + len_y;  // <= last

@@ -33,7 +33,8 @@ void cheapestInsertion(RouteState& state, std::vector<int> nodes, Random* rng = 
                        double noise = 0.0);
 
 /// Double-bridge perturbation: exchanges two adjacent random segments (each at most
-/// max(1, movable / 3) long) of the movable part; a random swap when fewer than 3 movable nodes.
-void doubleBridge(RouteState& state, Random& rng);
+/// min(max_segment, max(1, movable / 3)) long) of the movable part; a swap when fewer than 3
+/// movable nodes.
+void doubleBridge(RouteState& state, Random& rng, int max_segment);
 
 }  // namespace stem::route

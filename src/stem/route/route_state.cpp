@@ -82,47 +82,6 @@ void RouteState::rebuild() {
   }
 }
 
-Piece RouteState::forward(int i, int j) const {
-  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-  Piece p;
-  p.d = fwd_[b] - fwd_[a];
-  p.m = mass_[b + 1] - mass_[a];
-  p.l = (wfwd_[b + 1] - wfwd_[a]) - fwd_[a] * p.m;
-  p.first = route_[a];
-  p.last = route_[b];
-  return p;
-}
-
-Piece RouteState::reversed(int i, int j) const {
-  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-  Piece p;
-  p.d = bwd_[b] - bwd_[a];
-  p.m = mass_[b + 1] - mass_[a];
-  p.l = bwd_[b] * p.m - (wbwd_[b + 1] - wbwd_[a]);
-  p.first = route_[b];
-  p.last = route_[a];
-  return p;
-}
-
-Piece RouteState::single(int node) const {
-  Piece p;
-  p.m = instance_->weight(node);
-  p.first = node;
-  p.last = node;
-  return p;
-}
-
-Piece RouteState::join(const Piece& a, const Piece& b) const {
-  const double t = instance_->cost(a.last, b.first);
-  Piece p;
-  p.d = a.d + t + b.d;
-  p.l = a.l + b.m * (a.d + t) + b.l;
-  p.m = a.m + b.m;
-  p.first = a.first;
-  p.last = b.last;
-  return p;
-}
-
 double RouteState::evalTwoOpt(int i, int j) const {
   Piece p = join(forward(0, i - 1), reversed(i, j));
   if (j + 1 < size()) p = join(p, forward(j + 1, size() - 1));

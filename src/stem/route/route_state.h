@@ -108,4 +108,47 @@ class RouteState {
   std::vector<double> fwd_, bwd_, mass_, wfwd_, wbwd_;
 };
 
+// ---- inline hot paths ----
+
+inline Piece RouteState::forward(int i, int j) const {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  Piece p;
+  p.d = fwd_[b] - fwd_[a];
+  p.m = mass_[b + 1] - mass_[a];
+  p.l = (wfwd_[b + 1] - wfwd_[a]) - fwd_[a] * p.m;
+  p.first = route_[a];
+  p.last = route_[b];
+  return p;
+}
+
+inline Piece RouteState::reversed(int i, int j) const {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  Piece p;
+  p.d = bwd_[b] - bwd_[a];
+  p.m = mass_[b + 1] - mass_[a];
+  p.l = bwd_[b] * p.m - (wbwd_[b + 1] - wbwd_[a]);
+  p.first = route_[b];
+  p.last = route_[a];
+  return p;
+}
+
+inline Piece RouteState::single(int node) const {
+  Piece p;
+  p.m = instance_->weight(node);
+  p.first = node;
+  p.last = node;
+  return p;
+}
+
+inline Piece RouteState::join(const Piece& a, const Piece& b) const {
+  const double t = instance_->cost(a.last, b.first);
+  Piece p;
+  p.d = a.d + t + b.d;
+  p.l = a.l + b.m * (a.d + t) + b.l;
+  p.m = a.m + b.m;
+  p.first = a.first;
+  p.last = b.last;
+  return p;
+}
+
 }  // namespace stem::route

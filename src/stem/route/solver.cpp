@@ -52,6 +52,8 @@ void StopCondition::validate() const {
 void LnsConfig::validate() const {
   checkField(max_destroy_fraction > 0.0 && max_destroy_fraction <= 1.0, "LnsConfig",
              "max_destroy_fraction", max_destroy_fraction, "must be in (0, 1]");
+  checkField(max_destroy_count >= 0, "LnsConfig", "max_destroy_count", max_destroy_count,
+             "must be >= 0 (0 = no bound)");
   checkField(insertion_noise >= 0.0 && insertion_noise < 1.0, "LnsConfig", "insertion_noise",
              insertion_noise, "must be in [0, 1)");
   checkField(string_removal_fraction >= 0.0 && string_removal_fraction <= 1.0, "LnsConfig",
@@ -64,6 +66,8 @@ void LnsConfig::validate() const {
 
 void TspConfig::validate() const {
   checkField(neighbours >= 0, "TspConfig", "neighbours", neighbours, "must be >= 0 (0 = all)");
+  checkField(max_perturbation_segment >= 1, "TspConfig", "max_perturbation_segment",
+             max_perturbation_segment, "must be >= 1");
   checkField(restart_after_rounds >= 0, "TspConfig", "restart_after_rounds",
              restart_after_rounds, "must be >= 0 (0 = never)");
 }

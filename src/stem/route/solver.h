@@ -77,6 +77,8 @@ struct RouteResult {
 struct LnsConfig {
   /// Each round removes between 1 and ceil(max_destroy_fraction * customers) random customers.
   double max_destroy_fraction = 0.3;
+  /// Upper bound on the removed customers per round whatever the fraction; 0 = no bound.
+  int max_destroy_count = 0;
   /// Half of the rounds repair with noisy cheapest insertion: each insertion cost is scaled by a
   /// random factor in [1 - insertion_noise, 1 + insertion_noise]; 0 = always exact cheapest.
   double insertion_noise = 0.2;
@@ -89,9 +91,9 @@ struct LnsConfig {
   bool use_swap = true;
   /// Record-to-record acceptance: a repaired tour becomes the current one when its objective is
   /// below best * (1 + acceptance_threshold); 0 = only improving tours (the paper).
-  double acceptance_threshold = 0.02;
+  double acceptance_threshold = 0.01;
   /// Return to the best tour after this many rounds without improving it; 0 = never.
-  int restart_after_rounds = 20;
+  int restart_after_rounds = 50;
 
   void validate() const;
 };
@@ -101,6 +103,8 @@ struct LnsConfig {
 struct TspConfig {
   /// Candidate neighbours per node for 2-opt and or-opt moves (0 = all nodes).
   int neighbours = 10;
+  /// Longest segment moved by a double-bridge perturbation (bounded by a third of the route too).
+  int max_perturbation_segment = 50;
   /// Return to the best tour after this many rounds without improving it; 0 = never.
   int restart_after_rounds = 50;
 

@@ -50,7 +50,7 @@ RouteResult TspSolver::solve(const RouteProblem& problem, const StopCondition& s
   while (!budget.exhausted(rounds, without_improvement)) {
     ++rounds;
     trial = current;
-    doubleBridge(trial, rng);
+    doubleBridge(trial, rng, config_.max_perturbation_segment);
     const double length = localSearch(trial, rng, options);
     if (improves(length, best_length)) {
       best = trial;

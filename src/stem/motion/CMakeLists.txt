@@ -1,1 +1,1 @@
-stem_add_module(motion DEPS stem::core)
+stem_add_module(motion DEPS stem::core stem::map)

@@ -1,0 +1,247 @@
+#include "stem/motion/astar.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/map/raycast.h"
+
+namespace stem::motion {
+
+namespace {
+
+constexpr double kSqrt2 = 1.41421356237309504880;
+constexpr double kSqrt3 = 1.73205080756887729353;
+
+/// 3-D octile distance in voxels (exact lattice distance without obstacles).
+double octile(const Index3& a, const Index3& b) {
+  int d[3] = {std::abs(a.x() - b.x()), std::abs(a.y() - b.y()), std::abs(a.z() - b.z())};
+  std::sort(d, d + 3);  // d[0] <= d[1] <= d[2]
+  return (kSqrt3 - kSqrt2) * d[0] + (kSqrt2 - 1.0) * d[1] + d[2];
+}
+
+std::size_t hashAddress(VoxelAddress key) {
+  std::uint64_t x = static_cast<std::uint64_t>(key);
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdULL;
+  x ^= x >> 33;
+  return static_cast<std::size_t>(x);
+}
+
+bool heapLess(const auto& a, const auto& b) {
+  // Min-heap on f; ties broken by node index (deterministic).
+  return a.f > b.f || (a.f == b.f && a.node > b.node);
+}
+
+}  // namespace
+
+std::string_view toString(UnknownPolicy policy) {
+  return policy == UnknownPolicy::kBlocked ? "blocked" : "optimistic";
+}
+
+std::string_view toString(PathStatus status) {
+  switch (status) {
+    case PathStatus::kSuccess:
+      return "success";
+    case PathStatus::kNoPath:
+      return "no_path";
+    case PathStatus::kBudgetExhausted:
+      return "budget_exhausted";
+    case PathStatus::kStartBlocked:
+      return "start_blocked";
+    case PathStatus::kGoalBlocked:
+      return "goal_blocked";
+    case PathStatus::kOutsideMap:
+      return "outside_map";
+  }
+  return "unknown";
+}
+
+void AStarConfig::validate() const {
+  checkField(std::isfinite(heuristic_weight) && heuristic_weight >= 1.0, "AStarConfig",
+             "heuristic_weight", heuristic_weight, "must be finite and >= 1");
+  checkField(max_expansions >= 1, "AStarConfig", "max_expansions", max_expansions, "must be >= 1");
+}
+
+bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
+                   bool confine_to_exploration_box) {
+  const GridGeometry& g = grid.geometry();
+  if (!g.contains(i)) return false;
+  if (confine_to_exploration_box && !grid.inExplorationBox(i)) return false;
+  const VoxelAddress a = g.indexToAddress(i);
+  if (grid.isInflatedOccupiedAt(a)) return false;
+  const VoxelState s = grid.stateAt(a);
+  if (s == VoxelState::kOccupied) return false;
+  return s == VoxelState::kFree || unknown == UnknownPolicy::kOptimistic;
+}
+
+bool isSegmentTraversable(const OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
+                          UnknownPolicy unknown, bool confine_to_exploration_box) {
+  if (!from_W.allFinite() || !to_W.allFinite()) return false;
+  return forEachVoxelOnSegment(
+      (from_W - grid.geometry().origin()) / grid.geometry().resolution(),
+      (to_W - grid.geometry().origin()) / grid.geometry().resolution(), [&](const Index3& i) {
+        return isTraversable(grid, i, unknown, confine_to_exploration_box);
+      });
+}
+
+GridAStar::GridAStar(const AStarConfig& config) : config_(config) {
+  config_.validate();
+  rehash(1024);
+}
+
+void GridAStar::rehash(std::size_t capacity) {
+  std::vector<Slot> old = std::move(table_);
+  const std::uint32_t old_generation = generation_;
+  table_.assign(capacity, Slot{0, -1, 0});
+  ++generation_;
+  if (generation_ == 0) generation_ = 1;
+  for (const Slot& s : old) {
+    if (s.generation != old_generation || s.node < 0) continue;
+    std::size_t h = hashAddress(s.key) & (capacity - 1);
+    while (table_[h].generation == generation_) h = (h + 1) & (capacity - 1);
+    table_[h] = Slot{s.key, s.node, generation_};
+  }
+}
+
+std::int32_t GridAStar::findOrInsert(VoxelAddress key, bool& inserted) {
+  if (2 * (nodes_.size() + 1) > table_.size()) rehash(table_.size() * 2);
+  const std::size_t mask = table_.size() - 1;
+  std::size_t h = hashAddress(key) & mask;
+  while (table_[h].generation == generation_) {
+    if (table_[h].key == key) {
+      inserted = false;
+      return table_[h].node;
+    }
+    h = (h + 1) & mask;
+  }
+  const auto node = static_cast<std::int32_t>(nodes_.size());
+  table_[h] = Slot{key, node, generation_};
+  nodes_.push_back(Node{key, 0.0, -1, false});
+  inserted = true;
+  return node;
+}
+
+PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W) {
+  PathResult result;
+  const GridGeometry& geom = grid.geometry();
+  const bool confine = config_.confine_to_exploration_box;
+  auto inside = [&](const Vec3& p) {
+    if (!geom.contains(p)) return false;
+    return !confine || grid.inExplorationBox(geom.positionToIndex(p));
+  };
+  if (!inside(start_W) || !inside(goal_W)) {
+    result.status = PathStatus::kOutsideMap;
+    return result;
+  }
+  const Index3 start = geom.positionToIndex(start_W);
+  const Index3 goal = geom.positionToIndex(goal_W);
+  if (!isTraversable(grid, start, config_.unknown, confine)) {
+    result.status = PathStatus::kStartBlocked;
+    return result;
+  }
+  if (!isTraversable(grid, goal, config_.unknown, confine)) {
+    result.status = PathStatus::kGoalBlocked;
+    return result;
+  }
+  if (start == goal || (config_.straight_line_shortcut &&
+                        isSegmentTraversable(grid, start_W, goal_W, config_.unknown, confine))) {
+    result.status = PathStatus::kSuccess;
+    result.path_W = {start_W, goal_W};
+    result.length_m = (goal_W - start_W).norm();
+    result.straight_line = start != goal;
+    result.lattice_cost_m = octile(start, goal) * geom.resolution();
+    return result;
+  }
+
+  // Fresh search: invalidate the table by bumping the generation.
+  nodes_.clear();
+  open_.clear();
+  ++generation_;
+  if (generation_ == 0) {
+    table_.assign(table_.size(), Slot{0, -1, 0});
+    generation_ = 1;
+  }
+  const double w = config_.heuristic_weight;
+  static constexpr double kStep[4] = {0.0, 1.0, kSqrt2, kSqrt3};
+  // No corner cutting: a diagonal move needs every voxel of the cube it spans, so the straight
+  // segment between the two voxels stays in traversable voxels.
+  auto cornerFree = [&](const Index3& i, int dx, int dy, int dz) {
+    for (int ex = 0; ex <= (dx != 0); ++ex)
+      for (int ey = 0; ey <= (dy != 0); ++ey)
+        for (int ez = 0; ez <= (dz != 0); ++ez) {
+          const int k = ex + ey + ez;
+          if (k == 0 || k == (dx != 0) + (dy != 0) + (dz != 0)) continue;
+          if (!isTraversable(grid, Index3(i.x() + ex * dx, i.y() + ey * dy, i.z() + ez * dz),
+                             config_.unknown, confine)) {
+            return false;
+          }
+        }
+    return true;
+  };
+  bool inserted = false;
+  const std::int32_t s = findOrInsert(geom.indexToAddress(start), inserted);
+  nodes_[static_cast<std::size_t>(s)].g = 0.0;
+  open_.push_back(Open{w * octile(start, goal), s});
+  const VoxelAddress goal_address = geom.indexToAddress(goal);
+  std::int32_t reached = -1;
+  while (!open_.empty()) {
+    std::pop_heap(open_.begin(), open_.end(), [](const Open& a, const Open& b) { return heapLess(a, b); });
+    const Open top = open_.back();
+    open_.pop_back();
+    Node& n = nodes_[static_cast<std::size_t>(top.node)];
+    if (n.closed) continue;
+    n.closed = true;
+    if (n.address == goal_address) {
+      reached = top.node;
+      break;
+    }
+    if (result.expansions >= config_.max_expansions) {
+      result.status = PathStatus::kBudgetExhausted;
+      return result;
+    }
+    ++result.expansions;
+    const double g = n.g;
+    const Index3 i = geom.addressToIndex(n.address);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int moved = (dx != 0) + (dy != 0) + (dz != 0);
+          if (moved == 0) continue;
+          const Index3 j(i.x() + dx, i.y() + dy, i.z() + dz);
+          if (!isTraversable(grid, j, config_.unknown, confine)) continue;
+          if (moved >= 2 && !cornerFree(i, dx, dy, dz)) continue;
+          const double g2 = g + kStep[moved];
+          const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
+          Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
+          if (!inserted && (nm.closed || nm.g <= g2)) continue;
+          nm.g = g2;
+          nm.parent = top.node;
+          open_.push_back(Open{g2 + w * octile(j, goal), m});
+          std::push_heap(open_.begin(), open_.end(),
+                         [](const Open& a, const Open& b) { return heapLess(a, b); });
+        }
+      }
+    }
+  }
+  if (reached < 0) {
+    result.status = PathStatus::kNoPath;
+    return result;
+  }
+  result.status = PathStatus::kSuccess;
+  result.lattice_cost_m = nodes_[static_cast<std::size_t>(reached)].g * geom.resolution();
+  std::vector<Vec3> reversed{goal_W};
+  for (std::int32_t k = nodes_[static_cast<std::size_t>(reached)].parent; k >= 0;
+       k = nodes_[static_cast<std::size_t>(k)].parent) {
+    if (nodes_[static_cast<std::size_t>(k)].parent < 0) break;  // the start voxel: use start_W
+    reversed.push_back(geom.indexToPosition(geom.addressToIndex(nodes_[static_cast<std::size_t>(k)].address)));
+  }
+  reversed.push_back(start_W);
+  result.path_W.assign(reversed.rbegin(), reversed.rend());
+  for (std::size_t k = 1; k < result.path_W.size(); ++k) {
+    result.length_m += (result.path_W[k] - result.path_W[k - 1]).norm();
+  }
+  return result;
+}
+
+}  // namespace stem::motion

@@ -1,0 +1,113 @@
+#pragma once
+// Grid A* on the inflated occupancy grid (fuel_spec.md 4.3, re-implemented on the map's voxel
+// lattice): 26-connected moves between voxel centres with Euclidean step costs and the 3-D octile
+// heuristic (admissible and consistent: heuristic_weight = 1 gives shortest lattice paths).
+// Diagonal moves may not cut corners: every voxel of the 2x2(x2) cube a move spans must be
+// traversable, so each path segment (also from the exact start and to the exact goal) crosses
+// traversable voxels only.
+//
+// Buffers are reused between searches (an open-addressing table with generation stamps), so a
+// search allocates nothing once warmed up and never touches memory proportional to the map.
+// Thread-safety: one GridAStar per thread; the grid is only read.
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "stem/core/grid.h"
+#include "stem/core/types.h"
+#include "stem/map/occupancy_grid.h"
+
+namespace stem::motion {
+
+/// How UNKNOWN voxels are treated by path searches and segment checks.
+enum class UnknownPolicy : std::uint8_t {
+  kBlocked,     ///< unknown space is not traversable (paths to execute)
+  kOptimistic,  ///< unknown space is traversable (cost estimates, as FUEL's tour costs)
+};
+std::string_view toString(UnknownPolicy policy);
+
+struct AStarConfig {
+  UnknownPolicy unknown = UnknownPolicy::kBlocked;
+  /// f = g + w h. 1 = optimal lattice paths; larger values search greedier (FUEL's tour-cost
+  /// instance uses 10000, its planning instance 1).
+  double heuristic_weight = 1.0;
+  /// Search budget: at most this many node expansions, then kBudgetExhausted (deterministic,
+  /// unlike FUEL's 1 ms wall-time budget).
+  std::int64_t max_expansions = 200000;
+  /// Voxels outside the grid's exploration box are not traversable.
+  bool confine_to_exploration_box = true;
+  /// Return the straight segment when it is free under the same rules, without searching.
+  bool straight_line_shortcut = true;
+
+  /// Throws stem::Error naming AStarConfig.<field>.
+  void validate() const;
+};
+
+enum class PathStatus : std::uint8_t {
+  kSuccess,          ///< path found (by search or straight-line shortcut)
+  kNoPath,           ///< the reachable region was exhausted without reaching the goal
+  kBudgetExhausted,  ///< max_expansions reached before the goal
+  kStartBlocked,     ///< start voxel not traversable (occupied, inflated, unknown under kBlocked)
+  kGoalBlocked,      ///< goal voxel not traversable
+  kOutsideMap,       ///< start or goal not finite, outside the map or (when confined) the box
+};
+std::string_view toString(PathStatus status);
+
+struct PathResult {
+  PathStatus status = PathStatus::kNoPath;
+  /// World-frame polyline: the exact start, the centres of intermediate voxels, the exact goal
+  /// (empty unless kSuccess; [start, goal] for the shortcut or when both share a voxel).
+  std::vector<Vec3> path_W;
+  double length_m = 0.0;           ///< polyline length of path_W (0 unless kSuccess)
+  double lattice_cost_m = 0.0;     ///< lattice distance start voxel -> goal voxel (search only)
+  bool straight_line = false;      ///< true when the shortcut answered
+  std::int64_t expansions = 0;
+  bool ok() const { return status == PathStatus::kSuccess; }
+};
+
+/// True when voxel i can be occupied by the vehicle: inside the map (and the exploration box when
+/// confined), not inflated-occupied, and known free unless unknown is optimistic.
+bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
+                   bool confine_to_exploration_box);
+/// True when every voxel the segment crosses is traversable (Amanatides-Woo traversal).
+bool isSegmentTraversable(const OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
+                          UnknownPolicy unknown, bool confine_to_exploration_box);
+
+class GridAStar {
+ public:
+  /// Validates the config.
+  explicit GridAStar(const AStarConfig& config = {});
+  const AStarConfig& config() const { return config_; }
+
+  /// Shortest 26-connected path from start_W to goal_W. Never throws for bad positions: returns
+  /// kOutsideMap / kStartBlocked / kGoalBlocked instead.
+  PathResult search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W);
+
+ private:
+  struct Node {
+    VoxelAddress address;
+    double g;
+    std::int32_t parent;
+    bool closed;
+  };
+  struct Slot {
+    VoxelAddress key;
+    std::int32_t node;
+    std::uint32_t generation;
+  };
+  struct Open {
+    double f;
+    std::int32_t node;
+  };
+  std::int32_t findOrInsert(VoxelAddress key, bool& inserted);
+  void rehash(std::size_t capacity);
+
+  AStarConfig config_;
+  std::vector<Node> nodes_;
+  std::vector<Slot> table_;
+  std::vector<Open> open_;
+  std::uint32_t generation_ = 0;
+};
+
+}  // namespace stem::motion

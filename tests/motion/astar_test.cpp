@@ -1,0 +1,221 @@
+#include "stem/motion/astar.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "stem/core/error.h"
+#include "stem/core/random.h"
+#include "stem/motion/path_shortening.h"
+
+namespace stem::motion {
+namespace {
+
+/// 2 x 2 x 1 m map (20 x 20 x 10 voxels), all free, no inflation.
+OccupancyGrid freeGrid(double inflation_m = 0.0) {
+  OccupancyConfig c;
+  c.inflation_radius_m = inflation_m;
+  OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(2, 2, 1)}, {Vec3(0, 0, 0), Vec3(2, 2, 1)});
+  const Index3 d = grid.geometry().dims();
+  for (int x = 0; x < d.x(); ++x)
+    for (int y = 0; y < d.y(); ++y)
+      for (int z = 0; z < d.z(); ++z) grid.setState(Index3(x, y, z), VoxelState::kFree);
+  return grid;
+}
+
+Vec3 centre(const OccupancyGrid& grid, const Index3& i) { return grid.geometry().indexToPosition(i); }
+
+/// Exhaustive Dijkstra over the same 26-connected lattice [m].
+double dijkstra(const OccupancyGrid& grid, const Index3& s, const Index3& t, UnknownPolicy unknown) {
+  const GridGeometry& g = grid.geometry();
+  std::vector<double> dist(static_cast<std::size_t>(g.numVoxels()), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, VoxelAddress>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  dist[static_cast<std::size_t>(g.indexToAddress(s))] = 0;
+  q.push({0.0, g.indexToAddress(s)});
+  while (!q.empty()) {
+    auto [d, a] = q.top();
+    q.pop();
+    if (d > dist[static_cast<std::size_t>(a)]) continue;
+    const Index3 i = g.addressToIndex(a);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const Index3 j(i.x() + dx, i.y() + dy, i.z() + dz);
+          if (!isTraversable(grid, j, unknown, true)) continue;
+          bool corner_blocked = false;  // the whole spanned cube must be traversable
+          for (int ex = std::min(0, dx); ex <= std::max(0, dx); ++ex)
+            for (int ey = std::min(0, dy); ey <= std::max(0, dy); ++ey)
+              for (int ez = std::min(0, dz); ez <= std::max(0, dz); ++ez)
+                if (!isTraversable(grid, Index3(i.x() + ex, i.y() + ey, i.z() + ez), unknown, true))
+                  corner_blocked = true;
+          if (corner_blocked) continue;
+          const double nd = d + std::sqrt(double(dx * dx + dy * dy + dz * dz));
+          const VoxelAddress b = g.indexToAddress(j);
+          if (nd < dist[static_cast<std::size_t>(b)]) {
+            dist[static_cast<std::size_t>(b)] = nd;
+            q.push({nd, b});
+          }
+        }
+  }
+  return dist[static_cast<std::size_t>(g.indexToAddress(t))] * g.resolution();
+}
+
+TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
+  Random rng(11);
+  AStarConfig config;
+  config.straight_line_shortcut = false;
+  GridAStar astar(config);
+  int with_path = 0;
+  int without = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    OccupancyGrid grid = freeGrid();
+    const Index3 d = grid.geometry().dims();
+    for (int k = 0; k < 900; ++k) {
+      const Index3 i(static_cast<int>(rng.uniformInt(0, d.x() - 1)), static_cast<int>(rng.uniformInt(0, d.y() - 1)),
+                     static_cast<int>(rng.uniformInt(0, d.z() - 1)));
+      grid.setState(i, rng.bernoulli(0.7) ? VoxelState::kOccupied : VoxelState::kUnknown);
+    }
+    // A wall with one hole in half of the trials.
+    if (trial % 2 == 0) {
+      for (int y = 0; y < d.y(); ++y)
+        for (int z = 0; z < d.z(); ++z)
+          if (!(y == 3 && z == 2 && trial % 4 == 0)) grid.setState(Index3(10, y, z), VoxelState::kOccupied);
+    }
+    Index3 s(1, 1, 1), t(18, 17, 8);
+    grid.setState(s, VoxelState::kFree);
+    grid.setState(t, VoxelState::kFree);
+    for (UnknownPolicy policy : {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic}) {
+      AStarConfig c = config;
+      c.unknown = policy;
+      GridAStar search(c);
+      const PathResult r = search.search(grid, centre(grid, s), centre(grid, t));
+      const double ref = dijkstra(grid, s, t, policy);
+      if (std::isinf(ref)) {
+        EXPECT_EQ(r.status, PathStatus::kNoPath) << trial;
+        ++without;
+        continue;
+      }
+      ++with_path;
+      ASSERT_TRUE(r.ok()) << toString(r.status);
+      EXPECT_NEAR(r.lattice_cost_m, ref, 1e-9) << trial;
+      EXPECT_NEAR(r.length_m, ref, 1e-9);  // start and goal are voxel centres here
+      for (std::size_t k = 0; k < r.path_W.size(); ++k) {
+        const Index3 i = grid.geometry().positionToIndex(r.path_W[k]);
+        EXPECT_TRUE(isTraversable(grid, i, policy, true));
+        if (k > 0) {
+          const Index3 prev = grid.geometry().positionToIndex(r.path_W[k - 1]);
+          EXPECT_LE((i - prev).cwiseAbs().maxCoeff(), 1);
+        }
+      }
+    }
+  }
+  EXPECT_GT(with_path, 20);
+  EXPECT_GT(without, 3);
+  (void)astar;
+}
+
+TEST(GridAStar, UnknownBlockedVersusOptimistic) {
+  OccupancyGrid grid = freeGrid();
+  const Index3 d = grid.geometry().dims();
+  for (int y = 0; y < d.y(); ++y)
+    for (int z = 0; z < d.z(); ++z) grid.setState(Index3(10, y, z), VoxelState::kUnknown);
+  AStarConfig blocked;
+  AStarConfig optimistic;
+  optimistic.unknown = UnknownPolicy::kOptimistic;
+  const Vec3 a = centre(grid, Index3(2, 10, 5));
+  const Vec3 b = centre(grid, Index3(17, 10, 5));
+  EXPECT_EQ(GridAStar(blocked).search(grid, a, b).status, PathStatus::kNoPath);
+  const PathResult r = GridAStar(optimistic).search(grid, a, b);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r.straight_line);
+  EXPECT_NEAR(r.length_m, 1.5, 1e-12);
+  EXPECT_EQ(r.path_W.size(), 2u);
+}
+
+TEST(GridAStar, ShortcutDetourAndBudget) {
+  OccupancyGrid grid = freeGrid(0.1);
+  // Wall at x = 1.0 m, open at y > 1.6 m; inflation 1 voxel.
+  for (int y = 0; y < 16; ++y)
+    for (int z = 0; z < 10; ++z) grid.setState(Index3(10, y, z), VoxelState::kOccupied);
+  const Vec3 a(0.43, 0.52, 0.51), b(1.61, 0.47, 0.49);
+  GridAStar astar;
+  const PathResult r = astar.search(grid, a, b);
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r.straight_line);
+  EXPECT_EQ(r.path_W.front(), a);
+  EXPECT_EQ(r.path_W.back(), b);
+  EXPECT_GT(r.length_m, 2.0);  // around the wall end at y = 1.6 (+ inflation)
+  for (std::size_t k = 1; k + 1 < r.path_W.size(); ++k) {
+    EXPECT_FALSE(grid.isInflatedOccupied(r.path_W[k]));
+  }
+  const std::vector<Vec3> shortened = shortenPath(grid, r.path_W);
+  EXPECT_LT(shortened.size(), r.path_W.size());
+  EXPECT_GE(shortened.size(), 3u);
+  EXPECT_EQ(shortened.front(), a);
+  EXPECT_EQ(shortened.back(), b);
+  for (std::size_t k = 1; k < shortened.size(); ++k) {
+    EXPECT_TRUE(isSegmentTraversable(grid, shortened[k - 1], shortened[k], UnknownPolicy::kBlocked, true));
+    EXPECT_LE((shortened[k] - shortened[k - 1]).norm(), 3.0 + 0.2);
+  }
+  // Budget: too few expansions for the detour.
+  AStarConfig tiny;
+  tiny.max_expansions = 10;
+  EXPECT_EQ(GridAStar(tiny).search(grid, a, b).status, PathStatus::kBudgetExhausted);
+  // The same search object gives the same answer twice (buffers are reset).
+  const PathResult again = astar.search(grid, a, b);
+  EXPECT_EQ(again.path_W, r.path_W);
+}
+
+TEST(GridAStar, BadStartAndGoal) {
+  OccupancyGrid grid = freeGrid(0.1);
+  grid.setState(Index3(5, 5, 5), VoxelState::kOccupied);
+  GridAStar astar;
+  const Vec3 ok(1.55, 1.55, 0.55);
+  EXPECT_EQ(astar.search(grid, centre(grid, Index3(5, 5, 5)), ok).status, PathStatus::kStartBlocked);
+  EXPECT_EQ(astar.search(grid, centre(grid, Index3(6, 5, 5)), ok).status,
+            PathStatus::kStartBlocked);  // inflated
+  EXPECT_EQ(astar.search(grid, ok, centre(grid, Index3(5, 5, 5))).status, PathStatus::kGoalBlocked);
+  EXPECT_EQ(astar.search(grid, ok, Vec3(5, 0, 0)).status, PathStatus::kOutsideMap);
+  EXPECT_EQ(astar.search(grid, Vec3(std::nan(""), 0, 0), ok).status, PathStatus::kOutsideMap);
+  const PathResult same = astar.search(grid, ok, ok + Vec3(0.01, 0, 0));
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same.path_W.size(), 2u);
+  // An all-unknown map: blocked start.
+  OccupancyGrid empty(OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(1, 1, 1)}, {Vec3(0, 0, 0), Vec3(1, 1, 1)});
+  EXPECT_EQ(astar.search(empty, Vec3(0.2, 0.2, 0.2), Vec3(0.8, 0.8, 0.8)).status, PathStatus::kStartBlocked);
+  AStarConfig bad;
+  bad.heuristic_weight = 0.5;
+  EXPECT_THROW(GridAStar{bad}, Error);
+  bad = {};
+  bad.max_expansions = 0;
+  EXPECT_THROW(GridAStar{bad}, Error);
+  ShorteningConfig sc;
+  sc.max_segment_m = 0;
+  const std::vector<Vec3> path{ok, ok};
+  EXPECT_THROW(shortenPath(grid, path, sc), Error);
+}
+
+TEST(PathShortening, FuelRules) {
+  OccupancyGrid grid = freeGrid();
+  // Straight collinear path of 11 points over 2 m: shortened to [first, midpoint, last].
+  std::vector<Vec3> line;
+  for (int k = 0; k <= 10; ++k) line.push_back(Vec3(0.05 + 0.18 * k, 1.0, 0.5));
+  const std::vector<Vec3> s = shortenPath(grid, line);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_TRUE(s[1].isApprox(0.5 * (line.front() + line.back())));
+  // Segments longer than max_segment_m keep intermediate points.
+  ShorteningConfig c;
+  c.max_segment_m = 0.5;
+  const std::vector<Vec3> s2 = shortenPath(grid, line, c);
+  EXPECT_GT(s2.size(), 3u);
+  for (std::size_t k = 1; k + 1 < s2.size(); ++k) EXPECT_LE((s2[k] - s2[k - 1]).norm(), 0.5 + 0.18 + 1e-9);
+  EXPECT_TRUE(shortenPath(grid, std::vector<Vec3>{}).empty());
+  EXPECT_EQ(shortenPath(grid, std::vector<Vec3>{line[0]}).size(), 1u);
+}
+
+}  // namespace
+}  // namespace stem::motion

@@ -131,7 +131,7 @@ std::vector<octomap::Pointcloud> octomapClouds(int skip) {
   return clouds;
 }
 
-void BM_OctomapInsertPointCloud(benchmark::State& state) {
+void runOctomap(benchmark::State& state, bool discretize) {
   const Dataset& d = dataset();
   const int skip = static_cast<int>(state.range(0));
   const std::vector<octomap::Pointcloud> clouds = octomapClouds(skip);
@@ -142,12 +142,16 @@ void BM_OctomapInsertPointCloud(benchmark::State& state) {
     tree.insertPointCloud(clouds[frame],
                           octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
                                            static_cast<float>(o.z())),
-                          kMaxRange);
+                          kMaxRange, /*lazy_eval=*/false, discretize);
     frame = (frame + 1) % clouds.size();
   }
   state.counters["points_per_frame"] = static_cast<double>(clouds[0].size());
   state.counters["leaf_nodes"] = static_cast<double>(tree.getNumLeafNodes());
 }
+
+void BM_OctomapInsertPointCloud(benchmark::State& state) { runOctomap(state, false); }
+/// OctoMap's own end-point de-duplication (one ray per end voxel), the analogue of stem's default.
+void BM_OctomapInsertPointCloudDiscretized(benchmark::State& state) { runOctomap(state, true); }
 
 /// Pure traversal kernel: random 3 m rays at 0.1 m (about 30-50 voxels each), no memory access.
 void BM_VoxelTraversal(benchmark::State& state) {
@@ -188,6 +192,11 @@ BENCHMARK(BM_OctomapInsertPointCloud)
     ->Arg(1)
     ->Arg(4)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OctomapInsertPointCloudDiscretized)
+    ->ArgName("skip")
+    ->Arg(1)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond);
 
 /// Console output plus, at the end, the OctoMap / stem ratio of the median (or single) times.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -202,21 +211,25 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf(
-        "\nOctoMap insertPointCloud / stem integrateDepth, ms per frame (medians), ratio:\n");
+    std::printf("\nms per frame (medians when repeated) and OctoMap / stem ratio:\n");
+    const std::pair<const char*, const char*> pairs[] = {
+        {"BM_StemIntegrate", "BM_OctomapInsertPointCloud"},
+        {"BM_StemIntegrateNoDedup", "BM_OctomapInsertPointCloud"},
+        {"BM_StemIntegrate", "BM_OctomapInsertPointCloudDiscretized"},
+    };
     for (const char* skip : {"1", "4"}) {
-      const std::string s = std::string("skip:") + skip;
-      for (const char* variant : {"BM_StemIntegrate", "BM_StemIntegrateNoDedup"}) {
-        const auto stem_it = times_ms_.find(std::string(variant) + "/" + s);
-        const auto octo_it = times_ms_.find("BM_OctomapInsertPointCloud/" + s);
+      const std::string s = std::string("/skip:") + skip;
+      for (const auto& [stem_name, octomap_name] : pairs) {
+        const auto stem_it = times_ms_.find(stem_name + s);
+        const auto octo_it = times_ms_.find(octomap_name + s);
         if (stem_it == times_ms_.end() || octo_it == times_ms_.end()) continue;
         const Times& st = stem_it->second;
         const Times& ot = octo_it->second;
         std::printf(
-            "  %-24s %-7s real: stem %8.3f octomap %8.3f ratio %5.1fx | cpu: stem %8.3f octomap "
-            "%8.3f ratio %5.1fx\n",
-            variant, s.c_str(), st.real_ms, ot.real_ms, ot.real_ms / st.real_ms, st.cpu_ms,
-            ot.cpu_ms, ot.cpu_ms / st.cpu_ms);
+            "  skip %s %-24s vs %-38s cpu %7.3f / %8.3f ms = %5.1fx | real %7.3f / %8.3f ms = "
+            "%5.1fx\n",
+            skip, stem_name, octomap_name, st.cpu_ms, ot.cpu_ms, ot.cpu_ms / st.cpu_ms, st.real_ms,
+            ot.real_ms, ot.real_ms / st.real_ms);
       }
     }
   }

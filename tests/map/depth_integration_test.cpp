@@ -338,8 +338,11 @@ TEST(DepthIntegration, ChangedVoxelsLieInTheUpdateBox) {
   const Transform first = levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1);
   grid.integrateDepth(scene.render(intrinsics, first), intrinsics, first);
   std::vector<float> before(static_cast<std::size_t>(g.numVoxels()));
-  for (VoxelAddress a = 0; a < g.numVoxels(); ++a)
+  std::vector<bool> inflated_before(static_cast<std::size_t>(g.numVoxels()));
+  for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
     before[static_cast<std::size_t>(a)] = grid.logOddsAt(a);
+    inflated_before[static_cast<std::size_t>(a)] = grid.isInflatedOccupiedAt(a);
+  }
   const Transform second = levelCamera(Vec3(0.0, -1.0, 1.2), 1.8);
   const IndexBox box = grid.integrateDepth(scene.render(intrinsics, second), intrinsics, second);
   int changed = 0;
@@ -348,9 +351,60 @@ TEST(DepthIntegration, ChangedVoxelsLieInTheUpdateBox) {
       ++changed;
       ASSERT_TRUE(box.contains(g.addressToIndex(a)));
     }
+    if (grid.isInflatedOccupiedAt(a) != inflated_before[static_cast<std::size_t>(a)]) {
+      ASSERT_TRUE(box.inflated(grid.config().inflationVoxels()).contains(g.addressToIndex(a)));
+    }
   }
   EXPECT_GT(changed, 1000);
   EXPECT_LT(box.volume(), g.numVoxels());
+}
+
+TEST(DepthIntegration, IncrementalInflationAndCountsMatchBruteForce) {
+  OccupancyGrid grid({}, kMap, kExplore);
+  const GridGeometry& g = grid.geometry();
+  const CameraIntrinsics intrinsics;
+  const AnalyticScene scene = boxRoom();
+  // Several frames, so voxels turn occupied and back to free (inflation counts go up and down).
+  const Transform poses[] = {
+      levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1), levelCamera(Vec3(0.0, -1.0, 1.2), 1.8),
+      levelCamera(Vec3(0.4, 1.2, 0.8), -2.5), levelCamera(Vec3(-0.95, -0.45, 1.05), 0.4)};
+  for (const Transform& T : poses) grid.integrateDepth(scene.render(intrinsics, T), intrinsics, T);
+  const int k = grid.config().inflationVoxels();
+  ExplorationCounts counts;
+  for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
+    const Index3 i = g.addressToIndex(a);
+    bool near_occupied = false;
+    for (int dx = -k; dx <= k && !near_occupied; ++dx) {
+      for (int dy = -k; dy <= k && !near_occupied; ++dy) {
+        for (int dz = -k; dz <= k && !near_occupied; ++dz) {
+          near_occupied = grid.isOccupied(Index3(i + Index3(dx, dy, dz)));
+        }
+      }
+    }
+    ASSERT_EQ(grid.isInflatedOccupiedAt(a), near_occupied) << i.transpose();
+    if (grid.inExplorationBox(i)) {
+      counts.free += grid.isFreeAt(a) ? 1 : 0;
+      counts.occupied += grid.isOccupiedAt(a) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(grid.explorationCounts().free, counts.free);
+  EXPECT_EQ(grid.explorationCounts().occupied, counts.occupied);
+  EXPECT_EQ(grid.explorationCounts().known, counts.free + counts.occupied);
+  EXPECT_GT(counts.occupied, 1000);
+}
+
+TEST(DepthIntegration, Deterministic) {
+  const CameraIntrinsics intrinsics;
+  const AnalyticScene scene = boxRoom();
+  const Transform T = levelCamera(Vec3(0.0, -1.0, 1.2), 1.8);
+  const DepthImage depth = scene.render(intrinsics, T);
+  OccupancyGrid a({}, kMap, kExplore);
+  OccupancyGrid b({}, kMap, kExplore);
+  a.integrateDepth(depth, intrinsics, T);
+  b.integrateDepth(depth, intrinsics, T);
+  for (VoxelAddress v = 0; v < a.geometry().numVoxels(); ++v) {
+    ASSERT_EQ(a.logOddsAt(v), b.logOddsAt(v));
+  }
 }
 
 }  // namespace

@@ -262,35 +262,42 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   const Mat3 A = R_W_C * inv_res;
   const Vec3 b = camera_g;
 
+  // Pixel rays: ray_C(u, v) = (x_u, y_v, 1); in grid units A * ray_C = A.col(0) x_u + A.col(1) y_v
+  // + A.col(2), split into a per-column and a per-row term (no division in the pixel loop).
+  column_x_.clear();
+  for (int u = 0; u < width; ++u) column_x_.push_back((u - intrinsics.cx) / intrinsics.fx);
+  const double max_len_sq = max_len * max_len;
   for (int v = margin; v < height - margin; v += skip) {
     const float* row = pixels + static_cast<std::size_t>(v) * width;
+    const double y = (v - intrinsics.cy) / intrinsics.fy;
+    const Vec3 row_term = A.col(1) * y + A.col(2);
     for (int u = margin; u < width - margin; u += skip) {
       const float d = row[u];
-      const Vec3 ray_C = intrinsics.pixelRay(u, v);
-      Vec3 p_C;
+      const double x = column_x_[static_cast<std::size_t>(u)];
+      const double ray_len_sq = x * x + y * y + 1.0;
+      const Vec3 ray_g = A.col(0) * x + row_term;  // A * ray_C
+      double scale;  // end point = camera + scale * ray (scale = depth for hits)
       bool hit = true;
       if (d == 0.0f || d == std::numeric_limits<float>::infinity()) {
         if (!config_.clear_no_return) {
           ++stats_.pixels_skipped;
           continue;
         }
-        p_C = ray_C * (max_len / ray_C.norm());
+        scale = max_len / std::sqrt(ray_len_sq);
         hit = false;
       } else if (!(d >= min_depth) || !std::isfinite(d)) {
         // NaN, -inf, negative and too close.
         ++stats_.pixels_skipped;
         continue;
       } else {
-        p_C = ray_C * static_cast<double>(d);
-        const double len = p_C.norm();
-        if (len > max_len) {
-          p_C *= max_len / len;
+        scale = static_cast<double>(d);
+        if (scale * scale * ray_len_sq > max_len_sq) {
+          scale = max_len / std::sqrt(ray_len_sq);
           hit = false;
         }
       }
-      ++stats_.pixels_used;
       Vec3 start_g = camera_g;
-      Vec3 end_g = A * p_C + b;
+      Vec3 end_g = b + scale * ray_g;
       if (!grid_box.contains(end_g)) {
         if (!clipSegmentToBox(grid_box, start_g, end_g)) {
           ++stats_.pixels_skipped;
@@ -299,6 +306,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
         start_g = camera_g;
         hit = false;
       }
+      ++stats_.pixels_used;
       const Index3 end_index = end_g.array().floor().cast<int>();
       const VoxelAddress end_address = addressOf(end_index);
       touch(end_address, hit);

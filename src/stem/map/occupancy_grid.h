@@ -222,6 +222,7 @@ class OccupancyGrid {
   std::vector<std::uint32_t> stamp_;
   std::uint32_t frame_ = 0;
   std::vector<VoxelAddress> touched_;  ///< voxels touched in the current frame (reused buffer)
+  std::vector<double> column_x_;       ///< per-column ray slope (u - cx) / fx (reused buffer)
   ExplorationCounts counts_;
   IntegrationStats stats_;
 };

@@ -1,0 +1,151 @@
+#include "stem/route/travel_time.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/core/error.h"
+
+namespace stem::route {
+
+void TravelTimeConfig::validate() const {
+  constexpr const char* kOwner = "TravelTimeConfig";
+  checkField(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, kOwner, "max_speed_m_s",
+             max_speed_m_s, "must be finite and > 0 m/s");
+  checkField(std::isfinite(max_yaw_rate_rad_s) && max_yaw_rate_rad_s > 0, kOwner,
+             "max_yaw_rate_rad_s", max_yaw_rate_rad_s, "must be finite and > 0 rad/s");
+  checkField(std::isfinite(direction_weight_s_per_rad) && direction_weight_s_per_rad >= 0, kOwner,
+             "direction_weight_s_per_rad", direction_weight_s_per_rad, "must be finite and >= 0");
+  checkField(std::isfinite(unreachable_length_m) && unreachable_length_m > 0, kOwner,
+             "unreachable_length_m", unreachable_length_m, "must be finite and > 0 m");
+  astar.validate();
+}
+
+TravelTimeMatrix::TravelTimeMatrix(const TravelTimeConfig& config)
+    : config_(config), astar_((config.validate(), config.astar)) {}
+
+double TravelTimeMatrix::travelTime(double length_m, double yaw_from_rad, double yaw_to_rad) const {
+  return std::max(length_m / config_.max_speed_m_s,
+                  angleDistance(yaw_from_rad, yaw_to_rad) / config_.max_yaw_rate_rad_s);
+}
+
+double TravelTimeMatrix::computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b,
+                                       bool& ok) {
+  ++last_computed_;
+  const motion::PathResult r = astar_.search(grid, a, b);
+  ok = r.ok();
+  return ok ? r.length_m : config_.unreachable_length_m;
+}
+
+void TravelTimeMatrix::clearCache() {
+  ids_.clear();
+  lengths_.clear();
+  ok_.clear();
+}
+
+void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
+                              std::span<const TravelNode> viewpoints, const Vec3& robot_velocity_W) {
+  if (!robot.isFinite()) fail("TravelTimeMatrix::update: robot pose ", robot.toString(), " is not finite");
+  if (!robot_velocity_W.allFinite()) fail("TravelTimeMatrix::update: robot velocity is not finite");
+  std::unordered_map<std::int64_t, int> new_index;
+  for (std::size_t k = 0; k < viewpoints.size(); ++k) {
+    const TravelNode& v = viewpoints[k];
+    if (!v.position_W.allFinite() || !std::isfinite(v.yaw_rad)) {
+      fail("TravelTimeMatrix::update: viewpoint ", k, " (id ", v.id, ") has a non-finite pose");
+    }
+    if (!new_index.emplace(v.id, static_cast<int>(k) + 1).second) {
+      fail("TravelTimeMatrix::update: viewpoint id ", v.id, " appears twice");
+    }
+  }
+  std::unordered_map<std::int64_t, int> old_index;
+  for (std::size_t k = 1; k < ids_.size(); ++k) old_index.emplace(ids_[k], static_cast<int>(k));
+  const std::size_t old_n = ids_.size();
+
+  const int n = static_cast<int>(viewpoints.size()) + 1;
+  const auto sn = static_cast<std::size_t>(n);
+  std::vector<double> lengths(sn * sn, 0.0);
+  std::vector<std::uint8_t> ok(sn * sn, 1);
+  std::vector<int> old_of(sn, -1);
+  for (int i = 1; i < n; ++i) {
+    auto it = old_index.find(viewpoints[static_cast<std::size_t>(i - 1)].id);
+    if (it != old_index.end()) old_of[static_cast<std::size_t>(i)] = it->second;
+  }
+  last_computed_ = 0;
+  // Robot row (and mirrored column), always recomputed.
+  for (int j = 1; j < n; ++j) {
+    bool reached = false;
+    const double l = computeLength(grid, robot.position_W,
+                                   viewpoints[static_cast<std::size_t>(j - 1)].position_W, reached);
+    lengths[static_cast<std::size_t>(j)] = lengths[sn * static_cast<std::size_t>(j)] = l;
+    ok[static_cast<std::size_t>(j)] = ok[sn * static_cast<std::size_t>(j)] = reached;
+  }
+  // Viewpoint pairs: cached when both ids are known, else computed once and mirrored.
+  for (int i = 1; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const int oi = old_of[static_cast<std::size_t>(i)];
+      const int oj = old_of[static_cast<std::size_t>(j)];
+      double l;
+      std::uint8_t reached;
+      if (oi > 0 && oj > 0) {
+        const std::size_t a = static_cast<std::size_t>(oi) * old_n + static_cast<std::size_t>(oj);
+        l = lengths_[a];
+        reached = ok_[a];
+      } else {
+        // Search from the smaller id to the larger one, so the length of a pair does not depend
+        // on the order of the viewpoint list.
+        const TravelNode& a = viewpoints[static_cast<std::size_t>(i - 1)];
+        const TravelNode& b = viewpoints[static_cast<std::size_t>(j - 1)];
+        bool r = false;
+        l = a.id < b.id ? computeLength(grid, a.position_W, b.position_W, r)
+                        : computeLength(grid, b.position_W, a.position_W, r);
+        reached = r;
+      }
+      const std::size_t ij = static_cast<std::size_t>(i) * sn + static_cast<std::size_t>(j);
+      const std::size_t ji = static_cast<std::size_t>(j) * sn + static_cast<std::size_t>(i);
+      lengths[ij] = lengths[ji] = l;
+      ok[ij] = ok[ji] = reached;
+    }
+  }
+  ids_.assign(sn, -1);
+  for (int i = 1; i < n; ++i) ids_[static_cast<std::size_t>(i)] = viewpoints[static_cast<std::size_t>(i - 1)].id;
+  lengths_ = std::move(lengths);
+  ok_ = std::move(ok);
+
+  costs_ = CostMatrix(n, 0.0);
+  auto yawOf = [&](int i) {
+    return i == 0 ? robot.yaw_rad : viewpoints[static_cast<std::size_t>(i - 1)].yaw_rad;
+  };
+  const double speed = robot_velocity_W.norm();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      const double l = lengths_[static_cast<std::size_t>(i) * sn + static_cast<std::size_t>(j)];
+      double t_pos = l / config_.max_speed_m_s;
+      if (i == 0 && config_.velocity_direction_term && speed > 1e-3) {
+        const Vec3 d = viewpoints[static_cast<std::size_t>(j - 1)].position_W - robot.position_W;
+        if (d.norm() > 1e-9) {
+          const double c = std::clamp(robot_velocity_W.dot(d) / (speed * d.norm()), -1.0, 1.0);
+          t_pos += config_.direction_weight_s_per_rad * std::acos(c);
+        }
+      }
+      costs_(i, j) = std::max(t_pos, angleDistance(yawOf(i), yawOf(j)) / config_.max_yaw_rate_rad_s);
+    }
+  }
+}
+
+double TravelTimeMatrix::pathLength(int from, int to) const {
+  const int n = costs_.size();
+  if (from < 0 || to < 0 || from >= n || to >= n) {
+    fail("TravelTimeMatrix::pathLength: node (", from, ", ", to, ") outside [0, ", n, ")");
+  }
+  return lengths_[static_cast<std::size_t>(from) * static_cast<std::size_t>(n) + static_cast<std::size_t>(to)];
+}
+
+bool TravelTimeMatrix::reachable(int from, int to) const {
+  const int n = costs_.size();
+  if (from < 0 || to < 0 || from >= n || to >= n) {
+    fail("TravelTimeMatrix::reachable: node (", from, ", ", to, ") outside [0, ", n, ")");
+  }
+  return ok_[static_cast<std::size_t>(from) * static_cast<std::size_t>(n) + static_cast<std::size_t>(to)] != 0;
+}
+
+}  // namespace stem::route

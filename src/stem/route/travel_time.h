@@ -1,0 +1,90 @@
+#pragma once
+// Travel-time matrix over {robot pose} + viewpoints (the paper's cost matrix, FUEL's
+// ViewNode::computeCost, fuel_spec.md 4): C_ij = max(L_ij / v_max, |yaw_i - yaw_j|_wrapped / omega_max)
+// with L_ij the path length on the occupancy grid (straight segment when free, else grid A*).
+// Node 0 is the robot; nodes 1..n are the viewpoints in the order given to update().
+//
+// Incremental: path lengths between viewpoints are cached by viewpoint id; an update computes only
+// the rows / columns of viewpoints not seen before (and the robot row, since the robot moved).
+// Viewpoint-viewpoint lengths are computed once per pair and mirrored, so L is exactly symmetric.
+// Thread-safety: none.
+
+#include <cstdint>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "stem/core/pose.h"
+#include "stem/map/occupancy_grid.h"
+#include "stem/motion/astar.h"
+#include "stem/route/cost_matrix.h"
+
+namespace stem::route {
+
+struct TravelTimeConfig {
+  double max_speed_m_s = 0.5;         ///< v_max (paper's table), > 0
+  double max_yaw_rate_rad_s = 0.7;    ///< omega_max (paper's table), > 0
+  /// FUEL's velocity-direction term on edges leaving the robot: + w_dir * angle(v, p_j - p_0) when
+  /// |v| > 1e-3 m/s. Off by default (the paper's equation has no such term).
+  bool velocity_direction_term = false;
+  double direction_weight_s_per_rad = 1.5;  ///< w_dir, >= 0
+  /// Length assigned to pairs without a path (FUEL: 1000 m), > 0.
+  double unreachable_length_m = 1000.0;
+  /// Path search for lengths: unknown space optimistic, as FUEL's tour costs.
+  motion::AStarConfig astar = [] {
+    motion::AStarConfig c;
+    c.unknown = motion::UnknownPolicy::kOptimistic;
+    c.max_expansions = 100000;
+    return c;
+  }();
+
+  /// Throws stem::Error naming TravelTimeConfig.<field>.
+  void validate() const;
+};
+
+/// A node of the matrix: a viewpoint with a stable id (e.g. frontier::Viewpoint::id).
+struct TravelNode {
+  std::int64_t id = -1;
+  Vec3 position_W = Vec3::Zero();
+  double yaw_rad = 0.0;
+};
+
+class TravelTimeMatrix {
+ public:
+  explicit TravelTimeMatrix(const TravelTimeConfig& config = {});
+  const TravelTimeConfig& config() const { return config_; }
+
+  /// Travel time of one edge [s]: max(length / v_max, wrapped |dyaw| / omega_max).
+  double travelTime(double length_m, double yaw_from_rad, double yaw_to_rad) const;
+
+  /// Rebuilds the matrix for the robot state and the viewpoints (ids unique, positions and yaws
+  /// finite; otherwise stem::Error naming the node). Cached lengths of known id pairs are reused.
+  /// C(0, j) includes the velocity term when enabled; C(i, 0) = the plain time back to the robot;
+  /// C(i, i) = 0. Unreachable pairs get unreachable_length_m.
+  void update(const OccupancyGrid& grid, const Pose& robot, std::span<const TravelNode> viewpoints,
+              const Vec3& robot_velocity_W = Vec3::Zero());
+  /// Drops every cached length (e.g. after large map changes).
+  void clearCache();
+
+  /// (n + 1) x (n + 1) travel times [s] of the last update (row = from).
+  const CostMatrix& costs() const { return costs_; }
+  /// Path length L(i, j) [m] of the last update (node indices as in costs()).
+  double pathLength(int from, int to) const;
+  /// False when no path was found for (i, j) (its length is unreachable_length_m).
+  bool reachable(int from, int to) const;
+  /// Path searches run by the last update (robot row + new viewpoint pairs).
+  int lastComputedPaths() const { return last_computed_; }
+
+ private:
+  double computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b, bool& ok);
+
+  TravelTimeConfig config_;
+  motion::GridAStar astar_;
+  std::vector<std::int64_t> ids_;   ///< node ids of the last update (index 0 = robot, id -1)
+  std::vector<double> lengths_;     ///< (n + 1)^2 row-major path lengths
+  std::vector<std::uint8_t> ok_;    ///< (n + 1)^2 reachability
+  CostMatrix costs_;
+  int last_computed_ = 0;
+};
+
+}  // namespace stem::route

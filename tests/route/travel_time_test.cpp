@@ -1,0 +1,143 @@
+#include "stem/route/travel_time.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/core/random.h"
+
+namespace stem::route {
+namespace {
+
+/// 4 x 4 x 1 m free map with a wall across x = 2 m (open for y > 3 m).
+OccupancyGrid wallGrid() {
+  OccupancyConfig c;
+  c.inflation_radius_m = 0.1;
+  OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(4, 4, 1)}, {Vec3(0, 0, 0), Vec3(4, 4, 1)});
+  const Index3 d = grid.geometry().dims();
+  for (int x = 0; x < d.x(); ++x)
+    for (int y = 0; y < d.y(); ++y)
+      for (int z = 0; z < d.z(); ++z)
+        grid.setState(Index3(x, y, z), x == 20 && y < 30 ? VoxelState::kOccupied : VoxelState::kFree);
+  return grid;
+}
+
+std::vector<TravelNode> randomNodes(Random& rng, int n, std::int64_t first_id) {
+  std::vector<TravelNode> out;
+  for (int k = 0; k < n; ++k) {
+    Vec3 p(rng.uniform(0.3, 3.7), rng.uniform(0.3, 3.7), rng.uniform(0.3, 0.7));
+    if (std::abs(p.x() - 2.05) < 0.3) p.x() += 0.6;
+    out.push_back({first_id + k, p, rng.uniform(-kPi, kPi)});
+  }
+  return out;
+}
+
+TEST(TravelTimeMatrix, CostIsMaxOfTranslationAndWrappedYaw) {
+  TravelTimeMatrix m;
+  EXPECT_DOUBLE_EQ(m.travelTime(1.0, 0.0, 0.0), 2.0);           // 1 m / 0.5 m/s
+  EXPECT_DOUBLE_EQ(m.travelTime(0.1, 0.0, 1.4), 2.0);           // 1.4 rad / 0.7 rad/s
+  // Wrap-around: 3.0 and -3.0 rad are 2 pi - 6 = 0.283 rad apart, not 6 rad.
+  EXPECT_NEAR(m.travelTime(0.0, 3.0, -3.0), (2 * kPi - 6.0) / 0.7, 1e-12);
+  EXPECT_NEAR(m.travelTime(0.0, -kPi + 0.1, kPi - 0.1), 0.2 / 0.7, 1e-12);
+}
+
+TEST(TravelTimeMatrix, SymmetricLengthsDetoursAndYawWrap) {
+  const OccupancyGrid grid = wallGrid();
+  Random rng(5);
+  const std::vector<TravelNode> nodes = randomNodes(rng, 12, 100);
+  TravelTimeMatrix m;
+  const Pose robot{Vec3(0.5, 0.5, 0.5), 3.1};
+  m.update(grid, robot, nodes);
+  const CostMatrix& c = m.costs();
+  ASSERT_EQ(c.size(), 13);
+  EXPECT_NO_THROW(c.validate());
+  for (int i = 0; i < 13; ++i) {
+    EXPECT_EQ(c(i, i), 0.0);
+    for (int j = 0; j < 13; ++j) {
+      EXPECT_EQ(m.pathLength(i, j), m.pathLength(j, i));
+      EXPECT_TRUE(m.reachable(i, j));
+      if (i == j) continue;
+      const Vec3 pi = i == 0 ? robot.position_W : nodes[i - 1].position_W;
+      const Vec3 pj = j == 0 ? robot.position_W : nodes[j - 1].position_W;
+      EXPECT_GE(m.pathLength(i, j), (pi - pj).norm() - 1e-9);
+      // Crossing the wall needs a detour around its end at y = 3 m.
+      if ((pi.x() - 2.05) * (pj.x() - 2.05) < 0 && pi.y() < 2.5 && pj.y() < 2.5) {
+        EXPECT_GT(m.pathLength(i, j), (pi - pj).norm() + 0.5);
+      }
+      const double yi = i == 0 ? robot.yaw_rad : nodes[i - 1].yaw_rad;
+      const double yj = j == 0 ? robot.yaw_rad : nodes[j - 1].yaw_rad;
+      const double expected = std::max(m.pathLength(i, j) / 0.5, angleDistance(yi, yj) / 0.7);
+      EXPECT_NEAR(c(i, j), expected, 1e-12);
+      EXPECT_LE(angleDistance(yi, yj), kPi);
+    }
+  }
+  EXPECT_TRUE(c.isSymmetric(1e-12));  // no velocity term: fully symmetric
+}
+
+TEST(TravelTimeMatrix, IncrementalRowsAndColumnsEqualFullRecomputation) {
+  const OccupancyGrid grid = wallGrid();
+  Random rng(9);
+  std::vector<TravelNode> nodes = randomNodes(rng, 10, 0);
+  TravelTimeMatrix incremental;
+  Pose robot{Vec3(0.5, 0.5, 0.5), 0.0};
+  incremental.update(grid, robot, nodes);
+  EXPECT_EQ(incremental.lastComputedPaths(), 10 + 45);
+  // Remove three, add four, reorder; robot moves.
+  nodes.erase(nodes.begin() + 2, nodes.begin() + 5);
+  const std::vector<TravelNode> extra = randomNodes(rng, 4, 50);
+  nodes.insert(nodes.begin() + 1, extra.begin(), extra.end());
+  std::swap(nodes[0], nodes.back());
+  robot.position_W = Vec3(3.2, 3.5, 0.5);
+  incremental.update(grid, robot, nodes);
+  const int n = static_cast<int>(nodes.size());
+  EXPECT_EQ(incremental.lastComputedPaths(), n + (4 * (n - 4) + 6));  // robot row + new pairs
+  TravelTimeMatrix full;
+  full.update(grid, robot, nodes);
+  ASSERT_EQ(incremental.costs().size(), full.costs().size());
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      EXPECT_EQ(incremental.costs()(i, j), full.costs()(i, j)) << i << " " << j;
+      EXPECT_EQ(incremental.pathLength(i, j), full.pathLength(i, j));
+    }
+  incremental.update(grid, robot, nodes);
+  EXPECT_EQ(incremental.lastComputedPaths(), n);  // nothing new: robot row only
+}
+
+TEST(TravelTimeMatrix, VelocityTermUnreachableAndBadInput) {
+  OccupancyGrid grid = wallGrid();
+  TravelTimeConfig config;
+  config.velocity_direction_term = true;
+  TravelTimeMatrix m(config);
+  const Pose robot{Vec3(0.5, 0.5, 0.5), 0.0};
+  std::vector<TravelNode> nodes{{1, Vec3(1.5, 0.5, 0.5), 0.0}, {2, Vec3(0.5, 1.5, 0.5), 0.0}};
+  m.update(grid, robot, nodes, Vec3(1.0, 0.0, 0.0));
+  EXPECT_NEAR(m.costs()(0, 1), 2.0, 1e-9);                    // along the velocity
+  EXPECT_NEAR(m.costs()(0, 2), 2.0 + 1.5 * kPi / 2, 1e-9);    // 90 deg off the velocity
+  EXPECT_NEAR(m.costs()(2, 0), 2.0, 1e-9);                    // no term towards the robot
+  // A viewpoint inside the wall is unreachable.
+  nodes.push_back({3, Vec3(2.05, 1.0, 0.5), 0.0});
+  m.update(grid, robot, nodes);
+  EXPECT_FALSE(m.reachable(0, 3));
+  EXPECT_EQ(m.pathLength(1, 3), config.unreachable_length_m);
+  EXPECT_NEAR(m.costs()(1, 3), 1000.0 / 0.5, 1e-9);
+  EXPECT_NO_THROW(m.costs().validate());
+  // Empty viewpoint list: 1 x 1 matrix.
+  m.update(grid, robot, {});
+  EXPECT_EQ(m.costs().size(), 1);
+  // Bad input.
+  TravelTimeConfig bad;
+  bad.max_speed_m_s = 0;
+  EXPECT_THROW(TravelTimeMatrix{bad}, Error);
+  bad = {};
+  bad.max_yaw_rate_rad_s = 0;
+  EXPECT_THROW(TravelTimeMatrix{bad}, Error);
+  std::vector<TravelNode> dup{{7, Vec3(1, 1, 0.5), 0}, {7, Vec3(1, 2, 0.5), 0}};
+  EXPECT_THROW(m.update(grid, robot, dup), Error);
+  std::vector<TravelNode> nan{{7, Vec3(std::nan(""), 1, 0.5), 0}};
+  EXPECT_THROW(m.update(grid, robot, nan), Error);
+  EXPECT_THROW(m.pathLength(0, 5), Error);
+}
+
+}  // namespace
+}  // namespace stem::route

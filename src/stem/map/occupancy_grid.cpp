@@ -267,6 +267,8 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   column_x_.clear();
   for (int u = 0; u < width; ++u) column_x_.push_back((u - intrinsics.cx) / intrinsics.fx);
   const double max_len_sq = max_len * max_len;
+  VoxelAddress last_end_address = -1;  // end voxel of the previous used pixel and its hit flag
+  bool last_end_hit = false;
   for (int v = margin; v < height - margin; v += skip) {
     const float* row = pixels + static_cast<std::size_t>(v) * width;
     const double y = (v - intrinsics.cy) / intrinsics.fy;
@@ -307,8 +309,14 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
         hit = false;
       }
       ++stats_.pixels_used;
-      const Index3 end_index = end_g.array().floor().cast<int>();
+      // end_g lies in grid_box (all coordinates > 0), so truncation is floor.
+      const Index3 end_index(static_cast<int>(end_g.x()), static_cast<int>(end_g.y()),
+                             static_cast<int>(end_g.z()));
       const VoxelAddress end_address = addressOf(end_index);
+      // Neighbouring pixels often end in the same voxel: nothing new unless a hit upgrades it.
+      if (deduplicate && end_address == last_end_address && (last_end_hit || !hit)) continue;
+      last_end_address = end_address;
+      last_end_hit = hit;  // conservative: an earlier hit of this voxel may be missed here
       touch(end_address, hit);
       std::uint32_t& end_stamp = stamp_[static_cast<std::size_t>(end_address)];
       if (deduplicate && (end_stamp & kStampCast))

@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,14 @@ std::vector<Pose> recordFlight(const sim::Scene& scene, std::uint64_t seed) {
   return poses;
 }
 
+/// Thread CPU time [s]: per-iteration quantiles on this shared 2-core machine would otherwise
+/// measure preemption (wall-clock p95 shows 4-8 ms scheduler slices when the load is high).
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Samples {
   std::vector<double> ms;
   void add(double v) { ms.push_back(v); }
@@ -122,7 +131,7 @@ void BM_FlightGain(benchmark::State& state, const std::string& scene_name,
     PriorityMask mask;
     PriorityCloud cloud;
     std::vector<VoxelAddress> local;
-    Samples update, diffuse, evaluate;
+    Samples update, diffuse, evaluate, wall;
     std::vector<double> frontier_counts;
     double iteration_seconds = 0.0;
     std::int64_t viewpoints = 0, nodes = 0, diffused = 0;
@@ -136,8 +145,10 @@ void BM_FlightGain(benchmark::State& state, const std::string& scene_name,
       frontiers.update(grid, box);
 
       Stopwatch watch;
+      const double cpu0 = threadCpuSeconds();
       semantic.update(priorities, grid, frontiers, pose.position_W);
-      const double t = watch.elapsedSeconds();
+      const double t = threadCpuSeconds() - cpu0;
+      wall.add(watch.elapsedMs());
       iteration_seconds += t;
       update.add(1e3 * t);
       viewpoints += semantic.lastStats().viewpoints_evaluated;
@@ -153,21 +164,22 @@ void BM_FlightGain(benchmark::State& state, const std::string& scene_name,
         for (VoxelAddress a : c.voxels)
           if (region.contains(g.addressToIndex(a))) local.push_back(a);
       }
-      Stopwatch wd;
+      const double cpu1 = threadCpuSeconds();
       full_diffusion.diffuse(priorities, local);
-      diffuse.add(1e3 * wd.elapsedSeconds());
-      Stopwatch we;
+      diffuse.add(1e3 * (threadCpuSeconds() - cpu1));
+      const double cpu2 = threadCpuSeconds();
       double sum = 0.0;
       for (const frontier::FrontierCluster& c : frontiers.clusters())
         for (const frontier::Viewpoint& v : c.viewpoints)
           sum += evaluator.gain(v.covered, full_diffusion);
       benchmark::DoNotOptimize(sum);
-      evaluate.add(1e3 * we.elapsedSeconds());
+      evaluate.add(1e3 * (threadCpuSeconds() - cpu2));
     }
     state.SetIterationTime(iteration_seconds / static_cast<double>(flight.size()));
     report(state, "update", update);
     report(state, "diffuse", diffuse);
     report(state, "evaluate", evaluate);
+    state.counters["update_wall_med_ms"] = wall.median();
     const std::size_t third = flight.size() / 3;
     Samples first, last;
     for (std::size_t k = 0; k < flight.size(); ++k) {

@@ -257,6 +257,23 @@ TEST(DepthIntegration, LogOddsClampingAndThresholdsWithoutFirstTouchRule) {
   EXPECT_EQ(probe.grid.explorationCounts().occupied, 1);  // the voxel at 2.5 m
 }
 
+TEST(DepthIntegration, StemOriginalPresetMakesObstaclesSticky) {
+  // stem_original.md 1.4: with p_miss 0.48 and p_max 0.99 an occupied voxel needs 47 misses.
+  OccupancyConfig config = OccupancyConfig::stemOriginal();
+  config.pixel_skip = 1;
+  config.border_margin_px = 0;
+  PixelProbe probe(config);
+  const Vec3 target(-0.45, 0.05, 1.05);
+  for (int k = 0; k < 10; ++k) probe.shoot(2.0f);
+  EXPECT_FLOAT_EQ(probe.grid.logOddsAt(probe.grid.geometry().indexToAddress(
+                      probe.grid.geometry().positionToIndex(target))),
+                  config.logOddsMax());
+  for (int k = 0; k < 46; ++k) probe.shoot(2.5f);
+  EXPECT_TRUE(probe.grid.isOccupied(target));
+  probe.shoot(2.5f);
+  EXPECT_TRUE(probe.grid.isFree(target));
+}
+
 TEST(DepthIntegration, FirstTouchRuleClassifiesAfterOneObservation) {
   PixelProbe probe(probeConfig());
   probe.shoot(2.0f);

@@ -24,6 +24,12 @@ RouteResult WmlpLnsSolver::solve(const RouteProblem& problem, const StopConditio
   LocalSearchOptions options;
   options.or_opt = config_.use_or_opt;
   options.swap = config_.use_swap;
+  std::vector<std::vector<int>> neighbours;
+  if (config_.neighbours > 0) {
+    neighbours = instance.nearestNeighbours(config_.neighbours);
+    options.neighbours = &neighbours;
+    options.full_two_opt = true;
+  }
 
   const int customers = problem.numNodes() - 1;
   std::vector<int> all(static_cast<std::size_t>(customers));

@@ -45,7 +45,7 @@ class Descent {
   Move bestTwoOpt() const {
     Move best;
     const int last = state_.lastMovable();
-    if (options_.neighbours == nullptr) {
+    if (options_.neighbours == nullptr || options_.full_two_opt) {
       for (int i = 1; i < last; ++i) {
         for (int j = i + 1; j <= last; ++j) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
       }

@@ -12,8 +12,10 @@ struct LocalSearchOptions {
   bool or_opt = true;  ///< blocks of 1..3 nodes, both orientations
   bool swap = true;    ///< exchange two nodes
   /// Candidate lists (SearchInstance::nearestNeighbours); nullptr = full neighbourhoods.
-  /// Restricts 2-opt and or-opt to moves that create an arc to a candidate neighbour.
+  /// Restricts or-opt (and 2-opt unless full_two_opt) to moves that create an arc to a candidate
+  /// neighbour.
   const std::vector<std::vector<int>>* neighbours = nullptr;
+  bool full_two_opt = false;
 };
 
 /// True when `candidate` is better than `reference` by more than rounding noise.

@@ -52,6 +52,7 @@ void StopCondition::validate() const {
 void LnsConfig::validate() const {
   checkField(max_destroy_fraction > 0.0 && max_destroy_fraction <= 1.0, "LnsConfig",
              "max_destroy_fraction", max_destroy_fraction, "must be in (0, 1]");
+  checkField(neighbours >= 0, "LnsConfig", "neighbours", neighbours, "must be >= 0 (0 = all)");
   checkField(max_destroy_count >= 0, "LnsConfig", "max_destroy_count", max_destroy_count,
              "must be >= 0 (0 = no bound)");
   checkField(insertion_noise >= 0.0 && insertion_noise < 1.0, "LnsConfig", "insertion_noise",

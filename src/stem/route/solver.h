@@ -89,6 +89,9 @@ struct LnsConfig {
   /// swap when enabled (the paper used 2-opt only).
   bool use_or_opt = true;
   bool use_swap = true;
+  /// Or-opt only tries insertion next to one of this many nearest neighbours of the block's ends
+  /// (long moves are the destroy / repair's job); 0 = every position. 2-opt and swap stay full.
+  int neighbours = 12;
   /// Record-to-record acceptance: a repaired tour becomes the current one when its objective is
   /// below best * (1 + acceptance_threshold); 0 = only improving tours (the paper).
   double acceptance_threshold = 0.01;

@@ -1,0 +1,161 @@
+// bench_route: speed and quality of the route solvers.
+//  * BM_Planner/<solver>/<N>: WMLP on random planner-like instances, N viewpoints + the start
+//    (positions in a 30 x 30 x 4 m box with a yaw each; travel time = max(distance / 1 m/s,
+//    |yaw change| / 1 rad/s), the paper's cost without obstacles; weights = gains in [1, 100)).
+//    Wall time of one solve at the default budget (100 rounds); counters: objective, and gap_pct
+//    to the best objective found by LNS in 1 s.
+//  * BM_PlannerAnytime/<N>: time for LNS to come within 1% of the best value it finds in 1 s
+//    (median over 5 instances), counter t1pct_ms.
+//  * BM_LiteratureMlp/<instance>, BM_LiteratureTsp/<instance>: closed MLP by LNS in 2 s and TSP by
+//    the TSP solver in 1 s on the 22 TSPLIB instances of ../shared/reference/mlp_tsp.md; counters
+//    gap_pct to the literature value and t_best_ms (time of the last improvement).
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "stem/core/random.h"
+#include "stem/route/solver.h"
+#include "stem/route/tsplib.h"
+
+namespace {
+
+using namespace stem::route;
+
+RouteProblem plannerInstance(int viewpoints, std::uint64_t seed) {
+  stem::Random rng(seed);
+  const int n = viewpoints + 1;
+  std::vector<std::array<double, 4>> pose(static_cast<std::size_t>(n));
+  for (auto& p : pose) {
+    p = {rng.uniform(0, 30), rng.uniform(0, 30), rng.uniform(0.5, 4.5), rng.uniform(-M_PI, M_PI)};
+  }
+  CostMatrix c(n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      const auto& a = pose[static_cast<std::size_t>(i)];
+      const auto& b = pose[static_cast<std::size_t>(j)];
+      const double distance = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                                        (a[2] - b[2]) * (a[2] - b[2]));
+      const double yaw = std::abs(std::remainder(a[3] - b[3], 2.0 * M_PI));
+      c(i, j) = std::max(distance / 1.0, yaw / 1.0);
+    }
+  }
+  std::vector<double> w(static_cast<std::size_t>(n), 0.0);
+  for (int i = 1; i < n; ++i) w[static_cast<std::size_t>(i)] = rng.uniform(1, 100);
+  return RouteProblem{c, w, Objective::kWmlp};
+}
+
+StopCondition timeLimit(double ms) {
+  StopCondition stop;
+  stop.max_rounds = std::numeric_limits<int>::max();
+  stop.time_limit_ms = ms;
+  return stop;
+}
+
+double referenceBest(int viewpoints, std::uint64_t seed) {
+  static std::map<std::pair<int, std::uint64_t>, double> cache;
+  const auto key = std::make_pair(viewpoints, seed);
+  if (!cache.count(key)) {
+    cache[key] = makeRouteSolver(SolverType::kLns)->solve(plannerInstance(viewpoints, seed), timeLimit(1000), 1).objective;
+  }
+  return cache[key];
+}
+
+void BM_Planner(benchmark::State& state, SolverType type) {
+  const int n = static_cast<int>(state.range(0));
+  const RouteProblem problem = plannerInstance(n, 100);
+  const auto solver = makeRouteSolver(type);
+  RouteResult result;
+  for (auto _ : state) {
+    result = solver->solve(problem, StopCondition{}, 1);
+    benchmark::DoNotOptimize(result.objective);
+  }
+  state.counters["objective"] = result.objective;
+  state.counters["gap_pct"] = 100.0 * (result.objective / referenceBest(n, 100) - 1.0);
+}
+
+void BM_PlannerAnytime(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::vector<double> times;
+  for (auto _ : state) {
+    times.clear();
+    for (std::uint64_t instance = 0; instance < 5; ++instance) {
+      const RouteProblem problem = plannerInstance(n, 200 + instance);
+      const RouteResult result = makeRouteSolver(SolverType::kLns)->solve(problem, timeLimit(1000), 1);
+      double t = result.time_ms;
+      for (const auto& improvement : result.history) {
+        if (improvement.objective <= 1.01 * result.objective) {
+          t = improvement.time_ms;
+          break;
+        }
+      }
+      times.push_back(t);
+    }
+  }
+  std::sort(times.begin(), times.end());
+  state.counters["t1pct_ms"] = times[times.size() / 2];
+  state.counters["t1pct_max_ms"] = times.back();
+}
+
+struct Literature {
+  const char* name;
+  double closed_mlp;
+  double tsp;
+};
+
+constexpr Literature kLiterature[] = {
+    {"dantzig42", 12528, 699},    {"swiss42", 22327, 1273},    {"att48", 209320, 10628},
+    {"gr48", 102378, 5046},       {"hk48", 247926, 11461},     {"eil51", 10178, 426},
+    {"berlin52", 143721, 7542},   {"brazil58", 512361, 25395}, {"st70", 20557, 675},
+    {"eil76", 17976, 538},        {"pr76", 3455242, 108159},   {"gr96", 2097170, 55209},
+    {"rat99", 57986, 1211},       {"kroA100", 983128, 21282},  {"kroB100", 986008, 22141},
+    {"kroC100", 961324, 20749},   {"kroD100", 976965, 21294},  {"kroE100", 971266, 22068},
+    {"rd100", 340047, 7910},      {"eil101", 27513, 629},      {"lin105", 603910, 14379},
+    {"pr107", 2026626, 44303}};
+
+void BM_Literature(benchmark::State& state, Literature instance, bool mlp) {
+  const TsplibInstance file =
+      readTsplib(std::string(STEM_SOURCE_DIR) + "/tests/data/tsplib/" + instance.name + ".tsp");
+  const RouteProblem problem{file.costs, {}, mlp ? Objective::kMlpClosed : Objective::kTspClosed};
+  const auto solver = makeRouteSolver(mlp ? SolverType::kLns : SolverType::kTsp);
+  // A different seed per repetition (--benchmark_repetitions), the same sequence on every run.
+  static std::map<std::string, std::uint64_t> runs;
+  const std::uint64_t seed = 1 + runs[std::string(instance.name) + (mlp ? "/mlp" : "/tsp")]++;
+  RouteResult result;
+  for (auto _ : state) {
+    result = solver->solve(problem, timeLimit(mlp ? 2000 : 1000), seed);
+  }
+  const double reference = mlp ? instance.closed_mlp : instance.tsp;
+  state.counters["objective"] = result.objective;
+  state.counters["gap_pct"] = 100.0 * (result.objective / reference - 1.0);
+  state.counters["t_best_ms"] = result.history.back().time_ms;
+}
+
+const int kRegistered = [] {
+  for (SolverType type : {SolverType::kLns, SolverType::kTsp, SolverType::kGreedyWeight}) {
+    benchmark::RegisterBenchmark(("BM_Planner/" + std::string(toString(type))).c_str(), BM_Planner, type)
+        ->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RegisterBenchmark("BM_PlannerAnytime", BM_PlannerAnytime)
+      ->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Iterations(1)->Unit(benchmark::kMillisecond);
+  for (const Literature& instance : kLiterature) {
+    benchmark::RegisterBenchmark(("BM_LiteratureMlp/" + std::string(instance.name)).c_str(),
+                                 BM_Literature, instance, true)
+        ->Iterations(1)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("BM_LiteratureTsp/" + std::string(instance.name)).c_str(),
+                                 BM_Literature, instance, false)
+        ->Iterations(1)->Unit(benchmark::kMillisecond);
+  }
+  return 0;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,6 +1,7 @@
 // `stem priorities`: offline priority inference (semantics/priority_inference.h). Embeds the
 // contextual target phrase and every label with GloVe or BERT, scales the cosine similarities to
-// integer priorities and prints / writes the PriorityTable YAML (usable by `stem run --priorities`).
+// integer priorities and prints / writes the PriorityTable YAML (usable by `stem run
+// --priorities`).
 
 #include <algorithm>
 #include <cmath>
@@ -38,14 +39,16 @@ struct PrioritiesOptions {
 std::unique_ptr<TextEncoder> makeEncoder(const PrioritiesOptions& o) {
   if (o.encoder == "bert") {
     if (o.model.empty()) {
-      fail("--model DIR is required with --encoder bert (a directory with config.json, vocab.txt "
-           "and model.safetensors, e.g. bert-large-uncased)");
+      fail(
+          "--model DIR is required with --encoder bert (a directory with config.json, vocab.txt "
+          "and model.safetensors, e.g. bert-large-uncased)");
     }
     return std::make_unique<BertEncoder>(BertEncoder::loadDirectory(o.model));
   }
   if (o.encoder == "glove") {
     if (!o.model.empty()) {
-      if (o.model.ends_with(".json")) return std::make_unique<GloveEncoder>(GloveEncoder::loadJson(o.model));
+      if (o.model.ends_with(".json"))
+        return std::make_unique<GloveEncoder>(GloveEncoder::loadJson(o.model));
       return std::make_unique<GloveEncoder>(GloveEncoder::open(o.model));
     }
     bool converted = false;
@@ -61,7 +64,8 @@ std::unique_ptr<TextEncoder> makeEncoder(const PrioritiesOptions& o) {
 }
 
 int run(const PrioritiesOptions& o) {
-  const LabelSet labels = o.labels_file.empty() ? LabelSet::defaults() : loadLabelFile(o.labels_file);
+  const LabelSet labels =
+      o.labels_file.empty() ? LabelSet::defaults() : loadLabelFile(o.labels_file);
   PriorityInferenceConfig config;
   config.target = o.target;
   config.context = o.context;
@@ -102,7 +106,8 @@ int run(const PrioritiesOptions& o) {
   }
   std::size_t width = 5;
   for (const auto& n : labels.names()) width = std::max(width, n.size());
-  std::cout << "\n" << std::left << std::setw(static_cast<int>(width) + 2) << "label"
+  std::cout << "\n"
+            << std::left << std::setw(static_cast<int>(width) + 2) << "label"
             << "priority  similarity";
   if (reference) std::cout << "  " << o.compare;
   std::cout << "\n";
@@ -172,7 +177,8 @@ const CommandRegistration registration{Command{
       sub.add_option("--labels", o->labels_file,
                      "Label file, one label per line (default: the 23 built-in labels)");
       sub.add_option("--target", o->target, "Target label")->capture_default_str();
-      sub.add_option("--context", o->context, "Context appended to the target, e.g. \"in earthquake\"");
+      sub.add_option("--context", o->context,
+                     "Context appended to the target, e.g. \"in earthquake\"");
       sub.add_option("--encoder", o->encoder, "glove or bert")
           ->check(CLI::IsMember({"glove", "bert"}))
           ->capture_default_str();
@@ -181,8 +187,9 @@ const CommandRegistration registration{Command{
                      "package .json or converted .bin (default: the cache of install-deps.sh)");
       sub.add_option("--p-max", o->p_max, "Highest priority (>= 2)")->capture_default_str();
       sub.add_option("--out", o->out, "Write the PriorityTable YAML to this file");
-      sub.add_option("--compare", o->compare,
-                     "Compare with a built-in table (earthquake, cave, handcrafted) or a YAML file");
+      sub.add_option(
+          "--compare", o->compare,
+          "Compare with a built-in table (earthquake, cave, handcrafted) or a YAML file");
       return [o] { return run(*o); };
     }}};
 

@@ -3,11 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 
 #include "stem/semantics/safetensors.h"
 #include "test_util.h"
@@ -15,8 +14,8 @@
 namespace stem {
 namespace {
 
-using ::testing::HasSubstr;
 using test::errorOf;
+using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
 const std::string kTinyBert = test::semanticsData("tiny_bert");
@@ -45,7 +44,8 @@ void rewriteSafetensors(const std::string& path,
   const auto bytes = test::readBytes(path);
   std::uint64_t n = 0;
   for (int i = 7; i >= 0; --i) n = (n << 8) | bytes[static_cast<std::size_t>(i)];
-  const auto header = nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<long>(n));
+  const auto header =
+      nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<long>(n));
   const std::size_t data_start = 8 + n;
   nlohmann::json out_header = nlohmann::json::object();
   std::vector<std::uint8_t> data;
@@ -59,7 +59,8 @@ void rewriteSafetensors(const std::string& path,
         data.push_back(bytes[k + 2]);
         data.push_back(bytes[k + 3]);
       } else {
-        data.insert(data.end(), bytes.begin() + static_cast<long>(k), bytes.begin() + static_cast<long>(k) + 4);
+        data.insert(data.end(), bytes.begin() + static_cast<long>(k),
+                    bytes.begin() + static_cast<long>(k) + 4);
       }
     }
     out_header[rename(name)] = {{"dtype", to_bf16 ? "BF16" : "F32"},
@@ -77,7 +78,8 @@ void rewriteSafetensors(const std::string& path,
 double maxAbsDiff(const RowMatrixXf& actual, const nlohmann::json& expected) {
   double worst = 0;
   EXPECT_EQ(actual.rows(), static_cast<Eigen::Index>(expected.size()));
-  for (Eigen::Index r = 0; r < actual.rows() && r < static_cast<Eigen::Index>(expected.size()); ++r) {
+  for (Eigen::Index r = 0; r < actual.rows() && r < static_cast<Eigen::Index>(expected.size());
+       ++r) {
     EXPECT_EQ(actual.cols(), static_cast<Eigen::Index>(expected[r].size()));
     for (Eigen::Index c = 0; c < actual.cols(); ++c) {
       worst = std::max(worst, std::abs(actual(r, c) - expected[r][c].get<double>()));
@@ -140,7 +142,8 @@ TEST(BertEncoder, AcceptsUnprefixedNamesGammaBetaAndBf16) {
   const auto c = expectedCases()[0];
   EXPECT_LT(maxAbsDiff(renamed.forward(c["ids"].get<std::vector<int>>()), c["last_hidden"]), 1e-4);
 
-  rewriteSafetensors(dir + "/model.safetensors", [](const std::string& n) { return n; }, true);
+  rewriteSafetensors(
+      dir + "/model.safetensors", [](const std::string& n) { return n; }, true);
   const BertEncoder bf16 = BertEncoder::loadDirectory(dir);
   // BF16 keeps 8 mantissa bits: close to, but not equal to, the F32 reference.
   const double diff = maxAbsDiff(bf16.forward(c["ids"].get<std::vector<int>>()), c["last_hidden"]);
@@ -201,9 +204,11 @@ TEST(BertEncoder, BadModelDirectoriesGiveClearErrors) {
     config["num_hidden_layers"] = 2;
     config["hidden_act"] = "swish";
     test::writeText(dir + "/config.json", config.dump());
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }), HasSubstr("hidden_act = 'swish'"));
+    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+                HasSubstr("hidden_act = 'swish'"));
     test::writeText(dir + "/config.json", "{\"hidden_size\": ");
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }), HasSubstr("config.json: not valid JSON"));
+    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+                HasSubstr("config.json: not valid JSON"));
   }
   {
     // A vocabulary larger than the embedding table does not fit the model.

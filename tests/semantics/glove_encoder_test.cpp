@@ -12,9 +12,9 @@
 namespace stem {
 namespace {
 
+using test::errorOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-using test::errorOf;
 namespace fs = std::filesystem;
 
 const std::string kTinyJson = test::semanticsData("glove_tiny.json");
@@ -43,8 +43,8 @@ TEST(GloveEncoder, ConvertedBinaryEqualsJson) {
   EXPECT_EQ(stats.dimensions, 4);
   const GloveEncoder mapped = GloveEncoder::open(binary);
   const GloveEncoder parsed = GloveEncoder::loadJson(kTinyJson);
-  for (const char* word : {"the", "in", "human", "earthquake", "dog", "blood", "ball", "helmet",
-                           "rubble", "cafe"}) {
+  for (const char* word :
+       {"the", "in", "human", "earthquake", "dog", "blood", "ball", "helmet", "rubble", "cafe"}) {
     const auto a = mapped.vector(word);
     const auto b = parsed.vector(word);
     ASSERT_EQ(a.size(), 4u) << word;
@@ -76,8 +76,9 @@ TEST(GloveEncoder, PhrasesWithoutKnownWordsAreErrors) {
   const GloveEncoder glove = GloveEncoder::loadJson(kTinyJson);
   EXPECT_THAT(errorOf([&] { glove.embed(""); }), HasSubstr("phrase '' has no words"));
   EXPECT_THAT(errorOf([&] { glove.embed(" ?! "); }), HasSubstr("has no words"));
-  EXPECT_THAT(errorOf([&] { glove.embed("zebra quagga"); }),
-              HasSubstr("phrase 'zebra quagga' has no word with a vector (unknown: zebra, quagga)"));
+  EXPECT_THAT(
+      errorOf([&] { glove.embed("zebra quagga"); }),
+      HasSubstr("phrase 'zebra quagga' has no word with a vector (unknown: zebra, quagga)"));
   EXPECT_THAT(errorOf([&] { glove.embed("the zebra"); }), HasSubstr("unknown: zebra"));
 }
 
@@ -92,7 +93,8 @@ TEST(GloveEncoder, MalformedFilesGiveClearErrors) {
               HasSubstr("vectors.b: 1 numbers, expected 2"));
   EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,2,3]}})"),
               HasSubstr("vectors have 3 numbers, expected dimensions = 2"));
-  EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,"x"]}})"), HasSubstr("vectors.a: expected numbers"));
+  EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,"x"]}})"),
+              HasSubstr("vectors.a: expected numbers"));
   EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,2]},"size":3})"),
               HasSubstr("'size' = 3 but 1 vectors"));
   EXPECT_THAT(convert(R"({"vectors":{"a":[1,2]}})"), HasSubstr("'dimensions' is missing"));
@@ -119,8 +121,9 @@ TEST(GloveEncoder, MalformedFilesGiveClearErrors) {
   EXPECT_EQ(rebuilt.size(), 10u);
   GloveEncoder::openCached(kTinyJson, binary, &converted);
   EXPECT_FALSE(converted);
-  EXPECT_THAT(errorOf([&] { GloveEncoder::openCached("/nonexistent/g.json", "/nonexistent/g.bin"); }),
-              HasSubstr("install-deps.sh"));
+  EXPECT_THAT(
+      errorOf([&] { GloveEncoder::openCached("/nonexistent/g.json", "/nonexistent/g.bin"); }),
+      HasSubstr("install-deps.sh"));
   fs::remove(json);
   fs::remove(binary);
 }

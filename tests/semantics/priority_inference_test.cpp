@@ -13,9 +13,9 @@
 namespace stem {
 namespace {
 
+using test::errorOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-using test::errorOf;
 
 // An encoder with fixed 2-d embeddings per phrase.
 class TableEncoder : public TextEncoder {
@@ -96,7 +96,8 @@ TEST(InferPriorities, ScalesCosineSimilarityToTheTarget) {
                            std::cos(80 * M_PI / 180), std::cos(45 * M_PI / 180)};
   const double lo = s[2], hi = s[0];
   std::vector<int> expected;
-  for (double v : s) expected.push_back(static_cast<int>(std::nearbyint(1 + 7 * (v - lo) / (hi - lo))));
+  for (double v : s)
+    expected.push_back(static_cast<int>(std::nearbyint(1 + 7 * (v - lo) / (hi - lo))));
   EXPECT_EQ(result.table.priority("human"), 8);  // target = p_max (not its own similarity)
   EXPECT_EQ(result.table.priority("dog"), expected[0]);
   EXPECT_EQ(result.table.priority("blood"), expected[1]);
@@ -112,19 +113,27 @@ TEST(InferPriorities, BadInputs) {
   const TableEncoder encoder({{"human", atAngle(0)}, {"dog", atAngle(10)}});
   PriorityInferenceConfig config;
   config.p_max = 1;
-  EXPECT_THAT(errorOf([&] { inferPriorities(encoder, LabelSet({"human", "dog"}), config); }),
+  EXPECT_THAT(errorOf([&] {
+                inferPriorities(encoder, LabelSet({"human", "dog"}), config);
+              }),
               HasSubstr("PriorityInferenceConfig.p_max = 1"));
   config.p_max = 8;
   config.target = "cat";
-  EXPECT_THAT(errorOf([&] { inferPriorities(encoder, LabelSet({"human", "dog"}), config); }),
+  EXPECT_THAT(errorOf([&] {
+                inferPriorities(encoder, LabelSet({"human", "dog"}), config);
+              }),
               HasSubstr("target = 'cat': not a label"));
   config.target = " ";
-  EXPECT_THAT(errorOf([&] { inferPriorities(encoder, LabelSet({"human", "dog"}), config); }),
+  EXPECT_THAT(errorOf([&] {
+                inferPriorities(encoder, LabelSet({"human", "dog"}), config);
+              }),
               HasSubstr("PriorityInferenceConfig.target"));
   config.target = "human";
   EXPECT_THAT(errorOf([&] { inferPriorities(encoder, LabelSet({"human"}), config); }),
               HasSubstr("no label besides the target"));
-  EXPECT_THAT(errorOf([&] { inferPriorities(encoder, LabelSet({"human", "dog", "zebra"}), config); }),
+  EXPECT_THAT(errorOf([&] {
+                inferPriorities(encoder, LabelSet({"human", "dog", "zebra"}), config);
+              }),
               HasSubstr("label 'zebra': TableEncoder: phrase 'zebra' unknown"));
   EXPECT_THAT(errorOf([] { LabelSet({"human", ""}); }), HasSubstr("empty label name"));
 }

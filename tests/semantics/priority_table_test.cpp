@@ -78,8 +78,7 @@ TEST(PriorityTable, ConstructorRejectsBadArguments) {
               HasSubstr("p_max = 0"));
   EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "human", 256); }),
               HasSubstr("p_max = 256"));
-  EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "cat", 8); }),
-              HasSubstr("'cat'"));
+  EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "cat", 8); }), HasSubstr("'cat'"));
   EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "human", 8, 9); }),
               HasSubstr("default_priority = 9"));
   // p_max = 1 is legal: every label then has priority 1.
@@ -135,8 +134,8 @@ TEST(PriorityTable, YamlDefaultsAndPartialTables) {
   EXPECT_EQ(table.pMax(), 8);
   EXPECT_EQ(table.priority("dog"), 7);
   EXPECT_EQ(table.priority("ball"), PriorityTable::kDefaultUnknownPriority);
-  const PriorityTable other = PriorityTable::loadString(
-      "p_max: 4\ndefault_priority: 2\ntarget: ball\n", "u.yaml", labels);
+  const PriorityTable other =
+      PriorityTable::loadString("p_max: 4\ndefault_priority: 2\ntarget: ball\n", "u.yaml", labels);
   EXPECT_EQ(other.priority("ball"), 4);
   EXPECT_EQ(other.priority("wall"), 2);
 }
@@ -150,10 +149,8 @@ TEST(PriorityTable, YamlErrorsNameFileAndKey) {
               HasSubstr("bad.yaml: priorities.cat: unknown label 'cat'"));
   EXPECT_THAT(load("target: human\npriorities:\n  dog: 9\n"),
               HasSubstr("bad.yaml: priorities.dog = 9"));
-  EXPECT_THAT(load("target: human\npriorities:\n  dog: 0\n"),
-              HasSubstr("priorities.dog = 0"));
-  EXPECT_THAT(load("target: human\npriorities:\n  dog: -3\n"),
-              HasSubstr("priorities.dog = -3"));
+  EXPECT_THAT(load("target: human\npriorities:\n  dog: 0\n"), HasSubstr("priorities.dog = 0"));
+  EXPECT_THAT(load("target: human\npriorities:\n  dog: -3\n"), HasSubstr("priorities.dog = -3"));
   EXPECT_THAT(load("target: human\npriorities:\n  dog: 2.5\n"),
               HasSubstr("bad.yaml: priorities.dog: expected an integer"));
   EXPECT_THAT(load("target: human\npriorities:\n  dog: high\n"),

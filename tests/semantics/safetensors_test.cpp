@@ -12,9 +12,9 @@
 namespace stem {
 namespace {
 
+using test::errorOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-using test::errorOf;
 
 // A safetensors image from a header text and a data section.
 std::vector<std::uint8_t> image(const std::string& header, const std::vector<std::uint8_t>& data,
@@ -48,12 +48,11 @@ TEST(Safetensors, ParsesF32F16Bf16AndMetadata) {
   const auto bf16 = u16Bytes({0x3f80, 0xc020, 0x4049, 0x0000});
   data.insert(data.end(), half.begin(), half.end());
   data.insert(data.end(), bf16.begin(), bf16.end());
-  const std::string header =
-      R"({"__metadata__":{"format":"pt"},)"
-      R"("a":{"dtype":"F32","shape":[2,3],"data_offsets":[0,24]},)"
-      R"("h":{"dtype":"F16","shape":[6],"data_offsets":[24,36]},)"
-      R"("b":{"dtype":"BF16","shape":[2,1,2],"data_offsets":[36,44]},)"
-      R"("empty":{"dtype":"F32","shape":[0,4],"data_offsets":[44,44]}})";
+  const std::string header = R"({"__metadata__":{"format":"pt"},)"
+                             R"("a":{"dtype":"F32","shape":[2,3],"data_offsets":[0,24]},)"
+                             R"("h":{"dtype":"F16","shape":[6],"data_offsets":[24,36]},)"
+                             R"("b":{"dtype":"BF16","shape":[2,1,2],"data_offsets":[36,44]},)"
+                             R"("empty":{"dtype":"F32","shape":[0,4],"data_offsets":[44,44]}})";
   const SafetensorsFile file = SafetensorsFile::parse(image(header, data), "m.safetensors");
   EXPECT_EQ(file.metadata().at("format"), "pt");
   EXPECT_EQ(file.entries().size(), 4u);
@@ -100,7 +99,8 @@ TEST(Safetensors, RejectsMalformedFiles) {
   // Truncated: data section shorter than the offsets say.
   auto truncated = image(good, data);
   truncated.resize(truncated.size() - 3);
-  EXPECT_THAT(parse(truncated), HasSubstr("tensor w: data_offsets [0, 16] outside the data section of 13 bytes"));
+  EXPECT_THAT(parse(truncated),
+              HasSubstr("tensor w: data_offsets [0, 16] outside the data section of 13 bytes"));
   EXPECT_THAT(parse(image("{not json", data)), HasSubstr("header is not valid JSON"));
   EXPECT_THAT(parse(image("[1,2]", data)), HasSubstr("header must be a JSON object"));
   EXPECT_THAT(parse(image(R"({"w":{"shape":[4],"data_offsets":[0,16]}})", data)),
@@ -126,13 +126,14 @@ TEST(Safetensors, RejectsMalformedFiles) {
 
 TEST(Safetensors, UnsupportedDtypesMissingTensorsAndShapes) {
   const auto data = f32Bytes({1, 2, 3, 4, 5, 6, 7, 8});
-  const SafetensorsFile file = SafetensorsFile::parse(
-      image(R"({"i":{"dtype":"I32","shape":[4],"data_offsets":[0,16]},)"
-            R"("w":{"dtype":"F32","shape":[2,2],"data_offsets":[16,32]}})",
-            data),
-      "m.safetensors");
-  EXPECT_THAT(errorOf([&] { file.tensor("i"); }),
-              HasSubstr("m.safetensors: tensor i: dtype I32 is not supported (accepted: F32, F16, BF16)"));
+  const SafetensorsFile file =
+      SafetensorsFile::parse(image(R"({"i":{"dtype":"I32","shape":[4],"data_offsets":[0,16]},)"
+                                   R"("w":{"dtype":"F32","shape":[2,2],"data_offsets":[16,32]}})",
+                                   data),
+                             "m.safetensors");
+  EXPECT_THAT(
+      errorOf([&] { file.tensor("i"); }),
+      HasSubstr("m.safetensors: tensor i: dtype I32 is not supported (accepted: F32, F16, BF16)"));
   EXPECT_THAT(errorOf([&] { file.tensor("x"); }), HasSubstr("m.safetensors: tensor x is missing"));
   EXPECT_THAT(file.tensor("w").values, ElementsAre(5, 6, 7, 8));
   EXPECT_THAT(errorOf([&] { file.tensor("w", {4}); }),
@@ -142,7 +143,8 @@ TEST(Safetensors, UnsupportedDtypesMissingTensorsAndShapes) {
 }
 
 TEST(Safetensors, LoadsTheTinyBertFixture) {
-  const SafetensorsFile file = SafetensorsFile::load(test::semanticsData("tiny_bert/model.safetensors"));
+  const SafetensorsFile file =
+      SafetensorsFile::load(test::semanticsData("tiny_bert/model.safetensors"));
   EXPECT_EQ(file.metadata().at("generator"), "scripts/make_tiny_bert.py");
   EXPECT_THAT(file.entry("bert.embeddings.word_embeddings.weight").shape, ElementsAre(52, 32));
   EXPECT_EQ(file.tensor("bert.encoder.layer.1.intermediate.dense.weight").numel(), 64u * 32u);

@@ -8,17 +8,18 @@
 namespace stem {
 namespace {
 
+using test::errorOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-using test::errorOf;
 
 using Tokens = std::vector<std::string>;
 
 WordPieceTokenizer smallVocab() {
-  return WordPieceTokenizer({"[PAD]", "[UNK]", "[CLS]", "[SEP]", "un", "##aff", "##able", "##ff",
-                             "want", "##ed", "wa", "running", "run", "##ning", ",", "!", "cafe",
-                             "resume", "low", "##er", "##est", "e", "##s"},
-                            "small");
+  return WordPieceTokenizer(
+      {"[PAD]", "[UNK]",  "[CLS]", "[SEP]",   "un",    "##aff",  "##able", "##ff",
+       "want",  "##ed",   "wa",    "running", "run",   "##ning", ",",      "!",
+       "cafe",  "resume", "low",   "##er",    "##est", "e",      "##s"},
+      "small");
 }
 
 TEST(BasicTokenizer, LowerCasesAndSplitsPunctuation) {
@@ -48,7 +49,10 @@ TEST(BasicTokenizer, UnicodePunctuationControlAndCjk) {
   EXPECT_EQ(WordPieceTokenizer::basicTokenize("\xe2\x80\x9cquoted\xe2\x80\x9d \xe2\x80\x94 dash"),
             (Tokens{"\xe2\x80\x9c", "quoted", "\xe2\x80\x9d", "\xe2\x80\x94", "dash"}));
   // Control characters vanish, non-breaking space separates, invalid UTF-8 bytes are dropped.
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("a\x01" "b\xc2\xa0" "c\xff" "d"),
+  EXPECT_EQ(WordPieceTokenizer::basicTokenize("a\x01"
+                                              "b\xc2\xa0"
+                                              "c\xff"
+                                              "d"),
             (Tokens{"ab", "cd"}));
   // CJK ideographs become single tokens.
   EXPECT_EQ(WordPieceTokenizer::basicTokenize("ab\xe4\xba\xba\xe5\x9c\xb0"),
@@ -66,10 +70,8 @@ TEST(WordPiece, GreedyLongestMatchFirst) {
   EXPECT_THAT(tok.wordPieces("unwanted"), ElementsAre("[UNK]"));
   EXPECT_THAT(tok.wordPieces("xyz"), ElementsAre("[UNK]"));
   EXPECT_THAT(tok.wordPieces(std::string(101, 'e')), ElementsAre("[UNK]"));
-  EXPECT_THAT(tok.tokenize("UNwanted, running!"),
-              ElementsAre("[UNK]", ",", "running", "!"));
-  EXPECT_THAT(tok.tokenize("Café résumé lower"),
-              ElementsAre("cafe", "resume", "low", "##er"));
+  EXPECT_THAT(tok.tokenize("UNwanted, running!"), ElementsAre("[UNK]", ",", "running", "!"));
+  EXPECT_THAT(tok.tokenize("Café résumé lower"), ElementsAre("cafe", "resume", "low", "##er"));
   EXPECT_THAT(tok.encode("want running"), ElementsAre(2, 8, 11, 3));
 }
 
@@ -84,16 +86,27 @@ TEST(WordPiece, EncodeAddsClsAndSep) {
 }
 
 TEST(WordPiece, RejectsBadVocabularies) {
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({}, "v.txt"); }), HasSubstr("v.txt: vocabulary is empty"));
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({"[UNK]", "[SEP]", "a"}, "v.txt"); }),
+  EXPECT_THAT(errorOf([] { WordPieceTokenizer({}, "v.txt"); }),
+              HasSubstr("v.txt: vocabulary is empty"));
+  EXPECT_THAT(errorOf([] {
+                WordPieceTokenizer({"[UNK]", "[SEP]", "a"}, "v.txt");
+              }),
               HasSubstr("lacks the special token [CLS]"));
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({"[CLS]", "[UNK]", "a"}, "v.txt"); }),
+  EXPECT_THAT(errorOf([] {
+                WordPieceTokenizer({"[CLS]", "[UNK]", "a"}, "v.txt");
+              }),
               HasSubstr("[SEP]"));
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({"[CLS]", "[SEP]", "a"}, "v.txt"); }),
+  EXPECT_THAT(errorOf([] {
+                WordPieceTokenizer({"[CLS]", "[SEP]", "a"}, "v.txt");
+              }),
               HasSubstr("[UNK]"));
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({"[CLS]", "[SEP]", "[UNK]", "a", "a"}, "v.txt"); }),
+  EXPECT_THAT(errorOf([] {
+                WordPieceTokenizer({"[CLS]", "[SEP]", "[UNK]", "a", "a"}, "v.txt");
+              }),
               HasSubstr("v.txt:5: duplicate token 'a'"));
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({"[CLS]", "", "[SEP]", "[UNK]"}, "v.txt"); }),
+  EXPECT_THAT(errorOf([] {
+                WordPieceTokenizer({"[CLS]", "", "[SEP]", "[UNK]"}, "v.txt");
+              }),
               HasSubstr("v.txt:2: empty token"));
   EXPECT_THAT(errorOf([] { WordPieceTokenizer::loadVocab("/nonexistent/vocab.txt"); }),
               HasSubstr("/nonexistent/vocab.txt: cannot open"));

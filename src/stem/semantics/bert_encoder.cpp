@@ -1,11 +1,10 @@
 #include "stem/semantics/bert_encoder.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "stem/core/error.h"
 #include "stem/core/random.h"
@@ -53,7 +52,8 @@ void layerNorm(RowMatrixXf& x, const Eigen::VectorXf& gamma, const Eigen::Vector
   for (Eigen::Index r = 0; r < x.rows(); ++r) {
     auto row = x.row(r);
     const double mean = row.cast<double>().mean();
-    const double var = (row.cast<double>().array() - mean).square().sum() / static_cast<double>(cols);
+    const double var =
+        (row.cast<double>().array() - mean).square().sum() / static_cast<double>(cols);
     const float inv = static_cast<float>(1.0 / std::sqrt(var + eps));
     const float m = static_cast<float>(mean);
     row = ((row.array() - m) * inv * gamma.transpose().array() + beta.transpose().array()).matrix();
@@ -234,7 +234,8 @@ BertWeights BertWeights::random(const BertConfig& config, std::uint64_t seed) {
   Random rng(seed);
   const auto mat = [&](int rows, int cols) {
     RowMatrixXf m(rows, cols);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(0.02 * rng.normal());
+    for (Eigen::Index i = 0; i < m.size(); ++i)
+      m.data()[i] = static_cast<float>(0.02 * rng.normal());
     return m;
   };
   const auto vec = [&](int size) {
@@ -277,7 +278,8 @@ BertEncoder BertEncoder::loadDirectory(const std::string& directory) {
   namespace fs = std::filesystem;
   const fs::path dir(directory);
   if (!fs::is_directory(dir)) {
-    fail(directory, ": BERT model directory does not exist (expected config.json, vocab.txt, "
+    fail(directory,
+         ": BERT model directory does not exist (expected config.json, vocab.txt, "
          "model.safetensors)");
   }
   for (const char* name : {"config.json", "vocab.txt", "model.safetensors"}) {
@@ -338,8 +340,8 @@ RowMatrixXf BertEncoder::forward(const std::vector<int>& ids) const {
   const int n = static_cast<int>(ids.size());
   if (n == 0) fail("BertEncoder: no tokens");
   if (n > config_.max_position_embeddings) {
-    fail("BertEncoder: ", n, " tokens exceed max_position_embeddings = ",
-         config_.max_position_embeddings);
+    fail("BertEncoder: ", n,
+         " tokens exceed max_position_embeddings = ", config_.max_position_embeddings);
   }
   const int h = config_.hidden_size;
   const BertWeights& w = weights_;
@@ -391,8 +393,8 @@ RowMatrixXf BertEncoder::forward(const std::vector<int>& ids) const {
 Eigen::VectorXf BertEncoder::embed(std::string_view phrase) const {
   const std::vector<int> ids = tokenizer_.encode(phrase);
   if (ids.size() <= 2) fail("BertEncoder: phrase '", phrase, "' has no tokens");
-  const bool all_unknown = std::all_of(ids.begin() + 1, ids.end() - 1,
-                                       [&](int id) { return id == tokenizer_.unkId(); });
+  const bool all_unknown =
+      std::all_of(ids.begin() + 1, ids.end() - 1, [&](int id) { return id == tokenizer_.unkId(); });
   if (all_unknown) {
     fail("BertEncoder: phrase '", phrase, "' has no word known to the vocabulary (all [UNK])");
   }

@@ -14,7 +14,6 @@
 // original implementation does).
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -60,8 +59,8 @@ struct BertLayerWeights {
 };
 
 struct BertWeights {
-  RowMatrixXf word_embeddings;      // [vocab_size, hidden]
-  RowMatrixXf position_embeddings;  // [max_position_embeddings, hidden]
+  RowMatrixXf word_embeddings;        // [vocab_size, hidden]
+  RowMatrixXf position_embeddings;    // [max_position_embeddings, hidden]
   RowMatrixXf token_type_embeddings;  // [type_vocab_size, hidden]
   Eigen::VectorXf embedding_norm_gamma, embedding_norm_beta;
   std::vector<BertLayerWeights> layers;

@@ -107,7 +107,8 @@ PriorityInferenceResult inferPriorities(const TextEncoder& encoder, const LabelS
   }
   const std::vector<int> priorities = scaleToPriorities(scores, config.p_max);
   PriorityTable table(labels, target, config.p_max);
-  for (std::size_t k = 0; k < indices.size(); ++k) table.set(labels.name(indices[k]), priorities[k]);
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    table.set(labels.name(indices[k]), priorities[k]);
   return {std::move(table), phrase, std::move(similarities)};
 }
 

@@ -22,9 +22,11 @@ std::string joined(const std::vector<std::string>& names) {
 
 // Priorities of the 22 non-target default labels (helmet ... plant), stem_original.md section 6.3.
 using DefaultRow = std::array<int, 22>;
-constexpr DefaultRow kEarthquake = {1, 8, 5, 5, 6, 5, 6, 5, 5, 7, 8, 6, 4, 4, 7, 4, 1, 4, 2, 4, 5, 4};
+constexpr DefaultRow kEarthquake = {1, 8, 5, 5, 6, 5, 6, 5, 5, 7, 8,
+                                    6, 4, 4, 7, 4, 1, 4, 2, 4, 5, 4};
 constexpr DefaultRow kCave = {1, 8, 4, 4, 4, 4, 6, 4, 4, 6, 7, 6, 3, 3, 6, 3, 1, 3, 3, 3, 4, 4};
-constexpr DefaultRow kHandcrafted = {1, 8, 5, 8, 4, 4, 6, 4, 4, 6, 7, 6, 3, 3, 6, 3, 1, 3, 3, 3, 4, 4};
+constexpr DefaultRow kHandcrafted = {1, 8, 5, 8, 4, 4, 6, 4, 4, 6, 7,
+                                     6, 3, 3, 6, 3, 1, 3, 3, 3, 4, 4};
 
 PriorityTable fromDefaultRow(const DefaultRow& row) {
   PriorityTable table(LabelSet::defaults(), "human", 8);
@@ -111,8 +113,8 @@ PriorityTable PriorityTable::fromConfig(ConfigNode& node, const LabelSet& labels
   if (auto priorities = node.child("priorities")) {
     for (const auto& label : priorities->keys()) {
       if (!labels.find(label)) {
-        fail(priorities->where(label), ": unknown label '", label, "' (labels: ",
-             joined(labels.names()), ")");
+        fail(priorities->where(label), ": unknown label '", label,
+             "' (labels: ", joined(labels.names()), ")");
       }
       const int priority = priorities->require<int>(label);
       if (priority < 1 || priority > p_max) {

@@ -1,13 +1,12 @@
 #include "stem/semantics/safetensors.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "stem/core/error.h"
 
@@ -40,9 +39,9 @@ SafetensorsDtype dtypeOf(const std::string& name) {
 // Byte size of the known multi-byte dtypes, so offsets of unsupported tensors are still checked.
 std::size_t anyElementSize(const std::string& name) {
   static const std::map<std::string, std::size_t> sizes = {
-      {"F64", 8}, {"F32", 4}, {"F16", 2}, {"BF16", 2}, {"I64", 8}, {"I32", 4}, {"I16", 2},
-      {"I8", 1},  {"U64", 8}, {"U32", 4}, {"U16", 2},  {"U8", 1},  {"BOOL", 1}, {"F8_E4M3", 1},
-      {"F8_E5M2", 1}};
+      {"F64", 8}, {"F32", 4}, {"F16", 2},  {"BF16", 2},    {"I64", 8},
+      {"I32", 4}, {"I16", 2}, {"I8", 1},   {"U64", 8},     {"U32", 4},
+      {"U16", 2}, {"U8", 1},  {"BOOL", 1}, {"F8_E4M3", 1}, {"F8_E5M2", 1}};
   const auto it = sizes.find(name);
   return it == sizes.end() ? 0 : it->second;
 }
@@ -99,10 +98,12 @@ SafetensorsFile SafetensorsFile::parse(std::vector<std::uint8_t> bytes, const st
   SafetensorsFile out;
   out.source_ = source;
   if (bytes.size() < 8) {
-    fail(source, ": not a safetensors file (", bytes.size(), " bytes, shorter than the 8-byte header size)");
+    fail(source, ": not a safetensors file (", bytes.size(),
+         " bytes, shorter than the 8-byte header size)");
   }
   std::uint64_t header_size = 0;
-  for (int i = 7; i >= 0; --i) header_size = (header_size << 8) | bytes[static_cast<std::size_t>(i)];
+  for (int i = 7; i >= 0; --i)
+    header_size = (header_size << 8) | bytes[static_cast<std::size_t>(i)];
   if (header_size > kMaxHeaderBytes || header_size > bytes.size() - 8) {
     fail(source, ": header size ", header_size, " exceeds the file (", bytes.size(),
          " bytes): truncated or not a safetensors file");
@@ -131,10 +132,12 @@ SafetensorsFile SafetensorsFile::parse(std::vector<std::uint8_t> bytes, const st
     const std::string where = source + ": tensor " + name;
     if (!value.is_object()) fail(where, ": header entry must be an object");
     Entry entry;
-    if (!value.contains("dtype") || !value["dtype"].is_string()) fail(where, ": missing string 'dtype'");
+    if (!value.contains("dtype") || !value["dtype"].is_string())
+      fail(where, ": missing string 'dtype'");
     entry.dtype_name = value["dtype"].get<std::string>();
     entry.dtype = dtypeOf(entry.dtype_name);
-    if (!value.contains("shape") || !value["shape"].is_array()) fail(where, ": missing list 'shape'");
+    if (!value.contains("shape") || !value["shape"].is_array())
+      fail(where, ": missing list 'shape'");
     std::uint64_t numel = 1;
     for (const auto& dim : value["shape"]) {
       if (!dim.is_number_integer() || dim.get<std::int64_t>() < 0) {
@@ -142,7 +145,8 @@ SafetensorsFile SafetensorsFile::parse(std::vector<std::uint8_t> bytes, const st
       }
       const auto d = dim.get<std::int64_t>();
       entry.shape.push_back(d);
-      if (d != 0 && numel > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(d)) {
+      if (d != 0 &&
+          numel > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(d)) {
         fail(where, ": shape ", dim.dump(), " overflows");
       }
       numel *= static_cast<std::uint64_t>(d);

@@ -53,7 +53,8 @@ class SafetensorsFile {
   /// The tensor converted to float; throws for absent tensors or unsupported dtypes.
   FloatTensor tensor(const std::string& name) const;
   /// Same, and checks the shape; throws "<file>: tensor <name>: shape [a, b], expected [c, d]".
-  FloatTensor tensor(const std::string& name, const std::vector<std::int64_t>& expected_shape) const;
+  FloatTensor tensor(const std::string& name,
+                     const std::vector<std::int64_t>& expected_shape) const;
 
  private:
   std::string source_;

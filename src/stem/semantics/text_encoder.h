@@ -3,7 +3,6 @@
 // embeddings by cosine similarity, so only directions matter.
 
 #include <Eigen/Core>
-
 #include <string>
 #include <string_view>
 

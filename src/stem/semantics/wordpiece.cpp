@@ -96,15 +96,14 @@ bool isPunctuation(char32_t c) {
       (c >= 123 && c <= 126)) {
     return true;
   }
-  return c == 0x00a1 || c == 0x00a7 || c == 0x00ab || c == 0x00b6 || c == 0x00b7 ||
-         c == 0x00bb || c == 0x00bf || c == 0x037e || c == 0x0387 ||
-         (c >= 0x2010 && c <= 0x2027) || (c >= 0x2030 && c <= 0x2043) ||
-         (c >= 0x2045 && c <= 0x2051) || (c >= 0x2053 && c <= 0x205e) ||
-         (c >= 0x3001 && c <= 0x3003) || (c >= 0x3008 && c <= 0x3011) ||
-         (c >= 0x3014 && c <= 0x301f) || (c >= 0xff01 && c <= 0xff03) ||
-         (c >= 0xff05 && c <= 0xff0a) || (c >= 0xff0c && c <= 0xff0f) || c == 0xff1a ||
-         c == 0xff1b || c == 0xff1f || c == 0xff20 || (c >= 0xff3b && c <= 0xff3d) ||
-         c == 0xff3f || c == 0xff5b || c == 0xff5d;
+  return c == 0x00a1 || c == 0x00a7 || c == 0x00ab || c == 0x00b6 || c == 0x00b7 || c == 0x00bb ||
+         c == 0x00bf || c == 0x037e || c == 0x0387 || (c >= 0x2010 && c <= 0x2027) ||
+         (c >= 0x2030 && c <= 0x2043) || (c >= 0x2045 && c <= 0x2051) ||
+         (c >= 0x2053 && c <= 0x205e) || (c >= 0x3001 && c <= 0x3003) ||
+         (c >= 0x3008 && c <= 0x3011) || (c >= 0x3014 && c <= 0x301f) ||
+         (c >= 0xff01 && c <= 0xff03) || (c >= 0xff05 && c <= 0xff0a) ||
+         (c >= 0xff0c && c <= 0xff0f) || c == 0xff1a || c == 0xff1b || c == 0xff1f || c == 0xff20 ||
+         (c >= 0xff3b && c <= 0xff3d) || c == 0xff3f || c == 0xff5b || c == 0xff5d;
 }
 
 bool isCjk(char32_t c) {
@@ -125,8 +124,8 @@ char32_t toLower(char32_t c) {
   if (c == 0x0178) return 0x00ff;
   if (c >= 0x0179 && c <= 0x017e) return (c % 2 == 1) ? c + 1 : c;
   if (c >= 0x0391 && c <= 0x03a9 && c != 0x03a2) return c + 32;  // Greek capitals
-  if (c >= 0x0410 && c <= 0x042f) return c + 32;                  // Cyrillic А-Я
-  if (c >= 0x0400 && c <= 0x040f) return c + 80;                  // Cyrillic Ѐ-Џ
+  if (c >= 0x0410 && c <= 0x042f) return c + 32;                 // Cyrillic А-Я
+  if (c >= 0x0400 && c <= 0x040f) return c + 80;                 // Cyrillic Ѐ-Џ
   return c;
 }
 
@@ -138,6 +137,7 @@ char32_t stripAccent(char32_t c) {
     static constexpr char kLatin1[] =
         // U+00E0..U+00FF: àáâãäåæçèéêëìíîïðñòóôõö÷øùúûüýþÿ
         "aaaaaa\0ceeeeiiii\0nooooo\0\0uuuuy\0y";
+    static_assert(sizeof(kLatin1) - 1 == 0x20, "one entry per code point of U+00E0..U+00FF");
     const char base = kLatin1[c - 0x00e0];
     return base == '\0' ? c : static_cast<char32_t>(base);
   }

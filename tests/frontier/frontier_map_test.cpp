@@ -317,6 +317,7 @@ TEST_F(RubbleFlight, IncrementalEqualsFullRecomputationAfterEveryFrame) {
   std::set<ClusterId> live;
   ClusterId max_id = -1;
   int dissolved = 0;
+  int revived = 0;
   std::size_t kept = 0;
   for (std::size_t f = 0; f < poses_.size(); ++f) {
     const IndexBox box = recorder_.integrate(poses_[f]);
@@ -350,6 +351,7 @@ TEST_F(RubbleFlight, IncrementalEqualsFullRecomputationAfterEveryFrame) {
 
     // Stable ids: previous - removed + added = current; new ids are fresh.
     dissolved += incremental.lastStats().dissolved_components;
+    revived += incremental.lastStats().clusters_kept;
     for (ClusterId id : incremental.removedClusters()) EXPECT_EQ(live.erase(id), 1u);
     kept += live.size();
     for (ClusterId id : incremental.addedClusters()) {
@@ -366,6 +368,7 @@ TEST_F(RubbleFlight, IncrementalEqualsFullRecomputationAfterEveryFrame) {
   EXPECT_GT(incremental.numActiveClusters(), 0);
   EXPECT_GT(dissolved, 5);  // the flight exercises invalidation and re-growth
   EXPECT_GT(kept, 10u);     // ... and clusters surviving unchanged across frames
+  EXPECT_GT(revived, 0);    // ... including unchanged pieces of re-grown components
 }
 
 TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {

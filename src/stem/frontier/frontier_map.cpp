@@ -214,8 +214,8 @@ void FrontierMap::dissolve(int slot) {
     auto it = std::lower_bound(clusters_.begin(), clusters_.end(), id,
                                [](const FrontierCluster& k, ClusterId x) { return k.id < x; });
     STEM_ASSERT(it != clusters_.end() && it->id == id, "cluster of a component missing");
+    retired_.push_back(std::move(*it));  // revived if re-growth produces the same voxels
     clusters_.erase(it);
-    removed_.push_back(id);
   }
   ++stats_.dissolved_components;
   c.alive = false;
@@ -271,6 +271,8 @@ void FrontierMap::update(const OccupancyGrid& grid, const IndexBox& update_box) 
     if (frontierAt(grid, a, geometry_.addressToIndex(a))) grow(grid, a);
   }
   seeds_.clear();
+  for (const FrontierCluster& k : retired_) removed_.push_back(k.id);
+  retired_.clear();
 
   std::sort(added_.begin(), added_.end());
   // A cluster can be added and removed in one update only if a component grown in this update is
@@ -429,6 +431,20 @@ void FrontierMap::splitInto(const OccupancyGrid& grid, std::vector<VoxelAddress>
       splitInto(grid, std::move(part2), component, ids, depth + 1);
       return;
     }
+  }
+  // A piece identical to a cluster dissolved in this update is that cluster: keep its id and
+  // viewpoints (it is neither added nor removed).
+  for (std::size_t r = 0; r < retired_.size(); ++r) {
+    if (retired_[r].voxels.size() != k.voxels.size() || retired_[r].voxels != k.voxels) continue;
+    FrontierCluster old = std::move(retired_[r]);
+    retired_.erase(retired_.begin() + static_cast<std::ptrdiff_t>(r));
+    old.component = component;
+    ids.push_back(old.id);
+    ++stats_.clusters_kept;
+    auto it = std::lower_bound(clusters_.begin(), clusters_.end(), old.id,
+                               [](const FrontierCluster& c, ClusterId x) { return c.id < x; });
+    clusters_.insert(it, std::move(old));
+    return;
   }
   k.id = next_cluster_id_++;
   k.component = component;

@@ -13,8 +13,10 @@
 //    on the same map gives: a component is dissolved and re-grown whenever one of its voxels stops
 //    being a frontier or a new frontier voxel touches it.
 //  * Cluster: a piece of a component with >= F_min voxels after recursive PCA splitting. Clusters
-//    are value types with stable ids (never reused); a cluster never changes during its lifetime,
-//    it is removed and new clusters are added.
+//    are value types with stable ids (never reused); a cluster's voxels and viewpoints never change
+//    during its lifetime: it is removed and new clusters are added. When a component is re-grown,
+//    pieces with exactly the voxels of a previous cluster are that cluster again (same id and
+//    viewpoints, reported neither added nor removed), so only changed pieces get new viewpoints.
 //  * Viewpoints are sampled once, when the cluster is created (FUEL), or again on request
 //    (resampleViewpoints). A cluster without any viewpoint covering >= I_min cells is dormant.
 //
@@ -107,7 +109,9 @@ struct Viewpoint {
 /// One frontier cluster (a value type; see the file comment for its lifetime).
 struct FrontierCluster {
   ClusterId id = kNoCluster;        ///< stable, unique, increasing in creation order
-  std::int64_t component = -1;      ///< id of the 26-connected component it was split from
+  /// Id of the 26-connected component it was split from (updated when that component is re-grown
+  /// into a new component that contains this same piece).
+  std::int64_t component = -1;
   std::vector<VoxelAddress> voxels; ///< member frontier voxels, ascending addresses
   /// Coverage cells: the down-sampled representatives (a subset of voxels) or all voxels, ascending.
   std::vector<VoxelAddress> coverage_cells;
@@ -126,6 +130,7 @@ struct FrontierUpdateStats {
   int new_components = 0;
   int clusters_added = 0;
   int clusters_removed = 0;
+  int clusters_kept = 0;                 ///< pieces of re-grown components identical to a cluster
   int candidates_tested = 0;             ///< viewpoint candidates sampled
   int candidates_admissible = 0;         ///< ... passing the box / obstacle / clearance tests
   std::int64_t rays_cast = 0;            ///< visibility rays
@@ -230,7 +235,7 @@ class FrontierMap {
   std::vector<ClusterId> removed_;
   std::vector<VoxelAddress> seeds_;   ///< scratch
   std::vector<VoxelAddress> queue_;   ///< scratch
-  std::vector<FrontierCluster> pending_;  ///< scratch: clusters built in this update
+  std::vector<FrontierCluster> retired_;  ///< clusters dissolved in this update (may be revived)
   ClusterId next_cluster_id_ = 0;
   ViewpointId next_viewpoint_id_ = 0;
   std::int64_t next_component_id_ = 0;

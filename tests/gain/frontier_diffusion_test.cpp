@@ -242,5 +242,64 @@ TEST(FrontierDiffusion, LocalBoxCoversTheHalfExtentClippedToTheMap) {
   EXPECT_EQ(box.max, Index3(16, 12, 12));
 }
 
+TEST(DiffusionMode, NamesRoundTripAndBadNamesThrow) {
+  for (DiffusionMode m : {DiffusionMode::kPaper, DiffusionMode::kStemOriginal}) {
+    EXPECT_EQ(parseDiffusionMode(toString(m)), m);
+  }
+  try {
+    parseDiffusionMode("fuel");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("DiffusionConfig.mode"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(DiffusionConfig{}.mode, DiffusionMode::kPaper);
+}
+
+/// A line of frontier voxels x = 1..9 at (y, z) = (5, 5) with one priority-8 voxel at x = 0.
+struct Line {
+  GridGeometry g{kMap, 0.1};
+  PriorityGrid grid{PriorityConfig{}, g};
+  std::vector<VoxelAddress> frontier;
+  Line() {
+    grid.setPriority(Index3(0, 5, 5), 8.0f);
+    for (int x = 1; x <= 9; ++x) frontier.push_back(g.indexToAddress(Index3(x, 5, 5)));
+  }
+};
+
+TEST(FrontierDiffusion, PaperModeDoesNotPropagateAlongFrontiers) {
+  Line l;
+  FrontierDiffusion diffusion({}, l.g);
+  for (int call = 0; call < 5; ++call) diffusion.diffuse(l.grid, l.frontier);
+  EXPECT_NEAR(diffusion.value(l.frontier[0]), 8.0, 1e-6);  // x = 1, 2 see the object
+  EXPECT_NEAR(diffusion.value(l.frontier[1]), 8.0, 1e-6);
+  for (std::size_t k = 2; k < l.frontier.size(); ++k)
+    EXPECT_EQ(diffusion.value(l.frontier[k]), 1.0);
+}
+
+TEST(FrontierDiffusion, StemOriginalModeFeedsFrontiersIntoEachOther) {
+  Line l;
+  DiffusionConfig dc;
+  dc.mode = DiffusionMode::kStemOriginal;
+  dc.change_tolerance = 0.0;
+  FrontierDiffusion diffusion(dc, l.g);
+  // Passed in reverse: the rule still processes ascending addresses (raster order, in place).
+  std::vector<VoxelAddress> reversed(l.frontier.rbegin(), l.frontier.rend());
+  diffusion.diffuse(l.grid, reversed);
+  // x = 1: the only valid input is the object (the centre and x = 2, 3 are still 0): 0.9 * 8.
+  EXPECT_NEAR(diffusion.value(l.frontier[0]), 7.2, 1e-5);
+  // x = 2: the object at offset -2 and the already updated x = 1 at offset -1.
+  const double w2 = std::exp(-4.0 / 8.0);
+  const double w1 = std::exp(-1.0 / 8.0);
+  EXPECT_NEAR(diffusion.value(l.frontier[1]), 0.9 * (8.0 * w2 + 7.2 * w1) / (w2 + w1), 1e-5);
+  // In one pass the priority travels along the whole line (beyond the 5-voxel window).
+  EXPECT_GT(diffusion.value(l.frontier[8]), 1.0);
+  // Temporal smoothing of a frontier voxel without input: 0.9, 0.99, 0.999 (below 1).
+  const std::vector<VoxelAddress> lonely{l.g.indexToAddress(Index3(15, 12, 8))};
+  for (double expected : {0.9, 0.99, 0.999}) {
+    diffusion.diffuse(l.grid, lonely);
+    EXPECT_NEAR(diffusion.value(lonely[0]), expected, 1e-6);
+  }
+}
+
 }  // namespace
 }  // namespace stem::gain

@@ -424,6 +424,27 @@ TEST(SemanticGain, RecastVisibilityFollowsTheCurrentMap) {
   EXPECT_GT(checked, 5);
 }
 
+TEST(SemanticGain, StemOriginalDiffusionForgetsVoxelsThatStoppedBeingFrontiers) {
+  Scene s;
+  s.addObject(2.0, 8.0f);
+  GainConfig c;
+  c.diffusion.mode = DiffusionMode::kStemOriginal;
+  SemanticGain gain(c, s.g);
+  gain.update(s.priorities, s.grid, s.frontiers, Vec3(1.0, 3.0, 0.6));
+  const VoxelAddress hot = s.g.indexToAddress(Index3(19, 21, 5));  // frontier next to the object
+  ASSERT_TRUE(s.frontiers.isFrontier(hot));
+  EXPECT_GT(gain.diffusion().value(hot), 4.0);
+  ASSERT_FALSE(gain.nodes().empty());
+  // Explore behind the old frontier: `hot` stops being a frontier and must not keep its D.
+  fillBox(s.grid, Index3(20, 0, 0), Index3(30, 30, s.g.dims().z()), VoxelState::kFree);
+  s.frontiers.update(s.grid, IndexBox{Index3(19, 0, 0), Index3(31, 31, s.g.dims().z())});
+  ASSERT_FALSE(s.frontiers.isFrontier(hot));
+  gain.update(s.priorities, s.grid, s.frontiers, Vec3(2.5, 1.5, 0.6));
+  EXPECT_GT(gain.lastStats().clusters_dropped, 0);
+  EXPECT_EQ(gain.diffusion().value(hot), 1.0);
+  for (const PlannerNode& n : gain.nodes()) EXPECT_GE(n.gain, 10.0);
+}
+
 TEST(SemanticGain, Deterministic) {
   auto run = [] {
     Scene s;

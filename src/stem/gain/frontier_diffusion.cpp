@@ -7,6 +7,22 @@
 
 namespace stem::gain {
 
+std::string_view toString(DiffusionMode mode) {
+  switch (mode) {
+    case DiffusionMode::kPaper:
+      return "paper";
+    case DiffusionMode::kStemOriginal:
+      return "stem_original";
+  }
+  return "?";
+}
+
+DiffusionMode parseDiffusionMode(std::string_view name, std::string_view where) {
+  if (name == "paper") return DiffusionMode::kPaper;
+  if (name == "stem_original") return DiffusionMode::kStemOriginal;
+  fail(where, " = '", name, "': accepted values are paper, stem_original");
+}
+
 void DiffusionConfig::validate() const {
   constexpr const char* kOwner = "DiffusionConfig";
   checkField(std::isfinite(sigma_voxels) && sigma_voxels > 0.0, kOwner, "sigma_voxels",
@@ -77,6 +93,23 @@ double FrontierDiffusion::convolve(const PriorityGrid& priorities, const Index3&
   return std::clamp(num / den, kMinValue, config_.p_max);
 }
 
+double FrontierDiffusion::convolveOriginal(const PriorityGrid& priorities, const Index3& i) const {
+  double num = 0.0;
+  double den = 0.0;
+  for (std::size_t k = 0; k < weights_.size(); ++k) {
+    if (offsets_[k].isZero()) continue;
+    const Index3 n = i + offsets_[k];
+    if (!geometry_.contains(n)) continue;
+    const VoxelAddress a = geometry_.indexToAddress(n);
+    const double input = std::max(static_cast<double>(priorities.priorityAt(a)), rawAt(a));
+    if (input < kMinValue) continue;
+    num += weights_[k] * input;
+    den += weights_[k];
+  }
+  if (den <= 0.0) return kMinValue;
+  return std::min(num / den, config_.p_max);
+}
+
 void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
                                 std::span<const VoxelAddress> voxels,
                                 std::vector<VoxelAddress>* changed) {
@@ -87,6 +120,10 @@ void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
   }
   stats_ = {};
   const VoxelAddress n = geometry_.numVoxels();
+  if (config_.mode == DiffusionMode::kStemOriginal) {
+    diffuseOriginal(priorities, voxels, changed);
+    return;
+  }
   for (const VoxelAddress a : voxels) {
     if (a < 0 || a >= n) {
       fail("FrontierDiffusion::diffuse: voxel address ", a, " outside the grid [0, ", n, ")");
@@ -103,6 +140,30 @@ void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
       if (changed != nullptr) changed->push_back(a);
     } else if (unset) {
       values_[static_cast<std::size_t>(a)] = static_cast<float>(kMinValue);
+    }
+  }
+}
+
+void FrontierDiffusion::diffuseOriginal(const PriorityGrid& priorities,
+                                        std::span<const VoxelAddress> voxels,
+                                        std::vector<VoxelAddress>* changed) {
+  const VoxelAddress n = geometry_.numVoxels();
+  order_.assign(voxels.begin(), voxels.end());
+  std::sort(order_.begin(), order_.end());  // the original's raster order (x, then y, then z)
+  order_.erase(std::unique(order_.begin(), order_.end()), order_.end());
+  for (const VoxelAddress a : order_) {
+    if (a < 0 || a >= n) {
+      fail("FrontierDiffusion::diffuse: voxel address ", a, " outside the grid [0, ", n, ")");
+    }
+    const double conv = convolveOriginal(priorities, geometry_.addressToIndex(a));
+    ++stats_.voxels_processed;
+    if (conv == kMinValue) ++stats_.voxels_without_input;
+    const double old = rawAt(a);
+    const double d = 0.9 * conv + 0.1 * old;
+    if (std::abs(d - old) > config_.change_tolerance) {
+      values_[static_cast<std::size_t>(a)] = static_cast<float>(d);
+      ++stats_.voxels_changed;
+      if (changed != nullptr) changed->push_back(a);
     }
   }
 }

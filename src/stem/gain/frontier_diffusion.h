@@ -11,9 +11,14 @@
 // a weighted mean, hence in [1, p_max]; it is clamped there in any case. The diffusion is spatial:
 // occupancy (walls) does not stop it (occlusion is handled by the viewpoint evaluation).
 //
-// Only the priority map feeds the convolution (the paper). The original implementation's recursive
-// variant (frontier values feeding each other, temporal smoothing, values below 1;
-// stem_original.md section 2) is not implemented.
+// DiffusionMode::kPaper (default): only the priority map feeds the convolution. The original
+// implementation's recursive variant is available as the explicit DiffusionMode::kStemOriginal
+// (stem_original.md section 2): the window excludes the centre, the input of a window voxel n is
+// max(P(n), D(n)) and valid when >= 1 (so frontier values feed each other and spread along frontier
+// surfaces over successive calls), voxels are processed in ascending address order updating D in
+// place, and D <- 0.9 conv + 0.1 D_old (so a frontier without input approaches 1 from below:
+// 0.9, 0.99, ...; D may then be < 1, which Phi's max(., 1) hides). Its height filter of window
+// voxels (z <= 0) is not reproduced.
 //
 // D is stored per voxel of the grid geometry (one float, flat array, 4 bytes per voxel). A voxel
 // that was never processed reads 1. Values are only recomputed for the voxels passed to diffuse(),
@@ -23,6 +28,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "stem/core/error.h"
@@ -31,6 +37,13 @@
 #include "stem/map/priority_grid.h"
 
 namespace stem::gain {
+
+/// Which diffusion rule (see the file comment).
+enum class DiffusionMode : std::uint8_t { kPaper, kStemOriginal };
+std::string_view toString(DiffusionMode mode);
+/// "paper" / "stem_original"; throws stem::Error naming `where` otherwise.
+DiffusionMode parseDiffusionMode(std::string_view name,
+                                 std::string_view where = "DiffusionConfig.mode");
 
 /// Parameters of the frontier diffusion. Defaults: the paper's table (sigma 2, W 5, p_max 8).
 struct DiffusionConfig {
@@ -44,6 +57,7 @@ struct DiffusionConfig {
   /// A recomputed D replaces the stored one (and the voxel is reported as changed) only when they
   /// differ by more than this; the stored D is therefore within this of the exact value. >= 0.
   double change_tolerance = 1e-4;
+  DiffusionMode mode = DiffusionMode::kPaper;
 
   /// Throws stem::Error naming DiffusionConfig.<field>, its value and the accepted range.
   void validate() const;
@@ -82,7 +96,12 @@ class FrontierDiffusion {
   /// simply not valid).
   double convolve(const PriorityGrid& priorities, const Index3& i) const;
 
-  /// Stored D(f) of a voxel in [1, p_max]; 1 for voxels never processed. Address must be in the
+  /// The kStemOriginal rule at voxel `i` before temporal smoothing (not stored): weighted mean of
+  /// max(P(n), D(n)) over the window without its centre, counting inputs >= 1; 1 without input.
+  double convolveOriginal(const PriorityGrid& priorities, const Index3& i) const;
+
+  /// Stored D(f) of a voxel, in [1, p_max] for kPaper (kStemOriginal: in (0, p_max]); 1 for voxels
+  /// never processed. Address must be in the
   /// grid.
   double value(VoxelAddress a) const {
     STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
@@ -103,10 +122,17 @@ class FrontierDiffusion {
   DiffusionConfig config_;
   GridGeometry geometry_;
   std::vector<float> values_;  ///< per voxel; 0 = never processed (reads 1)
+  void diffuseOriginal(const PriorityGrid& priorities, std::span<const VoxelAddress> voxels,
+                       std::vector<VoxelAddress>* changed);
+  double rawAt(VoxelAddress a) const {
+    return static_cast<double>(values_[static_cast<std::size_t>(a)]);
+  }
+
   /// Window offsets (index and address) with their weights, for the interior fast path.
   std::vector<Index3> offsets_;
   std::vector<VoxelAddress> address_offsets_;
   std::vector<double> weights_;
+  std::vector<VoxelAddress> order_;  ///< scratch of diffuseOriginal
   DiffusionStats stats_;
 };
 

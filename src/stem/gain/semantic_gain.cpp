@@ -77,14 +77,35 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
   stats_ = {};
   const IndexBox region = diffusion_.localBox(robot_position_W);
 
+  // Pass 1: which clusters are new; pass 2: drop the clusters that disappeared (kStemOriginal: and
+  // forget D of their voxels that are no longer frontiers, which would otherwise keep feeding their
+  // neighbours); pass 3: diffusion and gains.
+  is_new_.clear();
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
     ++stats_.clusters;
     auto [it, inserted] = cache_.try_emplace(cluster.id);
-    Entry& entry = it->second;
-    entry.seen = iteration_;
+    it->second.seen = iteration_;
+    is_new_.push_back(inserted ? 1 : 0);
+  }
+  const bool original = config_.diffusion.mode == DiffusionMode::kStemOriginal;
+  for (auto it = cache_.begin(); it != cache_.end();) {
+    if (it->second.seen != iteration_) {
+      ++stats_.clusters_dropped;
+      for (const VoxelAddress a : it->second.voxels) {
+        if (!frontiers.isFrontier(a)) diffusion_.reset(a);
+      }
+      it = cache_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  std::size_t index = 0;
+  for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
+    Entry& entry = cache_.at(cluster.id);
     bool reevaluate = false;
-    if (inserted) {
+    if (is_new_[index++] != 0) {
       ++stats_.clusters_new;
+      if (original) entry.voxels = cluster.voxels;
       diffusion_.diffuse(priorities, cluster.voxels);
       stats_.voxels_diffused += diffusion_.lastStats().voxels_processed;
       stats_.voxels_changed += diffusion_.lastStats().voxels_changed;
@@ -104,14 +125,6 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
     if (reevaluate) {
       ++stats_.clusters_reevaluated;
       evaluate(occupancy, frontiers, cluster, entry.gains);
-    }
-  }
-  for (auto it = cache_.begin(); it != cache_.end();) {
-    if (it->second.seen != iteration_) {
-      ++stats_.clusters_dropped;
-      it = cache_.erase(it);
-    } else {
-      ++it;
     }
   }
 

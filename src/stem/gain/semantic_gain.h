@@ -17,7 +17,8 @@
 //     D from an earlier life, even when the cluster reaches outside the local region); for existing
 //     clusters whose box meets the local region (DiffusionConfig::local_half_extent_m around
 //     robot_position_W) the voxels inside the region are re-diffused. D of frontier voxels outside
-//     the region is kept.
+//     the region is kept. With DiffusionMode::kStemOriginal (frontier values feed each other),
+//     voxels of vanished clusters that are no longer frontiers are reset so they stop feeding.
 //  3. Gains: I(nu) is (re)computed for every viewpoint of a new cluster and of every cluster with
 //  at
 //     least one voxel whose D changed (by more than DiffusionConfig::change_tolerance). Unlike
@@ -132,7 +133,8 @@ class SemanticGain {
  private:
   struct Entry {
     ClusterGains gains;
-    std::int64_t seen = -1;  ///< last update() in which the cluster existed
+    std::int64_t seen = -1;            ///< last update() in which the cluster existed
+    std::vector<VoxelAddress> voxels;  ///< copy of the cluster's voxels (kStemOriginal only)
   };
 
   void evaluate(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
@@ -151,6 +153,7 @@ class SemanticGain {
   std::vector<VoxelAddress> changed_;
   std::vector<VoxelAddress> visible_cells_;
   std::vector<std::uint8_t> visible_flags_;
+  std::vector<std::uint8_t> is_new_;
 };
 
 }  // namespace stem::gain

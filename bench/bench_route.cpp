@@ -41,8 +41,9 @@ RouteProblem plannerInstance(int viewpoints, std::uint64_t seed) {
       if (i == j) continue;
       const auto& a = pose[static_cast<std::size_t>(i)];
       const auto& b = pose[static_cast<std::size_t>(j)];
-      const double distance = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                                        (a[2] - b[2]) * (a[2] - b[2]));
+      const double distance =
+          std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                    (a[2] - b[2]) * (a[2] - b[2]));
       const double yaw = std::abs(std::remainder(a[3] - b[3], 2.0 * M_PI));
       c(i, j) = std::max(distance / 1.0, yaw / 1.0);
     }
@@ -63,7 +64,9 @@ double referenceBest(int viewpoints, std::uint64_t seed) {
   static std::map<std::pair<int, std::uint64_t>, double> cache;
   const auto key = std::make_pair(viewpoints, seed);
   if (!cache.count(key)) {
-    cache[key] = makeRouteSolver(SolverType::kLns)->solve(plannerInstance(viewpoints, seed), timeLimit(1000), 1).objective;
+    cache[key] = makeRouteSolver(SolverType::kLns)
+                     ->solve(plannerInstance(viewpoints, seed), timeLimit(1000), 1)
+                     .objective;
   }
   return cache[key];
 }
@@ -88,7 +91,8 @@ void BM_PlannerAnytime(benchmark::State& state) {
     times.clear();
     for (std::uint64_t instance = 0; instance < 5; ++instance) {
       const RouteProblem problem = plannerInstance(n, 200 + instance);
-      const RouteResult result = makeRouteSolver(SolverType::kLns)->solve(problem, timeLimit(1000), 1);
+      const RouteResult result =
+          makeRouteSolver(SolverType::kLns)->solve(problem, timeLimit(1000), 1);
       double t = result.time_ms;
       for (const auto& improvement : result.history) {
         if (improvement.objective <= 1.01 * result.objective) {
@@ -111,13 +115,13 @@ struct Literature {
 };
 
 constexpr Literature kLiterature[] = {
-    {"dantzig42", 12528, 699},    {"swiss42", 22327, 1273},    {"att48", 209320, 10628},
-    {"gr48", 102378, 5046},       {"hk48", 247926, 11461},     {"eil51", 10178, 426},
-    {"berlin52", 143721, 7542},   {"brazil58", 512361, 25395}, {"st70", 20557, 675},
-    {"eil76", 17976, 538},        {"pr76", 3455242, 108159},   {"gr96", 2097170, 55209},
-    {"rat99", 57986, 1211},       {"kroA100", 983128, 21282},  {"kroB100", 986008, 22141},
-    {"kroC100", 961324, 20749},   {"kroD100", 976965, 21294},  {"kroE100", 971266, 22068},
-    {"rd100", 340047, 7910},      {"eil101", 27513, 629},      {"lin105", 603910, 14379},
+    {"dantzig42", 12528, 699},  {"swiss42", 22327, 1273},    {"att48", 209320, 10628},
+    {"gr48", 102378, 5046},     {"hk48", 247926, 11461},     {"eil51", 10178, 426},
+    {"berlin52", 143721, 7542}, {"brazil58", 512361, 25395}, {"st70", 20557, 675},
+    {"eil76", 17976, 538},      {"pr76", 3455242, 108159},   {"gr96", 2097170, 55209},
+    {"rat99", 57986, 1211},     {"kroA100", 983128, 21282},  {"kroB100", 986008, 22141},
+    {"kroC100", 961324, 20749}, {"kroD100", 976965, 21294},  {"kroE100", 971266, 22068},
+    {"rd100", 340047, 7910},    {"eil101", 27513, 629},      {"lin105", 603910, 14379},
     {"pr107", 2026626, 44303}};
 
 void BM_Literature(benchmark::State& state, Literature instance, bool mlp) {
@@ -140,18 +144,30 @@ void BM_Literature(benchmark::State& state, Literature instance, bool mlp) {
 
 const int kRegistered = [] {
   for (SolverType type : {SolverType::kLns, SolverType::kTsp, SolverType::kGreedyWeight}) {
-    benchmark::RegisterBenchmark(("BM_Planner/" + std::string(toString(type))).c_str(), BM_Planner, type)
-        ->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("BM_Planner/" + std::string(toString(type))).c_str(), BM_Planner,
+                                 type)
+        ->Arg(10)
+        ->Arg(20)
+        ->Arg(50)
+        ->Arg(100)
+        ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("BM_PlannerAnytime", BM_PlannerAnytime)
-      ->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Iterations(1)->Unit(benchmark::kMillisecond);
+      ->Arg(10)
+      ->Arg(20)
+      ->Arg(50)
+      ->Arg(100)
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond);
   for (const Literature& instance : kLiterature) {
     benchmark::RegisterBenchmark(("BM_LiteratureMlp/" + std::string(instance.name)).c_str(),
                                  BM_Literature, instance, true)
-        ->Iterations(1)->Unit(benchmark::kMillisecond);
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("BM_LiteratureTsp/" + std::string(instance.name)).c_str(),
                                  BM_Literature, instance, false)
-        ->Iterations(1)->Unit(benchmark::kMillisecond);
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
   }
   return 0;
 }();

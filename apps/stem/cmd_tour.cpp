@@ -35,13 +35,14 @@ int runTour(const TourOptions& o) {
       !o.objective.empty() ? o.objective : (instance.weights.empty() ? "tsp" : "wmlp");
   problem.objective = route::parseObjective(objective_name);
   if (problem.objective == route::Objective::kWmlp && instance.weights.empty()) {
-    fail(o.file, ": --objective wmlp needs node weights (a NODE_WEIGHT_SECTION); use mlp for unit "
-                 "weights");
+    fail(o.file,
+         ": --objective wmlp needs node weights (a NODE_WEIGHT_SECTION); use mlp for unit "
+         "weights");
   }
   route::StopCondition stop;
   stop.time_limit_ms = o.time_limit_ms;
-  stop.max_rounds = o.rounds >= 0 ? o.rounds
-                                  : (o.time_limit_ms > 0.0 ? std::numeric_limits<int>::max() : 100);
+  stop.max_rounds =
+      o.rounds >= 0 ? o.rounds : (o.time_limit_ms > 0.0 ? std::numeric_limits<int>::max() : 100);
   stop.max_rounds_without_improvement = o.stall_rounds;
   const auto solver = route::makeRouteSolver(route::parseSolverType(o.solver));
   const route::RouteResult result = solver->solve(problem, stop, o.seed);
@@ -76,8 +77,7 @@ int runTour(const TourOptions& o) {
 }
 
 const CommandRegistration kRegistration{Command{
-    "tour",
-    "Solve a routing problem (WMLP / MLP / TSP) from a TSPLIB or stem route file",
+    "tour", "Solve a routing problem (WMLP / MLP / TSP) from a TSPLIB or stem route file",
     [](CLI::App& sub) {
       auto options = std::make_shared<TourOptions>();
       sub.add_option("file", options->file,

@@ -1,17 +1,19 @@
 // Differential test: every move's O(1) predicted objective equals the objective recomputed the
 // obvious way (evaluateTour) after applying the move, for all objectives, asymmetric costs.
 
+#include "stem/route/route_state.h"
+
 #include <gtest/gtest.h>
 
 #include "route_test_util.h"
 #include "stem/route/local_search.h"
-#include "stem/route/route_state.h"
 #include "stem/route/solver_common.h"
 
 namespace stem::route {
 namespace {
 
-double recomputed(const RouteProblem& problem, const SearchInstance& instance, const RouteState& state) {
+double recomputed(const RouteProblem& problem, const SearchInstance& instance,
+                  const RouteState& state) {
   return evaluateTour(problem, detail::orderOf(instance, state.route()));
 }
 
@@ -54,7 +56,8 @@ TEST_P(MoveDelta, PredictedObjectiveEqualsRecomputed) {
           if (p < i - 1 || p > i + len - 1) targets.push_back(p);
         }
         if (targets.empty()) continue;
-        const int p = targets[static_cast<std::size_t>(rng.uniformInt(0, static_cast<std::int64_t>(targets.size()) - 1))];
+        const int p = targets[static_cast<std::size_t>(
+            rng.uniformInt(0, static_cast<std::int64_t>(targets.size()) - 1))];
         const bool reverse = rng.bernoulli(0.5);
         predicted = state.evalOrOpt(i, len, p, reverse);
         state.applyOrOpt(i, len, p, reverse);

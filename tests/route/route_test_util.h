@@ -28,13 +28,15 @@ inline RouteProblem randomProblem(Random& rng, int n, Objective objective, bool 
       const auto& a = p[static_cast<std::size_t>(i)];
       const auto& b = p[static_cast<std::size_t>(j)];
       double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                           (a[2] - b[2]) * (a[2] - b[2])) / 1.5;
+                           (a[2] - b[2]) * (a[2] - b[2])) /
+                 1.5;
       if (asymmetric) d += rng.uniform(0.0, 2.0);
       c(i, j) = d;
     }
   }
   std::vector<double> w(static_cast<std::size_t>(n), 0.0);
-  for (int i = 1; i < n; ++i) w[static_cast<std::size_t>(i)] = rng.bernoulli(0.1) ? 0.0 : rng.uniform(0, 10);
+  for (int i = 1; i < n; ++i)
+    w[static_cast<std::size_t>(i)] = rng.bernoulli(0.1) ? 0.0 : rng.uniform(0, 10);
   return RouteProblem{c, w, objective};
 }
 
@@ -50,7 +52,8 @@ inline double bruteForce(const RouteProblem& problem) {
 }
 
 /// "The tour is a permutation of 0..n-1 starting at node 0."
-inline ::testing::AssertionResult isTourOf(const RouteProblem& problem, const std::vector<int>& order) {
+inline ::testing::AssertionResult isTourOf(const RouteProblem& problem,
+                                           const std::vector<int>& order) {
   try {
     checkTour(problem, order);
   } catch (const std::exception& e) {

@@ -1,12 +1,13 @@
 // Solvers against the exact optimum, determinism, the stop condition and bad input.
 
+#include "stem/route/solver.h"
+
 #include <gtest/gtest.h>
 
 #include <iostream>
 
 #include "route_test_util.h"
 #include "stem/core/error.h"
-#include "stem/route/solver.h"
 
 namespace stem::route {
 namespace {
@@ -45,7 +46,8 @@ TEST(WmlpLnsSolver, FindsTheOptimumOnAtLeast99PercentOfSmallInstances) {
   for (int trial = 0; trial < kInstances; ++trial) {
     const int n = static_cast<int>(rng.uniformInt(4, 11));  // up to 10 customers
     const RouteProblem problem = randomProblem(rng, n, Objective::kWmlp, true);
-    const RouteResult heuristic = lns->solve(problem, StopCondition{}, static_cast<std::uint64_t>(trial));
+    const RouteResult heuristic =
+        lns->solve(problem, StopCondition{}, static_cast<std::uint64_t>(trial));
     const RouteResult best = exact->solve(problem, StopCondition{}, 0);
     ASSERT_TRUE(isTourOf(problem, heuristic.order));
     ASSERT_GE(heuristic.objective, best.objective - 1e-9 * best.objective);
@@ -57,7 +59,8 @@ TEST(WmlpLnsSolver, FindsTheOptimumOnAtLeast99PercentOfSmallInstances) {
   }
   RecordProperty("optimal", optimal);
   EXPECT_GE(optimal, 990) << "worst gap " << worst_gap;
-  std::cout << "LNS optimal on " << optimal << " of " << kInstances << ", worst gap " << worst_gap << "\n";
+  std::cout << "LNS optimal on " << optimal << " of " << kInstances << ", worst gap " << worst_gap
+            << "\n";
 }
 
 TEST(HeuristicSolvers, GapsToTheOptimumOnRandomInstances) {
@@ -102,7 +105,8 @@ TEST(TspSolver, MinimisesPathLengthAndReportsTheProblemsObjective) {
   RouteProblem as_tsp = problem;
   as_tsp.objective = Objective::kTspOpen;
   const RouteResult result = makeRouteSolver(SolverType::kTsp)->solve(problem, StopCondition{}, 1);
-  const RouteResult optimum = makeRouteSolver(SolverType::kExact)->solve(as_tsp, StopCondition{}, 0);
+  const RouteResult optimum =
+      makeRouteSolver(SolverType::kExact)->solve(as_tsp, StopCondition{}, 0);
   EXPECT_NEAR(evaluateTour(as_tsp, result.order), optimum.objective, 1e-9 * optimum.objective);
   EXPECT_DOUBLE_EQ(result.objective, evaluateTour(problem, result.order));
 }
@@ -190,16 +194,28 @@ TEST(BadInput, ClearErrors) {
   };
   EXPECT_THROW(CostMatrix::fromRows({{0, 1}, {1}}), Error);
   EXPECT_THROW(CostMatrix(2, std::vector<double>{1, 2, 3}), Error);
-  EXPECT_NE(message(RouteProblem{CostMatrix(0), {}, Objective::kMlp}).find("at least"), std::string::npos);
+  EXPECT_NE(message(RouteProblem{CostMatrix(0), {}, Objective::kMlp}).find("at least"),
+            std::string::npos);
   CostMatrix nan_costs(3, 1.0);
   nan_costs(1, 2) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(message(RouteProblem{nan_costs, {0, 1, 1}, Objective::kWmlp}).find("cost(1, 2)"), std::string::npos);
+  EXPECT_NE(message(RouteProblem{nan_costs, {0, 1, 1}, Objective::kWmlp}).find("cost(1, 2)"),
+            std::string::npos);
   CostMatrix negative(3, 1.0);
   negative(2, 0) = -1.0;
-  EXPECT_NE(message(RouteProblem{negative, {0, 1, 1}, Objective::kWmlp}).find("must be finite and >= 0"), std::string::npos);
-  EXPECT_NE(message(RouteProblem{CostMatrix(3, 1.0), {0, -1, 1}, Objective::kWmlp}).find("weights[1]"), std::string::npos);
-  EXPECT_NE(message(RouteProblem{CostMatrix(3, 1.0), {0, 1}, Objective::kWmlp}).find("weights: size"), std::string::npos);
-  EXPECT_NE(message(RouteProblem{CostMatrix(3, 1.0), {0, 1, std::numeric_limits<double>::infinity()}, Objective::kWmlp}).find("weights[2]"), std::string::npos);
+  EXPECT_NE(
+      message(RouteProblem{negative, {0, 1, 1}, Objective::kWmlp}).find("must be finite and >= 0"),
+      std::string::npos);
+  EXPECT_NE(
+      message(RouteProblem{CostMatrix(3, 1.0), {0, -1, 1}, Objective::kWmlp}).find("weights[1]"),
+      std::string::npos);
+  EXPECT_NE(
+      message(RouteProblem{CostMatrix(3, 1.0), {0, 1}, Objective::kWmlp}).find("weights: size"),
+      std::string::npos);
+  EXPECT_NE(message(RouteProblem{CostMatrix(3, 1.0),
+                                 {0, 1, std::numeric_limits<double>::infinity()},
+                                 Objective::kWmlp})
+                .find("weights[2]"),
+            std::string::npos);
 
   Random rng(3);
   const RouteProblem big = randomProblem(rng, 30, Objective::kWmlp, false);

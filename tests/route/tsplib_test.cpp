@@ -1,5 +1,7 @@
 // TSPLIB parsing and distance functions against the values of ../shared/reference/mlp_tsp.md.
 
+#include "stem/route/tsplib.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,7 +10,6 @@
 #include "route_test_util.h"
 #include "stem/core/error.h"
 #include "stem/route/solver.h"
-#include "stem/route/tsplib.h"
 
 namespace stem::route {
 namespace {
@@ -44,7 +45,7 @@ TEST(Tsplib, Berlin52OptimalTourLengthIs7542) {
 
 TEST(Tsplib, DistanceFunctions) {
   EXPECT_EQ(tsplibEuc2d(0, 0, 3, 4), 5.0);
-  EXPECT_EQ(tsplibEuc2d(0, 0, 1, 1), 1.0);   // nint(1.414)
+  EXPECT_EQ(tsplibEuc2d(0, 0, 1, 1), 1.0);    // nint(1.414)
   EXPECT_EQ(tsplibEuc2d(0, 0, 1.5, 0), 2.0);  // nint(1.5)
   // ATT: r = sqrt(100 / 10) = 3.162..., t = 3 < r -> 4.
   EXPECT_EQ(tsplibAtt(0, 0, 10, 0), 4.0);
@@ -66,7 +67,8 @@ TEST(Tsplib, SmallClosedMlpAndTspOptimaByDynamicProgramming) {
   };
   for (const Case& c : {Case{"burma14.tsp", 20315, 3323}, Case{"gr17.tsp", 12994, 2085}}) {
     const TsplibInstance instance = readTsplib(dataPath(c.file));
-    EXPECT_EQ(exact->solve({instance.costs, {}, Objective::kMlpClosed}, {}, 0).objective, c.closed_mlp)
+    EXPECT_EQ(exact->solve({instance.costs, {}, Objective::kMlpClosed}, {}, 0).objective,
+              c.closed_mlp)
         << c.file;
     EXPECT_EQ(exact->solve({instance.costs, {}, Objective::kTspClosed}, {}, 0).objective, c.tsp)
         << c.file;
@@ -92,11 +94,11 @@ TEST(Tsplib, EveryFormatOfTheLiteratureSetParses) {
   const TsplibInstance gr96 = readTsplib(dataPath("gr96.tsp"));  // GEO, negative coordinates
   EXPECT_EQ(gr96.costs.size(), 96);
   EXPECT_TRUE(gr96.costs.isSymmetric());
-  for (const char* file : {"dantzig42.tsp", "gr48.tsp", "hk48.tsp", "eil51.tsp", "st70.tsp",
-                           "eil76.tsp", "pr76.tsp", "rat99.tsp", "kroA100.tsp", "kroB100.tsp",
-                           "kroC100.tsp", "kroD100.tsp", "kroE100.tsp", "rd100.tsp", "eil101.tsp",
-                           "lin105.tsp", "pr107.tsp", "gr21.tsp", "gr24.tsp", "bayg29.tsp",
-                           "bays29.tsp", "fri26.tsp"}) {
+  for (const char* file :
+       {"dantzig42.tsp", "gr48.tsp",   "hk48.tsp",    "eil51.tsp",   "st70.tsp",    "eil76.tsp",
+        "pr76.tsp",      "rat99.tsp",  "kroA100.tsp", "kroB100.tsp", "kroC100.tsp", "kroD100.tsp",
+        "kroE100.tsp",   "rd100.tsp",  "eil101.tsp",  "lin105.tsp",  "pr107.tsp",   "gr21.tsp",
+        "gr24.tsp",      "bayg29.tsp", "bays29.tsp",  "fri26.tsp"}) {
     const TsplibInstance instance = readTsplib(dataPath(file));
     EXPECT_NO_THROW(instance.costs.validate()) << file;
   }
@@ -124,7 +126,8 @@ TEST(Tsplib, MalformedFilesGiveClearErrors) {
             std::string::npos);
   EXPECT_NE(errorOf(header + "NODE_COORD_SECTION\n1 0 0\n3 1 1\n2 2 2\n").find("node number"),
             std::string::npos);
-  EXPECT_NE(errorOf(header + "NODE_COORD_SECTION\n1 0 0\n2 1 x\n3 2 2\n").find("bad.tsp:7: NODE_COORD_SECTION"),
+  EXPECT_NE(errorOf(header + "NODE_COORD_SECTION\n1 0 0\n2 1 x\n3 2 2\n")
+                .find("bad.tsp:7: NODE_COORD_SECTION"),
             std::string::npos);
   EXPECT_NE(errorOf(header).find("without NODE_COORD_SECTION"), std::string::npos);
   EXPECT_NE(errorOf("NAME: x\nTYPE: CVRP\n").find("TYPE = 'CVRP'"), std::string::npos);
@@ -132,9 +135,10 @@ TEST(Tsplib, MalformedFilesGiveClearErrors) {
   EXPECT_NE(errorOf("TYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_3D\n").find("EDGE_WEIGHT_TYPE"),
             std::string::npos);
   EXPECT_NE(errorOf("TYPE: TSP\nNODE_COORD_SECTION\n").find("before DIMENSION"), std::string::npos);
-  EXPECT_NE(errorOf("TYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_SECTION\n0 1\n")
-                .find("EDGE_WEIGHT_FORMAT"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("TYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_SECTION\n0 1\n")
+          .find("EDGE_WEIGHT_FORMAT"),
+      std::string::npos);
   EXPECT_NE(errorOf("TYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EXPLICIT\n"
                     "EDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n0 -1\n1 0\n")
                 .find("cost(1, 2) = -1"),

@@ -31,7 +31,8 @@ CostMatrix CostMatrix::fromRows(const std::vector<std::vector<double>>& rows) {
       fail("CostMatrix: row ", i, " has ", rows[static_cast<std::size_t>(i)].size(),
            " entries: the matrix must be square (", n, " x ", n, ")");
     }
-    for (int j = 0; j < n; ++j) matrix(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+    for (int j = 0; j < n; ++j)
+      matrix(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
   }
   return matrix;
 }

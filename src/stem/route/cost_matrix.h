@@ -1,7 +1,7 @@
 #pragma once
-// Dense travel-cost matrix the route solvers take (STYLE.md rule 3: the solvers see cost(i, j) only).
-// Node 0 is the robot / start; costs are travel times in seconds for the planner (any consistent
-// unit for TSPLIB instances). Asymmetric matrices are allowed.
+// Dense travel-cost matrix the route solvers take (STYLE.md rule 3: the solvers see cost(i, j)
+// only). Node 0 is the robot / start; costs are travel times in seconds for the planner (any
+// consistent unit for TSPLIB instances). Asymmetric matrices are allowed.
 
 #include <string_view>
 #include <vector>

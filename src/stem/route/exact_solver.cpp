@@ -19,8 +19,9 @@ RouteResult ExactSolver::solve(const RouteProblem& problem, const StopCondition&
   }
   const int customers = problem.numNodes() - 1;
   if (customers > config_.max_customers) {
-    fail("ExactSolver: ", customers, " customers: must be <= ExactConfig.max_customers = ",
-         config_.max_customers, " (dynamic programming over subsets)");
+    fail("ExactSolver: ", customers,
+         " customers: must be <= ExactConfig.max_customers = ", config_.max_customers,
+         " (dynamic programming over subsets)");
   }
   const bool closed =
       problem.objective == Objective::kMlpClosed || problem.objective == Objective::kTspClosed;

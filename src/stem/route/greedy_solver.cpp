@@ -34,8 +34,8 @@ RouteResult GreedySolver::solve(const RouteProblem& problem, const StopCondition
       }
       const double wv = problem.weightOf(v), wn = problem.weightOf(next);
       const double cv = problem.costs(at, v), cn = problem.costs(at, next);
-      const bool better = by_weight ? (wv > wn || (wv == wn && cv < cn))
-                                    : (cv < cn || (cv == cn && wv > wn));
+      const bool better =
+          by_weight ? (wv > wn || (wv == wn && cv < cn)) : (cv < cn || (cv == cn && wv > wn));
       if (better) next = v;  // full ties keep the lower index
     }
     visited[static_cast<std::size_t>(next)] = 1;

@@ -43,8 +43,8 @@ RouteResult WmlpLnsSolver::solve(const RouteProblem& problem, const StopConditio
   double current_objective = best_objective;
   result.history.push_back(Improvement{0, budget.elapsedMs(), best_objective});
 
-  int max_destroy = std::max(
-      1, static_cast<int>(std::ceil(config_.max_destroy_fraction * static_cast<double>(customers))));
+  int max_destroy = std::max(1, static_cast<int>(std::ceil(config_.max_destroy_fraction *
+                                                           static_cast<double>(customers))));
   if (config_.max_destroy_count > 0) max_destroy = std::min(max_destroy, config_.max_destroy_count);
   max_destroy = std::min(max_destroy, customers);
   int rounds = 0;
@@ -69,7 +69,8 @@ RouteResult WmlpLnsSolver::solve(const RouteProblem& problem, const StopConditio
         removed_positions.push_back(positions[static_cast<std::size_t>(r)]);
       }
     }
-    for (int p : removed_positions) removed_nodes.push_back(trial.route()[static_cast<std::size_t>(p)]);
+    for (int p : removed_positions)
+      removed_nodes.push_back(trial.route()[static_cast<std::size_t>(p)]);
     trial.removePositions(removed_positions);
     // Repair (exact or noisy cheapest insertion) and improve.
     const bool noisy = rng.bernoulli(0.5);
@@ -91,7 +92,8 @@ RouteResult WmlpLnsSolver::solve(const RouteProblem& problem, const StopConditio
       current = trial;
       current_objective = objective;
     }
-    if (config_.restart_after_rounds > 0 && without_improvement % config_.restart_after_rounds == 0) {
+    if (config_.restart_after_rounds > 0 &&
+        without_improvement % config_.restart_after_rounds == 0) {
       current = best;
       current_objective = best_objective;
     }

@@ -31,11 +31,13 @@ class Descent {
     int max_node = 0;
     for (int v : route) max_node = std::max(max_node, v);
     position_.assign(static_cast<std::size_t>(max_node) + 1, -1);
-    for (std::size_t k = 0; k < route.size(); ++k) position_[static_cast<std::size_t>(route[k])] = static_cast<int>(k);
+    for (std::size_t k = 0; k < route.size(); ++k)
+      position_[static_cast<std::size_t>(route[k])] = static_cast<int>(k);
   }
 
   int positionOf(int node) const {
-    return node < static_cast<int>(position_.size()) ? position_[static_cast<std::size_t>(node)] : -1;
+    return node < static_cast<int>(position_.size()) ? position_[static_cast<std::size_t>(node)]
+                                                     : -1;
   }
 
   void consider(Move& best, double objective, int a, int b, int c, bool reverse) const {
@@ -54,12 +56,15 @@ class Descent {
     const auto& route = state_.route();
     for (int i = 1; i < last; ++i) {
       // New arc (route[i-1], route[j]).
-      for (int u : (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i - 1)])]) {
+      for (int u :
+           (*options_
+                 .neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i - 1)])]) {
         const int j = positionOf(u);
         if (j > i && j <= last) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
       }
       // New arc (route[i], route[j+1]).
-      for (int u : (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i)])]) {
+      for (int u :
+           (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i)])]) {
         const int j = positionOf(u) - 1;
         if (j > i && j <= last) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
       }
@@ -84,7 +89,9 @@ class Descent {
         continue;
       }
       for (int end : {i, i + len - 1}) {
-        for (int u : (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(end)])]) {
+        for (int u :
+             (*options_
+                   .neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(end)])]) {
           const int q = positionOf(u);
           if (q < 0) continue;
           considerOrOpt(best, i, len, q);
@@ -107,19 +114,35 @@ class Descent {
   bool tryImprove(Neighbourhood n) {
     Move move;
     switch (n) {
-      case Neighbourhood::kTwoOpt: move = bestTwoOpt(); break;
-      case Neighbourhood::kOrOpt1: move = bestOrOpt(1); break;
-      case Neighbourhood::kOrOpt2: move = bestOrOpt(2); break;
-      case Neighbourhood::kOrOpt3: move = bestOrOpt(3); break;
-      case Neighbourhood::kSwap: move = bestSwap(); break;
+      case Neighbourhood::kTwoOpt:
+        move = bestTwoOpt();
+        break;
+      case Neighbourhood::kOrOpt1:
+        move = bestOrOpt(1);
+        break;
+      case Neighbourhood::kOrOpt2:
+        move = bestOrOpt(2);
+        break;
+      case Neighbourhood::kOrOpt3:
+        move = bestOrOpt(3);
+        break;
+      case Neighbourhood::kSwap:
+        move = bestSwap();
+        break;
     }
     if (!improves(move.objective, state_.objective())) return false;
     switch (n) {
-      case Neighbourhood::kTwoOpt: state_.applyTwoOpt(move.a, move.b); break;
+      case Neighbourhood::kTwoOpt:
+        state_.applyTwoOpt(move.a, move.b);
+        break;
       case Neighbourhood::kOrOpt1:
       case Neighbourhood::kOrOpt2:
-      case Neighbourhood::kOrOpt3: state_.applyOrOpt(move.a, move.b, move.c, move.reverse); break;
-      case Neighbourhood::kSwap: state_.applySwap(move.a, move.b); break;
+      case Neighbourhood::kOrOpt3:
+        state_.applyOrOpt(move.a, move.b, move.c, move.reverse);
+        break;
+      case Neighbourhood::kSwap:
+        state_.applySwap(move.a, move.b);
+        break;
     }
     if (options_.neighbours != nullptr) updatePositions();
     return true;

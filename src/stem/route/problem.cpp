@@ -9,18 +9,23 @@ namespace stem::route {
 
 std::string_view toString(Objective objective) {
   switch (objective) {
-    case Objective::kWmlp: return "wmlp";
-    case Objective::kMlp: return "mlp";
-    case Objective::kMlpClosed: return "mlp-closed";
-    case Objective::kTspOpen: return "tsp-open";
-    case Objective::kTspClosed: return "tsp";
+    case Objective::kWmlp:
+      return "wmlp";
+    case Objective::kMlp:
+      return "mlp";
+    case Objective::kMlpClosed:
+      return "mlp-closed";
+    case Objective::kTspOpen:
+      return "tsp-open";
+    case Objective::kTspClosed:
+      return "tsp";
   }
   return "unknown";
 }
 
 Objective parseObjective(std::string_view name) {
-  for (Objective o : {Objective::kWmlp, Objective::kMlp, Objective::kMlpClosed,
-                      Objective::kTspOpen, Objective::kTspClosed}) {
+  for (Objective o : {Objective::kWmlp, Objective::kMlp, Objective::kMlpClosed, Objective::kTspOpen,
+                      Objective::kTspClosed}) {
     if (name == toString(o)) return o;
   }
   fail("objective = '", name, "': must be one of wmlp, mlp, mlp-closed, tsp-open, tsp");
@@ -32,8 +37,8 @@ void RouteProblem::validate() const {
   const int n = costs.size();
   if (objective == Objective::kWmlp || !weights.empty()) {
     if (static_cast<int>(weights.size()) != n) {
-      fail("RouteProblem.weights: size = ", weights.size(), ": must equal the number of nodes (",
-           n, ")");
+      fail("RouteProblem.weights: size = ", weights.size(), ": must equal the number of nodes (", n,
+           ")");
     }
     for (int i = 0; i < n; ++i) {
       const double w = weights[static_cast<std::size_t>(i)];
@@ -47,11 +52,14 @@ void RouteProblem::validate() const {
 double RouteProblem::weightOf(int node) const {
   if (node == 0) return 0.0;
   switch (objective) {
-    case Objective::kWmlp: return weights[static_cast<std::size_t>(node)];
+    case Objective::kWmlp:
+      return weights[static_cast<std::size_t>(node)];
     case Objective::kMlp:
-    case Objective::kMlpClosed: return 1.0;
+    case Objective::kMlpClosed:
+      return 1.0;
     case Objective::kTspOpen:
-    case Objective::kTspClosed: return 0.0;
+    case Objective::kTspClosed:
+      return 0.0;
   }
   return 0.0;
 }
@@ -77,16 +85,21 @@ double evaluateTour(const RouteProblem& problem, std::span<const int> order) {
   double time = 0.0;
   double latency = 0.0;
   for (int k = 1; k < n; ++k) {
-    time += problem.costs(order[static_cast<std::size_t>(k - 1)], order[static_cast<std::size_t>(k)]);
+    time +=
+        problem.costs(order[static_cast<std::size_t>(k - 1)], order[static_cast<std::size_t>(k)]);
     latency += problem.weightOf(order[static_cast<std::size_t>(k)]) * time;
   }
   const double back = problem.costs(order[static_cast<std::size_t>(n - 1)], 0);
   switch (problem.objective) {
     case Objective::kWmlp:
-    case Objective::kMlp: return latency;
-    case Objective::kMlpClosed: return latency + time + back;
-    case Objective::kTspOpen: return time;
-    case Objective::kTspClosed: return time + back;
+    case Objective::kMlp:
+      return latency;
+    case Objective::kMlpClosed:
+      return latency + time + back;
+    case Objective::kTspOpen:
+      return time;
+    case Objective::kTspClosed:
+      return time + back;
   }
   return latency;
 }

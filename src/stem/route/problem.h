@@ -2,7 +2,8 @@
 // The routing problems of the target search planner and of its baselines.
 //
 // Nodes 0..n-1 with node 0 the start (the robot). A tour is an order `order` of all n nodes with
-// order[0] == 0. Arrival times: a(order[0]) = 0, a(order[k]) = a(order[k-1]) + c(order[k-1], order[k]).
+// order[0] == 0. Arrival times: a(order[0]) = 0, a(order[k]) = a(order[k-1]) + c(order[k-1],
+// order[k]).
 //  * kWmlp       open path, minimise sum_{i >= 1} w_i a_i  (the paper's weighted minimum latency).
 //  * kMlp        open path, unit weights (classical minimum latency / traveling repairman).
 //  * kMlpClosed  unit weights plus the arrival back at node 0 (the literature's MLP convention,

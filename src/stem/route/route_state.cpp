@@ -9,7 +9,8 @@ namespace stem::route {
 
 SearchInstance::SearchInstance(const RouteProblem& problem) {
   n_ = problem.numNodes();
-  closed_ = problem.objective == Objective::kMlpClosed || problem.objective == Objective::kTspClosed;
+  closed_ =
+      problem.objective == Objective::kMlpClosed || problem.objective == Objective::kTspClosed;
   m_ = n_ + (closed_ ? 1 : 0);
   beta_ = (problem.objective == Objective::kTspOpen || problem.objective == Objective::kTspClosed)
               ? 1.0
@@ -24,7 +25,8 @@ SearchInstance::SearchInstance(const RouteProblem& problem) {
     }
   }
   for (int v = 0; v < n_; ++v) weight_[static_cast<std::size_t>(v)] = problem.weightOf(v);
-  if (closed_) weight_[static_cast<std::size_t>(n_)] = problem.objective == Objective::kMlpClosed ? 1.0 : 0.0;
+  if (closed_)
+    weight_[static_cast<std::size_t>(n_)] = problem.objective == Objective::kMlpClosed ? 1.0 : 0.0;
 }
 
 std::vector<std::vector<int>> SearchInstance::nearestNeighbours(int k) const {

@@ -80,7 +80,8 @@ class RouteState {
   Piece single(int node) const;
   Piece join(const Piece& a, const Piece& b) const;
 
-  // Moves. eval* returns the objective after the move without changing the route; apply* performs it.
+  // Moves. eval* returns the objective after the move without changing the route; apply* performs
+  // it.
   /// Reverse route[i..j], 1 <= i < j <= lastMovable().
   double evalTwoOpt(int i, int j) const;
   void applyTwoOpt(int i, int j);

@@ -12,11 +12,16 @@ namespace stem::route {
 
 std::string_view toString(SolverType type) {
   switch (type) {
-    case SolverType::kLns: return "lns";
-    case SolverType::kTsp: return "tsp";
-    case SolverType::kGreedyWeight: return "greedy";
-    case SolverType::kGreedyNearest: return "greedy-nearest";
-    case SolverType::kExact: return "exact";
+    case SolverType::kLns:
+      return "lns";
+    case SolverType::kTsp:
+      return "tsp";
+    case SolverType::kGreedyWeight:
+      return "greedy";
+    case SolverType::kGreedyNearest:
+      return "greedy-nearest";
+    case SolverType::kExact:
+      return "exact";
   }
   return "unknown";
 }
@@ -31,22 +36,26 @@ SolverType parseSolverType(std::string_view name) {
 
 std::string_view toString(SolveStatus status) {
   switch (status) {
-    case SolveStatus::kOptimal: return "optimal";
-    case SolveStatus::kCompleted: return "completed";
-    case SolveStatus::kRoundLimit: return "round_limit";
-    case SolveStatus::kTimeLimit: return "time_limit";
-    case SolveStatus::kNoImprovement: return "no_improvement";
+    case SolveStatus::kOptimal:
+      return "optimal";
+    case SolveStatus::kCompleted:
+      return "completed";
+    case SolveStatus::kRoundLimit:
+      return "round_limit";
+    case SolveStatus::kTimeLimit:
+      return "time_limit";
+    case SolveStatus::kNoImprovement:
+      return "no_improvement";
   }
   return "unknown";
 }
 
 void StopCondition::validate() const {
   checkField(max_rounds >= 0, "StopCondition", "max_rounds", max_rounds, "must be >= 0");
-  checkField(std::isfinite(time_limit_ms) && time_limit_ms >= 0.0, "StopCondition",
-             "time_limit_ms", time_limit_ms, "must be finite and >= 0 (0 = no limit)");
-  checkField(max_rounds_without_improvement >= 0, "StopCondition",
-             "max_rounds_without_improvement", max_rounds_without_improvement,
-             "must be >= 0 (0 = no limit)");
+  checkField(std::isfinite(time_limit_ms) && time_limit_ms >= 0.0, "StopCondition", "time_limit_ms",
+             time_limit_ms, "must be finite and >= 0 (0 = no limit)");
+  checkField(max_rounds_without_improvement >= 0, "StopCondition", "max_rounds_without_improvement",
+             max_rounds_without_improvement, "must be >= 0 (0 = no limit)");
 }
 
 void LnsConfig::validate() const {
@@ -69,8 +78,8 @@ void TspConfig::validate() const {
   checkField(neighbours >= 0, "TspConfig", "neighbours", neighbours, "must be >= 0 (0 = all)");
   checkField(max_perturbation_segment >= 1, "TspConfig", "max_perturbation_segment",
              max_perturbation_segment, "must be >= 1");
-  checkField(restart_after_rounds >= 0, "TspConfig", "restart_after_rounds",
-             restart_after_rounds, "must be >= 0 (0 = never)");
+  checkField(restart_after_rounds >= 0, "TspConfig", "restart_after_rounds", restart_after_rounds,
+             "must be >= 0 (0 = never)");
 }
 
 void ExactConfig::validate() const {
@@ -87,11 +96,15 @@ void RouteSolverConfig::validate() const {
 std::unique_ptr<RouteSolver> makeRouteSolver(SolverType type, const RouteSolverConfig& config) {
   config.validate();
   switch (type) {
-    case SolverType::kLns: return std::make_unique<WmlpLnsSolver>(config.lns);
-    case SolverType::kTsp: return std::make_unique<TspSolver>(config.tsp);
+    case SolverType::kLns:
+      return std::make_unique<WmlpLnsSolver>(config.lns);
+    case SolverType::kTsp:
+      return std::make_unique<TspSolver>(config.tsp);
     case SolverType::kGreedyWeight:
-    case SolverType::kGreedyNearest: return std::make_unique<GreedySolver>(type);
-    case SolverType::kExact: return std::make_unique<ExactSolver>(config.exact);
+    case SolverType::kGreedyNearest:
+      return std::make_unique<GreedySolver>(type);
+    case SolverType::kExact:
+      return std::make_unique<ExactSolver>(config.exact);
   }
   fail("makeRouteSolver: unknown solver type ", static_cast<int>(type));
 }

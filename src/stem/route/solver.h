@@ -39,11 +39,11 @@ struct StopCondition {
 };
 
 enum class SolveStatus {
-  kOptimal,          ///< proven optimal (exact solver, or n <= 3)
-  kCompleted,        ///< constructive heuristic finished
-  kRoundLimit,       ///< max_rounds reached
-  kTimeLimit,        ///< time_limit_ms reached
-  kNoImprovement,    ///< max_rounds_without_improvement reached
+  kOptimal,        ///< proven optimal (exact solver, or n <= 3)
+  kCompleted,      ///< constructive heuristic finished
+  kRoundLimit,     ///< max_rounds reached
+  kTimeLimit,      ///< time_limit_ms reached
+  kNoImprovement,  ///< max_rounds_without_improvement reached
 };
 std::string_view toString(SolveStatus status);
 

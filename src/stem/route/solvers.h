@@ -7,7 +7,8 @@ namespace stem::route {
 
 /// The paper's target search planner: large neighbourhood search for the problem's own objective.
 /// Initial tour by cheapest insertion + local search; each round destroys 1..30% of the customers
-/// at random, repairs by cheapest insertion and descends with 2-opt (+ or-opt, swap); keeps the best.
+/// at random, repairs by cheapest insertion and descends with 2-opt (+ or-opt, swap); keeps the
+/// best.
 class WmlpLnsSolver final : public RouteSolver {
  public:
   explicit WmlpLnsSolver(const LnsConfig& config = {});

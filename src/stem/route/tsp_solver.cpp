@@ -41,8 +41,8 @@ RouteResult TspSolver::solve(const RouteProblem& problem, const StopCondition& s
   RouteState best = current;
   double best_length = best.objective();
   double current_length = best_length;
-  result.history.push_back(
-      Improvement{0, budget.elapsedMs(), evaluateTour(problem, detail::orderOf(instance, best.route()))});
+  result.history.push_back(Improvement{
+      0, budget.elapsedMs(), evaluateTour(problem, detail::orderOf(instance, best.route()))});
 
   int rounds = 0;
   int without_improvement = 0;
@@ -56,8 +56,9 @@ RouteResult TspSolver::solve(const RouteProblem& problem, const StopCondition& s
       best = trial;
       best_length = length;
       without_improvement = 0;
-      result.history.push_back(Improvement{
-          rounds, budget.elapsedMs(), evaluateTour(problem, detail::orderOf(instance, best.route()))});
+      result.history.push_back(
+          Improvement{rounds, budget.elapsedMs(),
+                      evaluateTour(problem, detail::orderOf(instance, best.route()))});
     } else {
       ++without_improvement;
     }

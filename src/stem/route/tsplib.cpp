@@ -74,7 +74,9 @@ class Reader {
   }
 
   /// True when the rest of the current data line holds only blanks.
-  bool restOfLineEmpty() const { return trim(std::string_view(current_).substr(token_pos_)).empty(); }
+  bool restOfLineEmpty() const {
+    return trim(std::string_view(current_).substr(token_pos_)).empty();
+  }
   void dropRestOfLine() { current_.clear(), token_pos_ = 0; }
   int lineNumber() const { return line_number_; }
   std::string_view source() const { return source_; }
@@ -204,10 +206,15 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
       const int n = requireDimension(key);
       std::size_t count = 0;
       const auto nn = static_cast<std::size_t>(n);
-      if (weight_format == "FULL_MATRIX") count = nn * nn;
-      else if (weight_format == "UPPER_ROW" || weight_format == "LOWER_ROW") count = nn * (nn - 1) / 2;
-      else if (weight_format == "UPPER_DIAG_ROW" || weight_format == "LOWER_DIAG_ROW") count = nn * (nn + 1) / 2;
-      else fail(source, ":", at, ": EDGE_WEIGHT_SECTION needs an explicit EDGE_WEIGHT_FORMAT before it");
+      if (weight_format == "FULL_MATRIX")
+        count = nn * nn;
+      else if (weight_format == "UPPER_ROW" || weight_format == "LOWER_ROW")
+        count = nn * (nn - 1) / 2;
+      else if (weight_format == "UPPER_DIAG_ROW" || weight_format == "LOWER_DIAG_ROW")
+        count = nn * (nn + 1) / 2;
+      else
+        fail(source, ":", at,
+             ": EDGE_WEIGHT_SECTION needs an explicit EDGE_WEIGHT_FORMAT before it");
       explicit_values.resize(count);
       for (auto& v : explicit_values) v = reader.nextNumber(key);
       have_matrix = true;
@@ -268,10 +275,14 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
         const auto& b = instance.coordinates[static_cast<std::size_t>(j)];
         const auto& t = instance.edge_weight_type;
         double d = 0.0;
-        if (t == "EUC_2D") d = tsplibEuc2d(a[0], a[1], b[0], b[1]);
-        else if (t == "CEIL_2D") d = std::ceil(std::hypot(a[0] - b[0], a[1] - b[1]));
-        else if (t == "ATT") d = tsplibAtt(a[0], a[1], b[0], b[1]);
-        else d = tsplibGeo(a[0], a[1], b[0], b[1]);
+        if (t == "EUC_2D")
+          d = tsplibEuc2d(a[0], a[1], b[0], b[1]);
+        else if (t == "CEIL_2D")
+          d = std::ceil(std::hypot(a[0] - b[0], a[1] - b[1]));
+        else if (t == "ATT")
+          d = tsplibAtt(a[0], a[1], b[0], b[1]);
+        else
+          d = tsplibGeo(a[0], a[1], b[0], b[1]);
         c(i, j) = d;
       }
     }
@@ -310,7 +321,8 @@ std::string formatRouteFile(std::string_view name, const CostMatrix& costs,
   if (!weights.empty()) {
     out += "NODE_WEIGHT_SECTION\n";
     for (int i = 0; i < n; ++i) {
-      std::snprintf(buffer, sizeof(buffer), "%s%.17g", i == 0 ? "" : " ", weights[static_cast<std::size_t>(i)]);
+      std::snprintf(buffer, sizeof(buffer), "%s%.17g", i == 0 ? "" : " ",
+                    weights[static_cast<std::size_t>(i)]);
       out += buffer;
     }
     out += "\n";

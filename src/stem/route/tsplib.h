@@ -29,7 +29,7 @@ namespace stem::route {
 
 struct TsplibInstance {
   std::string name;
-  std::string type;              ///< "TSP" or "ATSP"
+  std::string type;  ///< "TSP" or "ATSP"
   std::string comment;
   std::string edge_weight_type;  ///< e.g. "EUC_2D", "EXPLICIT"
   CostMatrix costs;              ///< DIMENSION x DIMENSION, row = from

@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""Runs bench_route and writes the "Route solvers (bench_route)" section of docs/benchmarks.md.
+
+Usage: scripts/bench_route_table.py [--bench build/bench/bench/bench_route] [--repetitions 3]
+                                    [--json out.json] [--from-json out.json] [--doc docs/benchmarks.md]
+Medians over the repetitions (each repetition of a literature instance uses another seed).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SECTION = "## Route solvers (`bench_route`)"
+
+# Literature values of ../shared/reference/mlp_tsp.md (closed MLP, TSP optimum, GILS-RVND seconds).
+LITERATURE = [
+    ("dantzig42", 12528, 699, 0.16), ("swiss42", 22327, 1273, 0.16), ("att48", 209320, 10628, 0.32),
+    ("gr48", 102378, 5046, 0.33), ("hk48", 247926, 11461, 0.30), ("eil51", 10178, 426, 0.49),
+    ("berlin52", 143721, 7542, 0.46), ("brazil58", 512361, 25395, 0.78), ("st70", 20557, 675, 1.65),
+    ("eil76", 17976, 538, 2.64), ("pr76", 3455242, 108159, 2.31), ("gr96", 2097170, 55209, 6.19),
+    ("rat99", 57986, 1211, 11.27), ("kroA100", 983128, 21282, 8.59), ("kroB100", 986008, 22141, 9.21),
+    ("kroC100", 961324, 20749, 8.17), ("kroD100", 976965, 21294, 8.46), ("kroE100", 971266, 22068, 8.31),
+    ("rd100", 340047, 7910, 8.52), ("eil101", 27513, 629, 12.76), ("lin105", 603910, 14379, 8.42),
+    ("pr107", 2026626, 44303, 10.89),
+]
+
+
+def run(bench, repetitions, out):
+    cmd = [bench, "--benchmark_format=json", f"--benchmark_out={out}", "--benchmark_out_format=json",
+           f"--benchmark_repetitions={repetitions}"]
+    print("running:", " ".join(cmd), file=sys.stderr)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def medians(path):
+    with open(path) as f:
+        data = json.load(f)
+    groups = {}
+    for b in data["benchmarks"]:
+        if b.get("run_type") != "iteration":
+            continue
+        groups.setdefault(b["run_name"], []).append(b)
+    result = {}
+    for name, runs in groups.items():
+        keys = [k for k, v in runs[0].items() if isinstance(v, (int, float))]
+        result[name] = {k: statistics.median(r[k] for r in runs if k in r) for k in keys}
+        result[name]["runs"] = len(runs)
+    return data.get("context", {}), result
+
+
+def fmt(x, digits=2):
+    return f"{x:.{digits}f}"
+
+
+def table(context, m, repetitions, command):
+    lines = [SECTION, ""]
+    lines.append(f"Command: `{command}` (Release build, `make bench` or the `bench` preset; "
+                 f"{repetitions} repetitions, medians; literature repetitions use seeds 1..{repetitions}).")
+    load = context.get("load_avg", [])
+    load = " / ".join(f"{x:.1f}" for x in load) if load else "?"
+    lines.append(f"Machine: {context.get('num_cpus', '?')} CPUs at {context.get('mhz_per_cpu', '?')} MHz, "
+                 f"load average at start {load} (shared with other jobs: wall times of time-limited "
+                 "runs are pessimistic when the load exceeds the core count).")
+    lines.append("")
+    lines.append("### Planner-sized WMLP instances")
+    lines.append("")
+    lines.append("Random viewpoints in a 30 x 30 x 4 m box with yaw, travel time = max(distance / 1 m/s, "
+                 "yaw change / 1 rad/s), gains in [1, 100); default budget (100 rounds), seed 1. "
+                 "`gap` = objective above the best LNS value found in 1 s on the same instance.")
+    lines.append("")
+    lines.append("| N | LNS ms (CPU) | LNS gap % | TSP ms (CPU) | TSP gap % | greedy ms (CPU) | greedy gap % | LNS within 1% of its 1 s best: median / max ms (wall) |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    for n in (10, 20, 50, 100):
+        row = [str(n)]
+        for s in ("lns", "tsp", "greedy"):
+            b = m.get(f"BM_Planner/{s}/{n}")
+            row += [fmt(b["cpu_time"], 3), fmt(b["gap_pct"])] if b else ["-", "-"]
+        a = m.get(f"BM_PlannerAnytime/{n}/iterations:1")
+        row.append(f"{fmt(a['t1pct_ms'])} / {fmt(a['t1pct_max_ms'])}" if a else "-")
+        lines.append("| " + " | ".join(row) + " |")
+    lines.append("")
+    lines.append("### TSPLIB literature set")
+    lines.append("")
+    lines.append("Closed MLP (return counted) by LNS with a 2 s limit and closed TSP by the TSP solver with a "
+                 "1 s limit; gap to the literature value (proven optimum or best known, `mlp_tsp.md`); "
+                 "`t best` = wall time of the last improvement. GILS-RVND s = published mean time to "
+                 "reach the value [SSVO12].")
+    lines.append("")
+    lines.append("| instance | closed MLP ref | LNS gap % | t best ms | GILS-RVND s | TSP opt | TSP gap % | t best ms |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    mlp_gaps, tsp_gaps = [], []
+    for name, mlp, tsp, gils in LITERATURE:
+        a = m.get(f"BM_LiteratureMlp/{name}/iterations:1")
+        b = m.get(f"BM_LiteratureTsp/{name}/iterations:1")
+        if a:
+            mlp_gaps.append(a["gap_pct"])
+        if b:
+            tsp_gaps.append(b["gap_pct"])
+        lines.append(f"| {name} | {mlp} | {fmt(a['gap_pct']) if a else '-'} | "
+                     f"{fmt(a['t_best_ms'], 0) if a else '-'} | {gils} | {tsp} | "
+                     f"{fmt(b['gap_pct']) if b else '-'} | {fmt(b['t_best_ms'], 0) if b else '-'} |")
+    if mlp_gaps:
+        lines.append(f"| **mean / max** | | **{fmt(statistics.mean(mlp_gaps))} / {fmt(max(mlp_gaps))}** | | | | "
+                     f"**{fmt(statistics.mean(tsp_gaps)) if tsp_gaps else '-'} / "
+                     f"{fmt(max(tsp_gaps)) if tsp_gaps else '-'}** | |")
+    lines.append("")
+    a50 = m.get("BM_PlannerAnytime/50/iterations:1")
+    if mlp_gaps and tsp_gaps:
+        ok = lambda c: "met" if c else "NOT met"
+        lines.append("Issue 6 targets: closed MLP mean gap <= 0.5% and max <= 2% within 2 s: "
+                     f"{fmt(statistics.mean(mlp_gaps))}% / {fmt(max(mlp_gaps))}%, "
+                     f"{ok(statistics.mean(mlp_gaps) <= 0.5 and max(mlp_gaps) <= 2.0)}; TSP mean gap <= 0.5% "
+                     f"within 1 s: {fmt(statistics.mean(tsp_gaps))}%, {ok(statistics.mean(tsp_gaps) <= 0.5)}"
+                     + (f"; N = 50 within 1% in 10 ms: median {fmt(a50['t1pct_ms'])} ms wall, "
+                        f"{ok(a50['t1pct_ms'] <= 10.0)}" if a50 else "") + ".")
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def write_section(doc, text):
+    with open(doc) as f:
+        content = f.read()
+    start = content.find(SECTION)
+    if start < 0:
+        content = content.rstrip("\n") + "\n\n" + text
+    else:
+        end = content.find("\n## ", start + len(SECTION))
+        content = content[:start] + text + (content[end + 1:] if end >= 0 else "")
+    with open(doc, "w") as f:
+        f.write(content)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--bench", default=os.path.join(ROOT, "build/bench/bench/bench_route"))
+    parser.add_argument("--repetitions", type=int, default=3)
+    parser.add_argument("--json", default="/tmp/bench_route.json")
+    parser.add_argument("--from-json", help="skip running, use this bench_route JSON output")
+    parser.add_argument("--doc", default=os.path.join(ROOT, "docs/benchmarks.md"))
+    args = parser.parse_args()
+    path = args.from_json or args.json
+    if not args.from_json:
+        run(args.bench, args.repetitions, path)
+    context, m = medians(path)
+    command = f"scripts/bench_route_table.py --repetitions {args.repetitions}"
+    write_section(args.doc, table(context, m, args.repetitions, command))
+    print(f"wrote {args.doc}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,9 +1,9 @@
 // `stem scene`: list, inspect, render and export simulator scenes (built-in names or files).
 //   stem scene list
 //   stem scene info earthquake
-//   stem scene render cave --pose 0,0,1,0 --out /tmp/cave.png     (writes cave.png + cave_depth.png)
-//   stem scene render world.sdf --search-path models --out DIR     (writes DIR/labels.png, DIR/depth.png)
-//   stem scene export cave-gen:3 --obj /tmp/cave3.obj
+//   stem scene render cave --pose 0,0,1,0 --out /tmp/cave.png     (writes cave.png +
+//   cave_depth.png) stem scene render world.sdf --search-path models --out DIR     (writes
+//   DIR/labels.png, DIR/depth.png) stem scene export cave-gen:3 --obj /tmp/cave3.obj
 
 #include <cmath>
 #include <filesystem>
@@ -77,8 +77,8 @@ Pose parsePose(const std::string& text, const Pose& fallback) {
 int runList() {
   for (const auto& name : sim::builtinSceneNames()) {
     const bool family = name.ends_with("-gen");
-    std::cout << std::left << std::setw(16) << name << (family ? "procedural family, append :SEED" : "")
-              << "\n";
+    std::cout << std::left << std::setw(16) << name
+              << (family ? "procedural family, append :SEED" : "") << "\n";
   }
   std::cout << "Files: .yaml/.yml (docs/scenes.md), .sdf/.world, .obj .ply .stl .dae, .pcd\n";
   return 0;
@@ -136,8 +136,10 @@ int runRender(const SceneOptions& o) {
     labels_path = (fs::path(o.out) / "labels.png").string();
     depth_path = (fs::path(o.out) / "depth.png").string();
   }
-  sim::writePng(labels_path, intrinsics.width, intrinsics.height, 3, sim::labelsToRgb(frame.labels));
-  sim::writePng(depth_path, intrinsics.width, intrinsics.height, 1, sim::depthToGrey(frame.depth, o.max_depth_m));
+  sim::writePng(labels_path, intrinsics.width, intrinsics.height, 3,
+                sim::labelsToRgb(frame.labels));
+  sim::writePng(depth_path, intrinsics.width, intrinsics.height, 1,
+                sim::depthToGrey(frame.depth, o.max_depth_m));
   std::cout << "pose " << pose.toString() << "\n";
   std::map<SegmentationValue, std::size_t> counts;
   for (SegmentationValue v : frame.labels.pixels()) {
@@ -145,7 +147,8 @@ int runRender(const SceneOptions& o) {
   }
   for (const auto& [value, count] : counts) {
     std::cout << "  " << std::left << std::setw(12) << scene.labels().name(value - 1u) << std::fixed
-              << std::setprecision(4) << static_cast<double>(count) / frame.labels.size() << " of the image\n";
+              << std::setprecision(4) << static_cast<double>(count) / frame.labels.size()
+              << " of the image\n";
   }
   std::cout << "wrote " << labels_path << " and " << depth_path << "\n";
   return 0;
@@ -160,7 +163,8 @@ int runExport(const SceneOptions& o) {
 }
 
 void addLoadOptions(CLI::App* app, SceneOptions& o) {
-  app->add_option("scene", o.scene, "Built-in scene name (stem scene list) or scene file")->required();
+  app->add_option("scene", o.scene, "Built-in scene name (stem scene list) or scene file")
+      ->required();
   app->add_option("--search-path", o.search_path, "Directories for meshes and model:// URIs");
   app->add_flag("--strict", o.strict, "Missing meshes are errors instead of warnings");
   app->add_option("--label-map", o.label_map, "SDF label mapping YAML (docs/scenes.md)");
@@ -178,12 +182,16 @@ const CommandRegistration registration{Command{
       addLoadOptions(info, *o);
       CLI::App* render = sub.add_subcommand("render", "Render labels and depth from a pose to PNG");
       addLoadOptions(render, *o);
-      render->add_option("--pose", o->pose, "x,y,z,yaw of the body [m, rad] (default: the start pose)");
-      render->add_option("--out", o->out, "Output .png (labels; depth goes to *_depth.png) or directory")
+      render->add_option("--pose", o->pose,
+                         "x,y,z,yaw of the body [m, rad] (default: the start pose)");
+      render
+          ->add_option("--out", o->out,
+                       "Output .png (labels; depth goes to *_depth.png) or directory")
           ->required();
       render->add_option("--width", o->width, "Image width [px]")->capture_default_str();
       render->add_option("--height", o->height, "Image height [px]")->capture_default_str();
-      render->add_option("--max-depth", o->max_depth_m, "Depth shown white [m]")->capture_default_str();
+      render->add_option("--max-depth", o->max_depth_m, "Depth shown white [m]")
+          ->capture_default_str();
       render->add_option("--threads", o->threads, "Render threads")->capture_default_str();
       CLI::App* exp = sub.add_subcommand("export", "Export the scene's triangles as OBJ");
       addLoadOptions(exp, *o);

@@ -55,12 +55,21 @@ TEST(Earthquake, MarkersWhereTheTableSays) {
     std::vector<Vec3> centres;
   };
   const std::vector<Expected> table = {
-      {"human", "human", 1, {{5.068, 1.391, 0.446}, {4.760, 0.468, 0.432}, {4.829, 0.984, 0.453}, {5.181, 0.815, 0.408}}},
+      {"human",
+       "human",
+       1,
+       {{5.068, 1.391, 0.446},
+        {4.760, 0.468, 0.432},
+        {4.829, 0.984, 0.453},
+        {5.181, 0.815, 0.408}}},
       {"blood_spills", "blood", 3, {{4.144, -0.945, 0.473}, {4.429, 1.998, 0.485}}},
       {"dog", "dog", 12, {{4.620, 3.257, 0.536}}},
       {"table", "table", 5, {{2.165, 3.472, 0.428}}},
       {"flashlight", "flashlight", 10, {{2.037, 3.469, 0.939}}},
-      {"debris_1_1", "rubble", 9, {{1.717, -1.403, 0.456}, {2.131, -2.397, 0.522}, {1.053, -2.072, 0.429}}},
+      {"debris_1_1",
+       "rubble",
+       9,
+       {{1.717, -1.403, 0.456}, {2.131, -2.397, 0.522}, {1.053, -2.072, 0.429}}},
       {"carpet", "carpet", 22, {{1.926, 3.695, 0.390}, {2.452, 3.531, 0.370}}},
       {"plant", "plant", 23, {{2.426, 3.469, 0.863}}},
   };
@@ -96,17 +105,20 @@ TEST(Cave, PublishedSetUpTargetHiddenAndReachable) {
   // The tunnel is closed: looking along it from the start, every ray hits rock within the map.
   const Renderer renderer(s);
   for (double yaw = 0; yaw < 2 * kPi; yaw += 0.3) {
-    const RayHit hit = renderer.castRay(s.start.position_W, Vec3(std::cos(yaw), std::sin(yaw), 0.1));
+    const RayHit hit =
+        renderer.castRay(s.start.position_W, Vec3(std::cos(yaw), std::sin(yaw), 0.1));
     EXPECT_TRUE(hit.hit()) << yaw;
   }
   // Every published marker lies in free space (no collision within half its edge).
   const CollisionChecker checker(s);
-  for (const char* name : {"human_2_clone", "dog_1", "dog_2", "marker_10_1", "radios", "coffee_spill"}) {
+  for (const char* name :
+       {"human_2_clone", "dog_1", "dog_2", "marker_10_1", "radios", "coffee_spill"}) {
     const ObjectId id = s.findObject(name);
     ASSERT_NE(id, kNoObject) << name;
     for (const Vec3& c : markerCentres(s, id)) {
       const auto n = checker.nearest(c, 0.2);
-      EXPECT_TRUE(n.object == kNoObject || n.object == id || s.object(n.object).name != "cave_rock") << name;
+      EXPECT_TRUE(n.object == kNoObject || n.object == id || s.object(n.object).name != "cave_rock")
+          << name;
     }
   }
 }
@@ -142,7 +154,8 @@ TEST_P(GeneratedScenes, RulesHoldAndSeedsAreDeterministic) {
   EXPECT_NE(builtinScene(family + ":0").vertices(), builtinScene(family + ":1").vertices());
 }
 
-INSTANTIATE_TEST_SUITE_P(Families, GeneratedScenes, ::testing::Values("earthquake-gen", "cave-gen"));
+INSTANTIATE_TEST_SUITE_P(Families, GeneratedScenes,
+                         ::testing::Values("earthquake-gen", "cave-gen"));
 
 TEST(BuiltinScenes, NamesAndErrors) {
   EXPECT_TRUE(isBuiltinScene("earthquake"));

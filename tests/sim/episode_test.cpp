@@ -1,9 +1,10 @@
+#include "stem/sim/episode.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stem/core/error.h"
-#include "stem/sim/episode.h"
 #include "stem/sim/scene_generators.h"
 
 namespace stem::sim {
@@ -20,14 +21,14 @@ CameraIntrinsics smallCamera() {
 }
 
 TEST(Trajectory, WaypointsRespectLimitsAndArrive) {
-  const std::vector<Pose> waypoints = {{Vec3(0, 0, 1), 0.0}, {Vec3(3, 0, 1), 0.0}, {Vec3(3, 0.2, 1), 2.5},
-                                       {Vec3(3, 4, 1.5), -2.0}};
+  const std::vector<Pose> waypoints = {
+      {Vec3(0, 0, 1), 0.0}, {Vec3(3, 0, 1), 0.0}, {Vec3(3, 0.2, 1), 2.5}, {Vec3(3, 4, 1.5), -2.0}};
   const Trajectory traj = Trajectory::throughWaypoints(waypoints, 0.0, 0.5, 0.5, 0.7);
   Vehicle vehicle(VehicleConfig{}, waypoints[0]);
   vehicle.setTrajectory(traj);
   while (vehicle.state().t_s < traj.endTime() + 0.5) vehicle.step(0.01);
-  EXPECT_TRUE(vehicle.violations().empty()) << toString(vehicle.violations()[0].kind) << " "
-                                            << vehicle.violations()[0].peak;
+  EXPECT_TRUE(vehicle.violations().empty())
+      << toString(vehicle.violations()[0].kind) << " " << vehicle.violations()[0].peak;
   EXPECT_LT((vehicle.state().position_W - waypoints.back().position_W).norm(), 1e-9);
   EXPECT_NEAR(wrapAngle(vehicle.state().yaw_rad - waypoints.back().yaw_rad), 0.0, 1e-9);
   const double polyline = 3.0 + 0.2 + Vec2(3.8, 0.5).norm();
@@ -40,8 +41,10 @@ TEST(Trajectory, WaypointsRespectLimitsAndArrive) {
 TEST(Vehicle, RecordsEveryLimitViolation) {
   // 1 m/s along x for 2 s, then a 2 rad/s spin for 1 s.
   std::vector<TrajectorySample> samples;
-  for (int k = 0; k <= 200; ++k) samples.push_back({k * 0.01, Vec3(k * 0.01, 0, 1), Vec3(1, 0, 0), 0.0, 0.0});
-  for (int k = 1; k <= 100; ++k) samples.push_back({2.0 + k * 0.01, Vec3(2, 0, 1), Vec3::Zero(), 0.02 * k, 2.0});
+  for (int k = 0; k <= 200; ++k)
+    samples.push_back({k * 0.01, Vec3(k * 0.01, 0, 1), Vec3(1, 0, 0), 0.0, 0.0});
+  for (int k = 1; k <= 100; ++k)
+    samples.push_back({2.0 + k * 0.01, Vec3(2, 0, 1), Vec3::Zero(), 0.02 * k, 2.0});
   Vehicle vehicle(VehicleConfig{}, Pose{Vec3(0, 0, 1), 0.0});
   vehicle.setTrajectory(Trajectory(samples));
   for (int k = 0; k < 400; ++k) vehicle.step(0.01);
@@ -73,7 +76,9 @@ TEST(Vehicle, LagConvergesAndBadInputThrows) {
   for (int k = 0; k < 200; ++k) vehicle.step(0.01);
   EXPECT_NEAR(vehicle.state().position_W.x(), 0.1, 1e-4);
   EXPECT_THROW(vehicle.step(0.0), Error);
-  EXPECT_THROW(Trajectory({{1.0, Vec3::Zero(), Vec3::Zero(), 0, 0}, {1.0, Vec3::Zero(), Vec3::Zero(), 0, 0}}), Error);
+  EXPECT_THROW(Trajectory({{1.0, Vec3::Zero(), Vec3::Zero(), 0, 0},
+                           {1.0, Vec3::Zero(), Vec3::Zero(), 0, 0}}),
+               Error);
   EXPECT_THROW(Trajectory({{0.0, Vec3(std::nan(""), 0, 0), Vec3::Zero(), 0, 0}}), Error);
   EXPECT_THROW(Vehicle(config, Pose{Vec3(0, 0, std::nan("")), 0.0}), Error);
   config.limits.v_max_m_s = -1;
@@ -159,8 +164,10 @@ TEST(Episode, DeterministicEarthquakeRunWithNoise) {
   config.time_limit_s = 120;
   config.stop_when_found = true;
   // South of wall_2 and pillar_3, round the south end of wall_1, then look at the human.
-  const std::vector<Pose> route = {{Vec3(-4.5, -4.5, 1.0), 0.1}, {Vec3(3.8, -4.0, 1.0), 1.5},
-                                   {Vec3(4.0, -1.5, 1.0), 1.5}, {Vec3(5.6, -1.2, 1.0), 1.8}};
+  const std::vector<Pose> route = {{Vec3(-4.5, -4.5, 1.0), 0.1},
+                                   {Vec3(3.8, -4.0, 1.0), 1.5},
+                                   {Vec3(4.0, -1.5, 1.0), 1.5},
+                                   {Vec3(5.6, -1.2, 1.0), 1.8}};
   auto run = [&](std::uint64_t seed) {
     config.seed = seed;
     Episode episode(scene, config);

@@ -20,7 +20,8 @@ class Loaders : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::path(::testing::TempDir()) /
-           ("stem_sim_loaders_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("stem_sim_loaders_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -49,8 +50,10 @@ class Loaders : public ::testing::Test {
 
 const char* kObj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
 const char* kPly =
-    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float "
+    "z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 "
+    "1 2\n";
 const char* kStl =
     "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 2 0 0\nvertex 0 2 0\nendloop\n"
     "endfacet\nendsolid t\n";
@@ -58,9 +61,11 @@ const char* kStl =
 std::string dae(const char* up_axis, const char* positions) {
   return std::string(R"(<?xml version="1.0" encoding="utf-8"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
-  <asset><unit name="meter" meter="1"/><up_axis>)") + up_axis + R"(</up_axis></asset>
+  <asset><unit name="meter" meter="1"/><up_axis>)") +
+         up_axis + R"(</up_axis></asset>
   <library_geometries><geometry id="tri" name="tri"><mesh>
-    <source id="tri-pos"><float_array id="tri-pos-array" count="9">)" + positions + R"(</float_array>
+    <source id="tri-pos"><float_array id="tri-pos-array" count="9">)" +
+         positions + R"(</float_array>
       <technique_common><accessor source="#tri-pos-array" count="3" stride="3">
         <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
       </accessor></technique_common></source>
@@ -101,7 +106,8 @@ TEST_F(Loaders, MeshFormats) {
 
 TEST_F(Loaders, MeshErrors) {
   expectError([&] { loadMeshFile((dir_ / "absent.obj").string()); }, {"absent.obj", "not found"});
-  expectError([&] { loadMeshFile(write("garbage.ply", "ply\nthis is not a ply file\n")); }, {"garbage.ply"});
+  expectError([&] { loadMeshFile(write("garbage.ply", "ply\nthis is not a ply file\n")); },
+              {"garbage.ply"});
   expectError([&] { loadMeshFile(write("empty.obj", "v 0 0 0\n")); }, {"empty.obj"});
 }
 
@@ -157,7 +163,8 @@ objects:
   EXPECT_FALSE(s.object(s.findObject("sculpture")).collision);
   ASSERT_EQ(report.warnings.size(), 1u);
   EXPECT_NE(report.warnings[0].find("missing.obj"), std::string::npos);
-  // Marker in the object frame: (1, 0, 0.5) rotated by yaw 90 degrees around (2, 0, 0) -> (2, 1, 0.5).
+  // Marker in the object frame: (1, 0, 0.5) rotated by yaw 90 degrees around (2, 0, 0) -> (2, 1,
+  // 0.5).
   Vec3 sum = Vec3::Zero();
   for (std::size_t i = 0; i < s.numTriangles(); ++i) {
     if (s.tags()[i].is_marker) sum += s.corner(i, 0) + s.corner(i, 1) + s.corner(i, 2);
@@ -169,22 +176,29 @@ objects:
   // Strict mode turns the missing mesh into an error naming file and key.
   SceneLoadOptions strict;
   strict.strict = true;
-  expectError([&] { loadSceneYaml(path, strict); }, {"scene.yaml", "objects[2].shapes[1].file", "missing.obj"});
+  expectError([&] { loadSceneYaml(path, strict); },
+              {"scene.yaml", "objects[2].shapes[1].file", "missing.obj"});
 }
 
 TEST_F(Loaders, YamlErrorsNameFileAndKey) {
   auto load = [&](const std::string& text) { return loadSceneYaml(write("bad.yaml", text)); };
-  expectError([&] { load("objects:\n  - name: a\n    colour: red\n"); }, {"bad.yaml", "objects[0].colour"});
-  expectError([&] { load("mapbounds: {min: [0, 0, 0], max: [1, 1, 1]}\n"); }, {"bad.yaml", "mapbounds"});
+  expectError([&] { load("objects:\n  - name: a\n    colour: red\n"); },
+              {"bad.yaml", "objects[0].colour"});
+  expectError([&] { load("mapbounds: {min: [0, 0, 0], max: [1, 1, 1]}\n"); },
+              {"bad.yaml", "mapbounds"});
   expectError([&] { load("objects:\n  - name: a\n    pose: {position: [0, .nan, 0]}\n"); },
               {"bad.yaml", "objects[0].pose.position", "finite"});
-  expectError([&] { load("objects:\n  - name: a\n    pose: {position: [0, 0]}\n"); }, {"objects[0].pose.position"});
-  expectError([&] { load("objects:\n  - name: a\n    shapes: [{type: cone}]\n"); }, {"objects[0].shapes[0].type", "cone"});
+  expectError([&] { load("objects:\n  - name: a\n    pose: {position: [0, 0]}\n"); },
+              {"objects[0].pose.position"});
+  expectError([&] { load("objects:\n  - name: a\n    shapes: [{type: cone}]\n"); },
+              {"objects[0].shapes[0].type", "cone"});
   expectError([&] { load("objects:\n  - name: a\n    shapes: [{type: box, size: [1, -1, 1]}]\n"); },
               {"objects[0].shapes[0].size"});
-  expectError([&] { load("objects:\n  - name: a\n    segmentation: pixel\n"); }, {"segmentation", "pixel"});
+  expectError([&] { load("objects:\n  - name: a\n    segmentation: pixel\n"); },
+              {"segmentation", "pixel"});
   expectError([&] { load("objects:\n  - {name: a}\n  - {name: a}\n"); }, {"duplicate", "'a'"});
-  expectError([&] { load("include: [nowhere.yaml]\n"); }, {"bad.yaml", "nowhere.yaml", "not found"});
+  expectError([&] { load("include: [nowhere.yaml]\n"); },
+              {"bad.yaml", "nowhere.yaml", "not found"});
   expectError([&] { load("objects: [\n"); }, {"bad.yaml", "syntax"});
   expectError([&] { load("map_bounds: {min: [0, 0, 0], max: [1, -1, 1]}\n"); }, {"map_bounds"});
   expectError([&] { load("target: {objects: [ghost]}\n"); }, {"ghost"});
@@ -196,8 +210,9 @@ TEST_F(Loaders, YamlErrorsNameFileAndKey) {
 
 TEST_F(Loaders, SdfWorldWithPrimitivesMeshNestedModelsIncludeAndMarkers) {
   write("models/statue/meshes/tri.obj", kObj);
-  write("models/aruco_visual_marker_12/model.config",
-        R"(<?xml version="1.0"?><model><name>aruco_visual_marker_12</name><version>1.0</version><sdf version="1.7">model.sdf</sdf></model>)");
+  write(
+      "models/aruco_visual_marker_12/model.config",
+      R"(<?xml version="1.0"?><model><name>aruco_visual_marker_12</name><version>1.0</version><sdf version="1.7">model.sdf</sdf></model>)");
   write("models/aruco_visual_marker_12/model.sdf", R"(<?xml version="1.0"?>
 <sdf version="1.7"><model name="aruco_visual_marker_12"><static>true</static>
   <link name="marker"><visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
@@ -263,7 +278,8 @@ rules:
     }
     return b;
   };
-  // Box: model pose (1, 0, 0) * link pose (0, 0, 0.5); its collision is a separate invisible object.
+  // Box: model pose (1, 0, 0) * link pose (0, 0, 0.5); its collision is a separate invisible
+  // object.
   EXPECT_LT((bounds("crate::body").center() - Vec3(1, 0, 0.5)).norm(), 1e-6);
   EXPECT_FALSE(s.object(s.findObject("crate::body")).collision);
   EXPECT_TRUE(s.object(s.findObject("crate::body/collision")).collision);
@@ -272,7 +288,8 @@ rules:
   EXPECT_EQ(s.object(s.findObject("crate::body")).mode, SegmentationMode::kMarker);
   EXPECT_LT((bounds("post::l").center() - Vec3(0, 3, 1)).norm(), 1e-6);
   EXPECT_NEAR(bounds("post::l").size().z(), 2.0, 1e-6);
-  // Mesh via model://, scaled 2 and rotated 90 degrees: the unit quad spans x in [-4, -2], y in [0, 2].
+  // Mesh via model://, scaled 2 and rotated 90 degrees: the unit quad spans x in [-4, -2], y in [0,
+  // 2].
   const AlignedBox statue = bounds("statue::l");
   EXPECT_NEAR(statue.min.x(), -4.0, 1e-6);
   EXPECT_NEAR(statue.max.y(), 2.0, 1e-6);
@@ -287,7 +304,8 @@ rules:
   EXPECT_LT((bounds("aruco_visual_marker_12::marker").center() - Vec3(0, -3, 0.5)).norm(), 1e-6);
   // The missing mesh is reported by name and skipped; strict makes it an error.
   bool reported = false;
-  for (const auto& w : report.warnings) reported |= w.find("model://nothing/x.dae") != std::string::npos;
+  for (const auto& w : report.warnings)
+    reported |= w.find("model://nothing/x.dae") != std::string::npos;
   EXPECT_TRUE(reported);
   options.strict = true;
   expectError([&] { loadSdf(world, options); }, {"world.sdf", "model://nothing/x.dae"});
@@ -301,24 +319,38 @@ rules:
 
 TEST_F(Loaders, SdfErrors) {
   expectError([&] { loadSdf((dir_ / "none.sdf").string()); }, {"none.sdf", "not found"});
-  expectError([&] { loadSdf(write("broken.sdf", "<sdf version='1.7'><world name='w'><model name='m'>")); },
-              {"broken.sdf"});
-  expectError([&] { loadSdf(write("empty.world", "<?xml version='1.0'?><sdf version='1.7'><world name='w'></world></sdf>")); },
-              {"empty.world", "no triangles"});
+  expectError(
+      [&] { loadSdf(write("broken.sdf", "<sdf version='1.7'><world name='w'><model name='m'>")); },
+      {"broken.sdf"});
+  expectError(
+      [&] {
+        loadSdf(write("empty.world",
+                      "<?xml version='1.0'?><sdf version='1.7'><world name='w'></world></sdf>"));
+      },
+      {"empty.world", "no triangles"});
   SceneLoadOptions options;
   options.label_map_file = write("labels.yaml", "rules:\n  - {pattern: a, lable: b}\n");
-  expectError([&] { loadSdf(write("one.sdf", "<?xml version='1.0'?><sdf version='1.7'><model name='m'><link name='l'><visual name='v'><geometry><box><size>1 1 1</size></box></geometry></visual></link></model></sdf>"), options); },
-              {"labels.yaml", "rules[0]"});
+  expectError(
+      [&] {
+        loadSdf(write("one.sdf",
+                      "<?xml version='1.0'?><sdf version='1.7'><model name='m'><link "
+                      "name='l'><visual name='v'><geometry><box><size>1 1 "
+                      "1</size></box></geometry></visual></link></model></sdf>"),
+                options);
+      },
+      {"labels.yaml", "rules[0]"});
 }
 
 std::string pcdHeader(const char* data, int points) {
-  return "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " +
-         std::to_string(points) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(points) +
-         "\nDATA " + data + "\n";
+  return "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 "
+         "1 1\nWIDTH " +
+         std::to_string(points) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+         std::to_string(points) + "\nDATA " + data + "\n";
 }
 
 TEST_F(Loaders, PcdAsciiAndBinary) {
-  const std::string ascii = write("a.pcd", pcdHeader("ascii", 3) + "0.05 0.05 0.05 1\n0.06 0.07 0.02 1\n1.05 0.05 0.05 1\n");
+  const std::string ascii = write(
+      "a.pcd", pcdHeader("ascii", 3) + "0.05 0.05 0.05 1\n0.06 0.07 0.02 1\n1.05 0.05 0.05 1\n");
   const auto points = loadPcdPoints(ascii);
   ASSERT_EQ(points.size(), 3u);
   EXPECT_NEAR(points[2].x(), 1.05, 1e-6);
@@ -340,15 +372,22 @@ TEST_F(Loaders, PcdAsciiAndBinary) {
 }
 
 TEST_F(Loaders, PcdErrors) {
-  expectError([&] { loadPcdPoints(write("t.pcd", pcdHeader("ascii", 3) + "0 0 0 1\n")); }, {"t.pcd", "truncated"});
+  expectError([&] { loadPcdPoints(write("t.pcd", pcdHeader("ascii", 3) + "0 0 0 1\n")); },
+              {"t.pcd", "truncated"});
   std::string bin = pcdHeader("binary", 2) + std::string(20, '\0');
   expectError([&] { loadPcdPoints(write("tb.pcd", bin)); }, {"tb.pcd", "truncated"});
-  expectError([&] { loadPcdPoints(write("c.pcd", pcdHeader("binary_compressed", 1))); }, {"binary_compressed"});
-  expectError([&] { loadPcdPoints(write("n.pcd", pcdHeader("ascii", 1) + "0 zero 0 1\n")); }, {"n.pcd", "zero"});
-  expectError([&] { loadPcdPoints(write("h.pcd", "VERSION 0.7\nFIELDS x y\n")); }, {"h.pcd", "DATA"});
-  expectError([&] { loadPcdPoints(write("k.pcd", "VERSION 0.7\nCOLOUR red\n")); }, {"k.pcd", "COLOUR"});
-  expectError([&] { loadPcdScene(write("ok.pcd", pcdHeader("ascii", 1) + "0 0 0 1\n"), -1.0); }, {"voxel"});
-  expectError([&] { loadSceneFile(write("x.xyz", "1 2 3\n")); }, {"x.xyz", "unknown scene file type"});
+  expectError([&] { loadPcdPoints(write("c.pcd", pcdHeader("binary_compressed", 1))); },
+              {"binary_compressed"});
+  expectError([&] { loadPcdPoints(write("n.pcd", pcdHeader("ascii", 1) + "0 zero 0 1\n")); },
+              {"n.pcd", "zero"});
+  expectError([&] { loadPcdPoints(write("h.pcd", "VERSION 0.7\nFIELDS x y\n")); },
+              {"h.pcd", "DATA"});
+  expectError([&] { loadPcdPoints(write("k.pcd", "VERSION 0.7\nCOLOUR red\n")); },
+              {"k.pcd", "COLOUR"});
+  expectError([&] { loadPcdScene(write("ok.pcd", pcdHeader("ascii", 1) + "0 0 0 1\n"), -1.0); },
+              {"voxel"});
+  expectError([&] { loadSceneFile(write("x.xyz", "1 2 3\n")); },
+              {"x.xyz", "unknown scene file type"});
 }
 
 }  // namespace

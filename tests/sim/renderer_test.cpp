@@ -36,7 +36,8 @@ Scene wallScene(double wall_x, SegmentationMode box_mode) {
   scene.addMesh(w, makePlane(Vec2(40, 40)), T);
   SceneObject box{"human", scene.labelValue("human"), box_mode};
   const ObjectId b = scene.addObject(box);
-  scene.addMesh(b, makeBox(Vec3(0.4, 0.4, 0.4)), Transform(Eigen::Translation3d(wall_x - 1.0, 0, 0)));
+  scene.addMesh(b, makeBox(Vec3(0.4, 0.4, 0.4)),
+                Transform(Eigen::Translation3d(wall_x - 1.0, 0, 0)));
   scene.addMarkerCube(b, Vec3(wall_x - 1.25, 0, 0.3), 0.1);
   return scene;
 }
@@ -75,11 +76,13 @@ TEST(Renderer, DepthOfASphereMatchesAnalyticIntersection) {
     for (int u = 0; u < cam.width; ++u) {
       const Vec3 d_W = T_W_C.linear() * cam.pixelRay(u, v);  // optical z = 1
       // |t d - c|^2 = r^2: smallest root.
-      // The inscribed 64-ring UV sphere lies between radius r and r - delta, delta = r (1 - cos(pi/64)),
-      // so the depth must lie between the intersections with those two spheres (t = depth, z = 1).
+      // The inscribed 64-ring UV sphere lies between radius r and r - delta, delta = r (1 -
+      // cos(pi/64)), so the depth must lie between the intersections with those two spheres (t =
+      // depth, z = 1).
       const double delta = r * (1 - std::cos(kPi / 64));
       auto firstRoot = [&](double radius) {
-        const double a = d_W.squaredNorm(), b = -2 * d_W.dot(c), q = c.squaredNorm() - radius * radius;
+        const double a = d_W.squaredNorm(), b = -2 * d_W.dot(c),
+                     q = c.squaredNorm() - radius * radius;
         const double disc = b * b - 4 * a * q;
         return disc < 0 ? std::nan("") : (-b - std::sqrt(disc)) / (2 * a);
       };
@@ -111,8 +114,8 @@ TEST(Renderer, ClipRangesGiveZeroAndInfinity) {
   Renderer far_renderer(far_scene, config);
   const RenderedFrame far_frame = far_renderer.render(smallCamera(), cameraAt(Vec3::Zero()));
   EXPECT_TRUE(std::isinf(far_frame.depth.at(5, 5)));  // wall at 9 m > clip_far 7 m
-  EXPECT_EQ(far_frame.labels.at(5, 5), kBackground);   // beyond label range
-  EXPECT_EQ(far_frame.objects.at(5, 5), kNoObject);  // nothing within max(clip_far, label range)
+  EXPECT_EQ(far_frame.labels.at(5, 5), kBackground);  // beyond label range
+  EXPECT_EQ(far_frame.objects.at(5, 5), kNoObject);   // nothing within max(clip_far, label range)
 
   Renderer rgb_renderer(far_scene);  // default: labels at any range, like the RGB camera
   const RenderedFrame rgb_frame = rgb_renderer.render(smallCamera(), cameraAt(Vec3::Zero()));
@@ -152,10 +155,11 @@ TEST(Renderer, MarkerModeLabelsOnlyTheMarker) {
       EXPECT_EQ(body_labelled, 0);
     }
     const double fraction = pixelFraction(frame.labels, value);
-    EXPECT_NEAR(fraction,
-                (mode == SegmentationMode::kObject ? body_pixels + marker_labelled : marker_labelled) /
-                    double(cam.width * cam.height),
-                1e-12);
+    EXPECT_NEAR(
+        fraction,
+        (mode == SegmentationMode::kObject ? body_pixels + marker_labelled : marker_labelled) /
+            double(cam.width * cam.height),
+        1e-12);
   }
 }
 

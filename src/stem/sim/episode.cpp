@@ -11,13 +11,15 @@ namespace stem::sim {
 
 void EpisodeConfig::validate() const {
   constexpr const char* kOwner = "EpisodeConfig";
-  checkField(std::isfinite(sim_step_s) && sim_step_s > 0 && sim_step_s <= 0.1, kOwner, "sim_step_s", sim_step_s,
-             "must be in (0, 0.1] s");
-  checkField(std::isfinite(camera_rate_hz) && camera_rate_hz > 0 && 1.0 / camera_rate_hz >= sim_step_s, kOwner,
-             "camera_rate_hz", camera_rate_hz, "must be > 0 and at most 1 / sim_step_s");
+  checkField(std::isfinite(sim_step_s) && sim_step_s > 0 && sim_step_s <= 0.1, kOwner, "sim_step_s",
+             sim_step_s, "must be in (0, 0.1] s");
+  checkField(
+      std::isfinite(camera_rate_hz) && camera_rate_hz > 0 && 1.0 / camera_rate_hz >= sim_step_s,
+      kOwner, "camera_rate_hz", camera_rate_hz, "must be > 0 and at most 1 / sim_step_s");
   checkField(std::isfinite(time_limit_s) && time_limit_s > 0, kOwner, "time_limit_s", time_limit_s,
              "must be finite and > 0 s");
-  checkField(lambda_min > 0 && lambda_min <= 1, kOwner, "lambda_min", lambda_min, "must be in (0, 1]");
+  checkField(lambda_min > 0 && lambda_min <= 1, kOwner, "lambda_min", lambda_min,
+             "must be in (0, 1]");
   checkField(explored_volume_rate_hz > 0 && std::isfinite(explored_volume_rate_hz), kOwner,
              "explored_volume_rate_hz", explored_volume_rate_hz, "must be finite and > 0");
   checkField(T_B_C.matrix().allFinite(), kOwner, "T_B_C", "non-finite", "must be finite");
@@ -28,9 +30,12 @@ void EpisodeConfig::validate() const {
 
 const char* toString(EpisodeStatus status) {
   switch (status) {
-    case EpisodeStatus::kExplorationFinished: return "exploration_finished";
-    case EpisodeStatus::kTargetFound: return "target_found";
-    case EpisodeStatus::kTimeLimit: return "time_limit";
+    case EpisodeStatus::kExplorationFinished:
+      return "exploration_finished";
+    case EpisodeStatus::kTargetFound:
+      return "target_found";
+    case EpisodeStatus::kTimeLimit:
+      return "time_limit";
   }
   return "?";
 }
@@ -45,17 +50,21 @@ std::string EpisodeMetrics::summary() const {
   if (exploration_finished) out << ", t_f = " << exploration_time_s << " s";
   out << "\n  path length " << path_length_m << " m, collisions " << collisions.size()
       << ", limit violations " << violations.size();
-  if (!explored_volume.empty()) out << "\n  explored volume at end " << explored_volume.back().second << " m^3";
+  if (!explored_volume.empty())
+    out << "\n  explored volume at end " << explored_volume.back().second << " m^3";
   return out.str();
 }
 
 Episode::Episode(const Scene& scene, EpisodeConfig config)
-    : scene_(scene), config_((config.validate(), std::move(config))), renderer_(scene, config_.render),
+    : scene_(scene),
+      config_((config.validate(), std::move(config))),
+      renderer_(scene, config_.render),
       checker_(scene) {
   scene_.validate();
 }
 
-EpisodeMetrics Episode::run(const PlannerCallback& planner, const ExploredVolumeCallback& explored) {
+EpisodeMetrics Episode::run(const PlannerCallback& planner,
+                            const ExploredVolumeCallback& explored) {
   if (!planner) fail("Episode::run: no planner callback");
   EpisodeMetrics metrics;
   Vehicle vehicle(config_.vehicle, scene_.start, 0.0);
@@ -72,8 +81,12 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner, const ExploredVolume
   int frame_count = 0, volume_count = 0;
   bool in_contact = false;
   RenderedFrame frame;
-  auto frameStep = [&](int k) { return static_cast<std::int64_t>(std::llround(k * frame_period / dt)); };
-  auto volumeStep = [&](int k) { return static_cast<std::int64_t>(std::llround(k * volume_period / dt)); };
+  auto frameStep = [&](int k) {
+    return static_cast<std::int64_t>(std::llround(k * frame_period / dt));
+  };
+  auto volumeStep = [&](int k) {
+    return static_cast<std::int64_t>(std::llround(k * volume_period / dt));
+  };
 
   for (std::int64_t step = 0;; ++step) {
     const double t = static_cast<double>(step) * dt;
@@ -104,7 +117,8 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner, const ExploredVolume
     if (step == next_frame) {
       const Transform T_W_C = vehicle.state().pose().toTransform() * config_.T_B_C;
       renderer_.render(config_.intrinsics, T_W_C, frame, noise);
-      const double fraction = target_value == kBackground ? 0.0 : pixelFraction(frame.labels, target_value);
+      const double fraction =
+          target_value == kBackground ? 0.0 : pixelFraction(frame.labels, target_value);
       metrics.target_fraction.emplace_back(t, fraction);
       metrics.max_target_fraction = std::max(metrics.max_target_fraction, fraction);
       if (!metrics.target_found && fraction >= config_.lambda_min) {
@@ -155,8 +169,8 @@ PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, VehicleLimits l
     if (std::isnan(*end_time)) {
       std::vector<Pose> path{obs.pose};
       path.insert(path.end(), waypoints.begin(), waypoints.end());
-      Trajectory trajectory = Trajectory::throughWaypoints(path, obs.t_s, limits.v_max_m_s, limits.a_max_m_s2,
-                                                           limits.omega_max_rad_s);
+      Trajectory trajectory = Trajectory::throughWaypoints(
+          path, obs.t_s, limits.v_max_m_s, limits.a_max_m_s2, limits.omega_max_rad_s);
       *end_time = trajectory.empty() ? obs.t_s : trajectory.endTime();
       command.trajectory = std::move(trajectory);
     }

@@ -19,14 +19,14 @@
 namespace stem::sim {
 
 struct EpisodeConfig {
-  double sim_step_s = 0.01;       ///< vehicle and collision step (100 Hz)
-  double camera_rate_hz = 15.0;   ///< sensor frames (the Gazebo D455 model: 15 Hz)
-  double time_limit_s = 600.0;    ///< episode ends here at the latest (status kTimeLimit)
-  double lambda_min = 0.01;       ///< target found when its pixel fraction >= this (paper 0.01)
-  bool stop_when_found = false;   ///< end at t* instead of waiting for exploration to finish
+  double sim_step_s = 0.01;      ///< vehicle and collision step (100 Hz)
+  double camera_rate_hz = 15.0;  ///< sensor frames (the Gazebo D455 model: 15 Hz)
+  double time_limit_s = 600.0;   ///< episode ends here at the latest (status kTimeLimit)
+  double lambda_min = 0.01;      ///< target found when its pixel fraction >= this (paper 0.01)
+  bool stop_when_found = false;  ///< end at t* instead of waiting for exploration to finish
   double explored_volume_rate_hz = 1.0;  ///< explored-volume callback rate (the original: 1 Hz)
-  std::uint64_t seed = 0;         ///< seeds sensor noise
-  CameraIntrinsics intrinsics;    ///< D455 at 848 x 480
+  std::uint64_t seed = 0;                ///< seeds sensor noise
+  CameraIntrinsics intrinsics;           ///< D455 at 848 x 480
   Transform T_B_C = cameraMount(Vec3(0.065, 0.0, 0.065));  ///< camera on the body (original mount)
   RenderConfig render;
   VehicleConfig vehicle;
@@ -37,11 +37,12 @@ struct EpisodeConfig {
 struct Observation {
   double t_s = 0.0;
   int frame_index = 0;
-  Pose pose;                      ///< body pose (ground truth; no pose noise yet)
+  Pose pose;  ///< body pose (ground truth; no pose noise yet)
   VehicleState state;
   Transform T_W_C = Transform::Identity();
   const CameraIntrinsics* intrinsics = nullptr;
-  const RenderedFrame* frame = nullptr;  ///< depth, labels (and object ids: ground truth, do not use to plan)
+  const RenderedFrame* frame =
+      nullptr;  ///< depth, labels (and object ids: ground truth, do not use to plan)
 };
 
 /// The planner's answer. No trajectory = keep flying the current one.

@@ -29,7 +29,8 @@ void putU32(std::vector<std::uint8_t>& out, std::uint32_t v) {
   for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<std::uint8_t>(v >> s));
 }
 
-void chunk(std::vector<std::uint8_t>& png, const char* type, const std::vector<std::uint8_t>& data) {
+void chunk(std::vector<std::uint8_t>& png, const char* type,
+           const std::vector<std::uint8_t>& data) {
   putU32(png, static_cast<std::uint32_t>(data.size()));
   const std::size_t start = png.size();
   png.insert(png.end(), type, type + 4);
@@ -45,7 +46,8 @@ void writePng(const std::string& path, int width, int height, int channels,
     fail(path, ": writePng: bad size ", width, " x ", height, " x ", channels);
   }
   const std::size_t row = static_cast<std::size_t>(width) * channels;
-  if (pixels.size() != row * static_cast<std::size_t>(height)) fail(path, ": writePng: pixel count mismatch");
+  if (pixels.size() != row * static_cast<std::size_t>(height))
+    fail(path, ": writePng: pixel count mismatch");
   // Raw scanlines with filter byte 0, then zlib with stored (uncompressed) deflate blocks.
   std::vector<std::uint8_t> raw;
   raw.reserve((row + 1) * height);
@@ -63,7 +65,8 @@ void writePng(const std::string& path, int width, int height, int channels,
     z.push_back(static_cast<std::uint8_t>(n >> 8));
     z.push_back(static_cast<std::uint8_t>(~n & 0xFF));
     z.push_back(static_cast<std::uint8_t>((~n >> 8) & 0xFF));
-    z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(pos), raw.begin() + static_cast<std::ptrdiff_t>(pos + n));
+    z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(pos),
+             raw.begin() + static_cast<std::ptrdiff_t>(pos + n));
     pos += n;
     if (last) break;
   }
@@ -108,12 +111,30 @@ std::vector<std::uint8_t> labelsToRgb(const LabelImage& labels) {
     const double x = 1.0 - std::abs(std::fmod(h, 2.0) - 1.0);
     double r = 0, g = 0, b = 0;
     switch (static_cast<int>(h)) {
-      case 0: r = 1; g = x; break;
-      case 1: r = x; g = 1; break;
-      case 2: g = 1; b = x; break;
-      case 3: g = x; b = 1; break;
-      case 4: r = x; b = 1; break;
-      default: r = 1; b = x; break;
+      case 0:
+        r = 1;
+        g = x;
+        break;
+      case 1:
+        r = x;
+        g = 1;
+        break;
+      case 2:
+        g = 1;
+        b = x;
+        break;
+      case 3:
+        g = x;
+        b = 1;
+        break;
+      case 4:
+        r = x;
+        b = 1;
+        break;
+      default:
+        r = 1;
+        b = x;
+        break;
     }
     out[3 * i] = static_cast<std::uint8_t>(55 + 200 * r);
     out[3 * i + 1] = static_cast<std::uint8_t>(55 + 200 * g);
@@ -125,8 +146,10 @@ std::vector<std::uint8_t> labelsToRgb(const LabelImage& labels) {
 void writeObj(const Scene& scene, const std::string& path) {
   std::ofstream out(path);
   if (!out) fail(path, ": cannot open for writing");
-  out << "# stem scene '" << scene.name << "': " << scene.numTriangles() << " triangles, metres, world frame z up\n";
-  for (const Vec3f& v : scene.vertices()) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  out << "# stem scene '" << scene.name << "': " << scene.numTriangles()
+      << " triangles, metres, world frame z up\n";
+  for (const Vec3f& v : scene.vertices())
+    out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
   ObjectId current = kNoObject;
   for (std::size_t i = 0; i < scene.numTriangles(); ++i) {
     const ObjectId o = scene.tags()[i].object;

@@ -11,7 +11,8 @@ void TriangleMesh::append(const TriangleMesh& other, const Transform& T_this_oth
   vertices.reserve(vertices.size() + other.vertices.size());
   for (const Vec3& v : other.vertices) vertices.push_back(T_this_other * v);
   triangles.reserve(triangles.size() + other.triangles.size());
-  for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  for (const auto& t : other.triangles)
+    triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
 }
 
 TriangleMesh TriangleMesh::transformed(const Transform& T, const Vec3& scale) const {
@@ -75,7 +76,9 @@ TriangleMesh makeSphere(double radius_m, int rings) {
                                  radius_m * std::cos(polar));
     }
   }
-  auto id = [slices](int r, int s) { return static_cast<std::uint32_t>(r * slices + (s % slices)); };
+  auto id = [slices](int r, int s) {
+    return static_cast<std::uint32_t>(r * slices + (s % slices));
+  };
   for (int r = 0; r < rings; ++r) {
     for (int s = 0; s < slices; ++s) {
       if (r > 0) mesh.triangles.push_back({id(r, s), id(r + 1, s), id(r, s + 1)});
@@ -93,6 +96,8 @@ TriangleMesh makePlane(const Vec2& size_m) {
   return mesh;
 }
 
-double doubleArea(const Vec3& a, const Vec3& b, const Vec3& c) { return (b - a).cross(c - a).norm(); }
+double doubleArea(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return (b - a).cross(c - a).norm();
+}
 
 }  // namespace stem::sim

@@ -11,7 +11,8 @@
 namespace stem::sim {
 
 /// Indexed triangle mesh owned by value. Triangles are counter-clockwise seen from outside for the
-/// closed primitives; the renderer does not cull back faces, so orientation only matters for export.
+/// closed primitives; the renderer does not cull back faces, so orientation only matters for
+/// export.
 struct TriangleMesh {
   std::vector<Vec3> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;

@@ -56,13 +56,16 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
     }
   }
   if (data.empty()) fail(path, ": PCD header has no DATA line (truncated or not a PCD file)");
-  if (data == "binary_compressed") fail(path, ": DATA binary_compressed is not supported (use ascii or binary)");
-  if (data != "ascii" && data != "binary") fail(path, ": DATA '", data, "': accepted values are ascii and binary");
+  if (data == "binary_compressed")
+    fail(path, ": DATA binary_compressed is not supported (use ascii or binary)");
+  if (data != "ascii" && data != "binary")
+    fail(path, ": DATA '", data, "': accepted values are ascii and binary");
   if (fields.empty()) fail(path, ": PCD header has no FIELDS");
   if (counts.empty()) counts.assign(fields.size(), 1);
-  if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size()) {
-    fail(path, ": FIELDS, SIZE, TYPE and COUNT must have the same number of entries (", fields.size(), ", ",
-         sizes.size(), ", ", types.size(), ", ", counts.size(), ")");
+  if (sizes.size() != fields.size() || types.size() != fields.size() ||
+      counts.size() != fields.size()) {
+    fail(path, ": FIELDS, SIZE, TYPE and COUNT must have the same number of entries (",
+         fields.size(), ", ", sizes.size(), ", ", types.size(), ", ", counts.size(), ")");
   }
   if (points < 0) points = width >= 0 ? width * height : -1;
   if (points < 0) fail(path, ": PCD header has neither POINTS nor WIDTH");
@@ -98,7 +101,8 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
       std::istringstream ls(line);
       for (std::size_t k = 0; k < values_per_point; ++k) {
         std::string token;
-        if (!(ls >> token)) fail(path, ": line ", line_no, ": expected ", values_per_point, " values");
+        if (!(ls >> token))
+          fail(path, ": line ", line_no, ": expected ", values_per_point, " values");
         char* end = nullptr;
         values[k] = std::strtod(token.c_str(), &end);
         if (end == token.c_str() || *end != '\0') {
@@ -119,7 +123,8 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
     std::vector<char> record(stride);
     for (long long p = 0; p < points; ++p) {
       if (!in.read(record.data(), static_cast<std::streamsize>(stride))) {
-        fail(path, ": truncated binary data: expected ", points, " points of ", stride, " bytes, got ", p);
+        fail(path, ": truncated binary data: expected ", points, " points of ", stride,
+             " bytes, got ", p);
       }
       double v[3];
       for (int a = 0; a < 3; ++a) {
@@ -140,14 +145,16 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
 }
 
 Scene loadPcdScene(const std::string& path, double voxel_m, const std::string& label) {
-  if (!std::isfinite(voxel_m) || voxel_m <= 0) fail(path, ": voxel size = ", voxel_m, ": must be finite and > 0 m");
+  if (!std::isfinite(voxel_m) || voxel_m <= 0)
+    fail(path, ": voxel size = ", voxel_m, ": must be finite and > 0 m");
   const std::vector<Vec3> points = loadPcdPoints(path);
   if (points.empty()) fail(path, ": the point cloud has no finite points");
   std::vector<Index3> voxels;
   voxels.reserve(points.size());
   for (const Vec3& p : points) {
     const Vec3 i = (p / voxel_m).array().floor();
-    if ((i.array().abs() > 1e9).any()) fail(path, ": point [", p.transpose(), "] is too far for voxel ", voxel_m);
+    if ((i.array().abs() > 1e9).any())
+      fail(path, ": point [", p.transpose(), "] is too far for voxel ", voxel_m);
     voxels.push_back(i.cast<int>());
   }
   auto less = [](const Index3& a, const Index3& b) {
@@ -163,7 +170,8 @@ Scene loadPcdScene(const std::string& path, double voxel_m, const std::string& l
   const TriangleMesh cube = makeBox(Vec3::Constant(voxel_m));
   TriangleMesh all;
   for (const Index3& v : voxels) {
-    all.append(cube, Transform(Eigen::Translation3d((v.cast<double>().array() + 0.5).matrix() * voxel_m)));
+    all.append(
+        cube, Transform(Eigen::Translation3d((v.cast<double>().array() + 0.5).matrix() * voxel_m)));
   }
   scene.addMesh(id, all);
   return scene;

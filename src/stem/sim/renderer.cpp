@@ -15,29 +15,33 @@ namespace stem::sim {
 namespace {
 
 void embreeError(void* /*user*/, RTCError code, const char* message) {
-  // Errors are collected and turned into stem::Error by checkDevice(); printing here would be noise.
+  // Errors are collected and turned into stem::Error by checkDevice(); printing here would be
+  // noise.
   (void)code;
   (void)message;
 }
 
 void checkDevice(RTCDevice device, const char* what) {
   const RTCError code = rtcGetDeviceError(device);
-  if (code != RTC_ERROR_NONE) fail("Embree: ", what, " failed with error code ", static_cast<int>(code));
+  if (code != RTC_ERROR_NONE)
+    fail("Embree: ", what, " failed with error code ", static_cast<int>(code));
 }
 
 /// Owns one Embree device and scene built from a subset of a Scene's triangles.
 struct EmbreeMesh {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  std::vector<std::uint32_t> triangle_index;  ///< Embree primID -> Scene triangle index
-  std::vector<ObjectId> object;                ///< per primID
-  std::vector<SegmentationValue> segmentation; ///< per primID
-  std::vector<Vec3f> corners;                  ///< 3 per primID (for closest-point queries)
+  std::vector<std::uint32_t> triangle_index;    ///< Embree primID -> Scene triangle index
+  std::vector<ObjectId> object;                 ///< per primID
+  std::vector<SegmentationValue> segmentation;  ///< per primID
+  std::vector<Vec3f> corners;                   ///< 3 per primID (for closest-point queries)
 
   template <typename Keep>
   EmbreeMesh(const Scene& source, Keep keep) {
     device = rtcNewDevice("threads=1");
-    if (!device) fail("Embree: rtcNewDevice failed (error ", static_cast<int>(rtcGetDeviceError(nullptr)), ")");
+    if (!device)
+      fail("Embree: rtcNewDevice failed (error ", static_cast<int>(rtcGetDeviceError(nullptr)),
+           ")");
     rtcSetDeviceErrorFunction(device, embreeError, nullptr);
     scene = rtcNewScene(device);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
@@ -92,7 +96,8 @@ struct EmbreeMesh {
     rh.ray.dir_y = static_cast<float>(direction.y());
     rh.ray.dir_z = static_cast<float>(direction.z());
     rh.ray.tnear = 0.0f;
-    rh.ray.tfar = std::isfinite(tfar) ? static_cast<float>(tfar) : std::numeric_limits<float>::infinity();
+    rh.ray.tfar =
+        std::isfinite(tfar) ? static_cast<float>(tfar) : std::numeric_limits<float>::infinity();
     rh.ray.time = 0.0f;
     rh.ray.mask = 0xFFFFFFFFu;
     rh.ray.id = 0;
@@ -335,7 +340,8 @@ void Renderer::render(const CameraIntrinsics& intrinsics, const Transform& T_W_C
   }
 }
 
-RayHit Renderer::castRay(const Vec3& origin_W, const Vec3& direction_W, double max_distance_m) const {
+RayHit Renderer::castRay(const Vec3& origin_W, const Vec3& direction_W,
+                         double max_distance_m) const {
   if (!origin_W.allFinite() || !direction_W.allFinite() || !(direction_W.norm() > 0)) {
     fail("Renderer::castRay: origin and direction must be finite and the direction non-zero");
   }
@@ -352,7 +358,8 @@ double pixelFraction(const LabelImage& labels, SegmentationValue value) {
 
 struct CollisionChecker::Impl {
   EmbreeMesh mesh;
-  explicit Impl(const Scene& scene) : mesh(scene, [](const SceneObject& o) { return o.collision; }) {}
+  explicit Impl(const Scene& scene)
+      : mesh(scene, [](const SceneObject& o) { return o.collision; }) {}
 };
 
 CollisionChecker::CollisionChecker(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {}
@@ -380,7 +387,8 @@ CollisionChecker::Nearest CollisionChecker::nearest(const Vec3& p_W, double max_
 }
 
 std::optional<RayHit> CollisionChecker::segmentHit(const Vec3& a_W, const Vec3& b_W) const {
-  if (!a_W.allFinite() || !b_W.allFinite()) fail("CollisionChecker::segmentHit: endpoints not finite");
+  if (!a_W.allFinite() || !b_W.allFinite())
+    fail("CollisionChecker::segmentHit: endpoints not finite");
   const Vec3 d = b_W - a_W;
   const double length = d.norm();
   if (length <= 0) return std::nullopt;

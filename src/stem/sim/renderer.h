@@ -100,7 +100,8 @@ class Renderer {
 /// Fraction of the image's pixels showing `value` (the paper's area(class) / (w h)).
 double pixelFraction(const LabelImage& labels, SegmentationValue value);
 
-/// Ground-truth geometry queries on the scene's collision triangles (objects with collision = true).
+/// Ground-truth geometry queries on the scene's collision triangles (objects with collision =
+/// true).
 class CollisionChecker {
  public:
   explicit CollisionChecker(const Scene& scene);

@@ -54,8 +54,7 @@ void Scene::addMesh(ObjectId id, const TriangleMesh& mesh_W, bool is_marker) {
   TriangleTag tag;
   tag.object = id;
   tag.is_marker = is_marker;
-  tag.segmentation =
-      (obj.mode == SegmentationMode::kObject || is_marker) ? obj.label : kBackground;
+  tag.segmentation = (obj.mode == SegmentationMode::kObject || is_marker) ? obj.label : kBackground;
   for (std::size_t v = 0; v < mesh_W.vertices.size(); ++v) {
     if (!mesh_W.vertices[v].allFinite()) {
       fail("Scene '", name, "': object '", obj.name, "': vertex ", v, " is not finite");
@@ -140,7 +139,8 @@ void Scene::merge(const Scene& other, const std::string& name_prefix) {
     TriangleTag tag = other.tags_[t];
     const SceneObject& obj = objects_[remap[tag.object]];
     tag.object = remap[tag.object];
-    tag.segmentation = (obj.mode == SegmentationMode::kObject || tag.is_marker) ? obj.label : kBackground;
+    tag.segmentation =
+        (obj.mode == SegmentationMode::kObject || tag.is_marker) ? obj.label : kBackground;
     tags_.push_back(tag);
     ++objects_[tag.object].num_triangles;
   }

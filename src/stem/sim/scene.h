@@ -1,6 +1,6 @@
 #pragma once
-// The simulator's ground truth: a triangle soup where every triangle carries the id of the object it
-// belongs to and the segmentation value it shows to the semantic camera, plus the episode set-up
+// The simulator's ground truth: a triangle soup where every triangle carries the id of the object
+// it belongs to and the segmentation value it shows to the semantic camera, plus the episode set-up
 // (map bounds, exploration box, start pose, target). All coordinates are in the world frame W
 // (z up, metres). Every scene source (YAML, meshes, SDF, PCD, built-in generators) produces this.
 
@@ -32,11 +32,11 @@ SegmentationMode parseSegmentationMode(const std::string& text, const std::strin
 
 /// One named object of the scene. Its triangles live in the scene's flat arrays.
 struct SceneObject {
-  std::string name;                          ///< unique within the scene
-  SegmentationValue label = kBackground;     ///< label index + 1 in Scene::labels(); 0 = unlabelled
+  std::string name;                       ///< unique within the scene
+  SegmentationValue label = kBackground;  ///< label index + 1 in Scene::labels(); 0 = unlabelled
   SegmentationMode mode = SegmentationMode::kObject;
-  bool collision = true;  ///< counts for vehicle collisions (visual-only objects set false)
-  bool visible = true;    ///< seen by the camera (collision-only objects set false)
+  bool collision = true;          ///< counts for vehicle collisions (visual-only objects set false)
+  bool visible = true;            ///< seen by the camera (collision-only objects set false)
   std::size_t num_triangles = 0;  ///< triangles added to this object so far (set by Scene)
 };
 
@@ -111,8 +111,8 @@ class Scene {
   /// Segmentation value of target_label (0 when the label is not in the set).
   SegmentationValue targetValue() const;
   /// Throws stem::Error naming the scene and the field when the scene cannot run an episode:
-  /// no triangles, invalid or non-finite boxes, box outside the map, start pose non-finite or outside
-  /// the box, unknown target label or target object ids.
+  /// no triangles, invalid or non-finite boxes, box outside the map, start pose non-finite or
+  /// outside the box, unknown target label or target object ids.
   void validate() const;
   /// One-paragraph summary (objects, triangles, boxes, start, target).
   std::string summary() const;

@@ -27,11 +27,13 @@ bool isTargetVisibleFrom(const Scene& scene, const Vec3& p_W) {
   return false;
 }
 
-bool isReachable(const Scene& scene, const Vec3& from_W, const Vec3& to_W, double radius_m, double cell_m) {
+bool isReachable(const Scene& scene, const Vec3& from_W, const Vec3& to_W, double radius_m,
+                 double cell_m) {
   if (!(cell_m > 0) || !(radius_m >= 0)) fail("isReachable: cell_m must be > 0 and radius_m >= 0");
   const GridGeometry grid(scene.exploration_box, cell_m);
   const CollisionChecker checker(scene);
-  std::vector<std::int8_t> state(static_cast<std::size_t>(grid.numVoxels()), -1);  // -1 unknown, 0 blocked, 1 free
+  std::vector<std::int8_t> state(static_cast<std::size_t>(grid.numVoxels()),
+                                 -1);  // -1 unknown, 0 blocked, 1 free
   auto isFree = [&](const Index3& i) {
     auto& s = state[static_cast<std::size_t>(grid.indexToAddress(i))];
     if (s < 0) s = checker.sphereCollides(grid.indexToPosition(i), radius_m) ? 0 : 1;

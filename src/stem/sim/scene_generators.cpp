@@ -72,7 +72,9 @@ class TunnelCarver {
  public:
   TunnelCarver(const AlignedBox& bounds, double resolution_m, std::uint64_t noise_seed,
                double wall_noise_m)
-      : grid_(bounds, resolution_m), noise_(noise_seed), noise_amp_(wall_noise_m),
+      : grid_(bounds, resolution_m),
+        noise_(noise_seed),
+        noise_amp_(wall_noise_m),
         free_(static_cast<std::size_t>(grid_.numVoxels()), 0) {}
 
   void add(const TunnelSegment& s) {
@@ -118,7 +120,8 @@ class TunnelCarver {
       if (!grid_.contains(i) || !free_[static_cast<std::size_t>(grid_.indexToAddress(i))]) continue;
       Index3 below = i;
       below.z() -= 1;
-      if (grid_.contains(below) && free_[static_cast<std::size_t>(grid_.indexToAddress(below))]) continue;
+      if (grid_.contains(below) && free_[static_cast<std::size_t>(grid_.indexToAddress(below))])
+        continue;
       return grid_.origin().z() + i.z() * r;
     }
     return std::nullopt;
@@ -139,7 +142,8 @@ class TunnelCarver {
             for (int side = 0; side < 2; ++side) {
               Index3 n = i;
               n[axis] += side ? 1 : -1;
-              if (grid_.contains(n) && free_[static_cast<std::size_t>(grid_.indexToAddress(n))]) continue;
+              if (grid_.contains(n) && free_[static_cast<std::size_t>(grid_.indexToAddress(n))])
+                continue;
               addFace(mesh, lo, r, axis, side);
             }
           }
@@ -209,11 +213,11 @@ struct PropShape {
 
 PropShape propShape(const std::string& label) {
   static const std::map<std::string, PropShape> shapes = {
-      {"human", {Vec3(1.2, 0.45, 0.3), 0.2}},   {"blood", {Vec3(0.4, 0.4, 0.01), 0.2, false}},
-      {"dog", {Vec3(0.7, 0.25, 0.45), 0.2}},    {"radio", {Vec3(0.25, 0.12, 0.3), 0.2}},
-      {"helmet", {Vec3(0.3, 0.25, 0.2), 0.2}},  {"rubble", {Vec3(0.8, 0.6, 0.3), 0.25}},
-      {"plant", {Vec3(0.3, 0.3, 0.8), 0.155}},  {"ball", {Vec3(0.3, 0.3, 0.3), 0.155}},
-      {"toy", {Vec3(0.3, 0.3, 0.3), 0.155}},    {"chair", {Vec3(0.45, 0.45, 0.9), 0.2}},
+      {"human", {Vec3(1.2, 0.45, 0.3), 0.2}},        {"blood", {Vec3(0.4, 0.4, 0.01), 0.2, false}},
+      {"dog", {Vec3(0.7, 0.25, 0.45), 0.2}},         {"radio", {Vec3(0.25, 0.12, 0.3), 0.2}},
+      {"helmet", {Vec3(0.3, 0.25, 0.2), 0.2}},       {"rubble", {Vec3(0.8, 0.6, 0.3), 0.25}},
+      {"plant", {Vec3(0.3, 0.3, 0.8), 0.155}},       {"ball", {Vec3(0.3, 0.3, 0.3), 0.155}},
+      {"toy", {Vec3(0.3, 0.3, 0.3), 0.155}},         {"chair", {Vec3(0.45, 0.45, 0.9), 0.2}},
       {"flashlight", {Vec3(0.25, 0.08, 0.08), 0.2}}, {"rope", {Vec3(0.6, 0.1, 0.05), 0.2}},
   };
   auto it = shapes.find(label);
@@ -227,18 +231,20 @@ ObjectId addProp(Scene& scene, const std::string& name, const std::string& label
   SceneObject obj{name, scene.labelValue(label), SegmentationMode::kMarker};
   obj.collision = shape.collision;
   const ObjectId id = scene.addObject(obj);
-  scene.addMesh(id, makeBox(shape.size), placeYaw(Vec3(xy.x(), xy.y(), floor_z + 0.5 * shape.size.z()), yaw));
-  scene.addMarkerCube(id, Vec3(xy.x(), xy.y(), floor_z + shape.size.z() + 0.5 * shape.marker_edge + 0.02),
-                      shape.marker_edge, yaw);
+  scene.addMesh(id, makeBox(shape.size),
+                placeYaw(Vec3(xy.x(), xy.y(), floor_z + 0.5 * shape.size.z()), yaw));
+  scene.addMarkerCube(
+      id, Vec3(xy.x(), xy.y(), floor_z + shape.size.z() + 0.5 * shape.marker_edge + 0.02),
+      shape.marker_edge, yaw);
   if (target) scene.targets.push_back(id);
   return id;
 }
 
-
 /// Places clues by the rules. `candidate(rng)` proposes a floor point (x, y, floor z) in free
 /// space; a proposal is accepted when the rule's distance holds and the prop's footprint is free
 /// of the geometry placed so far.
-void placeClues(Scene& scene, Random& rng, const Vec2& target_xy, const std::vector<ClueRule>& rules,
+void placeClues(Scene& scene, Random& rng, const Vec2& target_xy,
+                const std::vector<ClueRule>& rules,
                 const std::function<std::optional<Vec3>(Random&)>& candidate) {
   std::vector<std::pair<Vec2, double>> placed{{target_xy, 0.7}};
   for (const ClueRule& rule : rules) {
@@ -249,12 +255,14 @@ void placeClues(Scene& scene, Random& rng, const Vec2& target_xy, const std::vec
         if (!c) continue;
         const Vec2 xy = c->head<2>();
         const double d = (xy - target_xy).norm();
-        if (rule.max_distance_m > 0 && (d < rule.min_distance_m || d > rule.max_distance_m)) continue;
+        if (rule.max_distance_m > 0 && (d < rule.min_distance_m || d > rule.max_distance_m))
+          continue;
         const double radius = 0.5 * propShape(rule.label).size.head<2>().norm();
         bool clash = false;
         for (const auto& [p, r] : placed) clash |= (p - xy).norm() < r + radius;
         if (clash) continue;
-        addProp(scene, rule.label + "_" + std::to_string(k + 1), rule.label, xy, c->z(), rng.uniform(-kPi, kPi));
+        addProp(scene, rule.label + "_" + std::to_string(k + 1), rule.label, xy, c->z(),
+                rng.uniform(-kPi, kPi));
         placed.emplace_back(xy, radius);
         done = true;
       }
@@ -273,12 +281,14 @@ struct CaveTile {
 }  // namespace
 
 std::vector<ClueRule> defaultClueRules() {
-  return {{"blood", 2, 0.4, 1.5},  {"dog", 1, 1.0, 3.0},   {"radio", 1, 1.0, 3.0},
+  return {{"blood", 2, 0.4, 1.5},  {"dog", 1, 1.0, 3.0},    {"radio", 1, 1.0, 3.0},
           {"helmet", 1, 0.5, 2.5}, {"rubble", 3, 2.0, 5.0}, {"plant", 1, 0, 0},
           {"ball", 1, 0, 0},       {"toy", 1, 0, 0},        {"chair", 1, 0, 0}};
 }
 
-std::vector<std::string> builtinSceneNames() { return {"earthquake", "cave", "earthquake-gen", "cave-gen"}; }
+std::vector<std::string> builtinSceneNames() {
+  return {"earthquake", "cave", "earthquake-gen", "cave-gen"};
+}
 
 namespace {
 bool splitSeed(const std::string& name, std::string& base, std::uint64_t& seed) {
@@ -310,7 +320,8 @@ std::string builtinSceneDirectory() { return std::string(STEM_SOURCE_DIR) + "/sc
 Scene builtinScene(const std::string& name) {
   std::string base;
   std::uint64_t seed = 0;
-  if (!splitSeed(name, base, seed)) fail("scene '", name, "': the seed after ':' must be a non-negative integer");
+  if (!splitSeed(name, base, seed))
+    fail("scene '", name, "': the seed after ':' must be a non-negative integer");
   if (name == "earthquake") return loadSceneYaml(builtinSceneDirectory() + "/earthquake.yaml");
   if (name == "cave") return makeCaveScene();
   if (base == "earthquake-gen") return makeEarthquakeGen(seed);
@@ -359,31 +370,35 @@ Scene makeCaveScene() {
   tunnel({18.5, 7.5}, {18.5, 0});  // straight-02 (18.5, 0)
   tunnel({18.5, 0}, {18.5, -7.5});
   tunnel({18.5, -7.5}, {18.5, -15});
-  tunnel({18.5, 7.5}, {18.5, 15});                 // straight-02 (18.5, 15), leaves the map
-  tunnel({18.5, -7.5}, {26, -7.5}, floor, floor);  // to the elevation tile
+  tunnel({18.5, 7.5}, {18.5, 15});                       // straight-02 (18.5, 15), leaves the map
+  tunnel({18.5, -7.5}, {26, -7.5}, floor, floor);        // to the elevation tile
   tunnel({26, -7.5}, {29.5, -7.5}, floor, floor + 0.5);  // elevation: rises 1 m over a tile
-  tunnel({18.5, -15}, {26, -15});                  // corner-01 (26, -15), turns south out of the map
-  carver.add(Chamber{{-4, 0}, 3.2, floor, 3.0});    // starting area
+  tunnel({18.5, -15}, {26, -15});                 // corner-01 (26, -15), turns south out of the map
+  carver.add(Chamber{{-4, 0}, 3.2, floor, 3.0});  // starting area
   for (const Vec2& c : {Vec2(11, 0), Vec2(18.5, 7.5), Vec2(18.5, -7.5), Vec2(18.5, -15)}) {
     carver.add(Chamber{c, 2.75, floor, height});  // 3-way junctions
   }
   (void)pitch;
   // Published prop and marker positions get 0.45 m of clearance so none is inside rock.
   const std::vector<Vec3> published = {
-      {10.355, -6.462, 0.1},  {9.957, -6.077, 0.565}, {10.963, -6.257, 0.596}, {10.998, -0.371, 0.453},
-      {12.264, -3.719, 0.679}, {9.771, -4.359, 0.549}, {11.281, -2.962, 0.945}, {13.061, -0.803, 0.717},
-      {9.736, 1.382, 0.452},  {13.3, -1.0, 0.4},       {9.665, -4.462, 0.2},    {12.327, -3.625, 0.2},
-      {11.10, -2.60, 0.88},   {10.69, -2.91, 0.80},    {9.78, -5.95, 0.3},      {10.50, -5.20, 1.13},
-      {10.49, -4.46, 0.3},    {13.40, 8.94, 0.3},      {11.208, -0.404, 0.136}, {9.732, 1.434, 0.1},
-      {19.78, -1.01, 0.3},    {12.85, -13.78, 0.2}};
+      {10.355, -6.462, 0.1},   {9.957, -6.077, 0.565},  {10.963, -6.257, 0.596},
+      {10.998, -0.371, 0.453}, {12.264, -3.719, 0.679}, {9.771, -4.359, 0.549},
+      {11.281, -2.962, 0.945}, {13.061, -0.803, 0.717}, {9.736, 1.382, 0.452},
+      {13.3, -1.0, 0.4},       {9.665, -4.462, 0.2},    {12.327, -3.625, 0.2},
+      {11.10, -2.60, 0.88},    {10.69, -2.91, 0.80},    {9.78, -5.95, 0.3},
+      {10.50, -5.20, 1.13},    {10.49, -4.46, 0.3},     {13.40, 8.94, 0.3},
+      {11.208, -0.404, 0.136}, {9.732, 1.434, 0.1},     {19.78, -1.01, 0.3},
+      {12.85, -13.78, 0.2}};
   for (const Vec3& p : published) carver.clear(p, 0.45);
 
-  const ObjectId rock = scene.addObject({"cave_rock", scene.labelValue("wall"), SegmentationMode::kMarker});
+  const ObjectId rock =
+      scene.addObject({"cave_rock", scene.labelValue("wall"), SegmentationMode::kMarker});
   scene.addMesh(rock, carver.surface());
 
-  auto box = [&](const std::string& name, const std::string& label, const Vec3& size, const Vec3& center,
-                 double yaw, bool collision = true) {
-    SceneObject o{name, label.empty() ? kBackground : scene.labelValue(label), SegmentationMode::kMarker};
+  auto box = [&](const std::string& name, const std::string& label, const Vec3& size,
+                 const Vec3& center, double yaw, bool collision = true) {
+    SceneObject o{name, label.empty() ? kBackground : scene.labelValue(label),
+                  SegmentationMode::kMarker};
     o.collision = collision;
     const ObjectId id = scene.addObject(o);
     scene.addMesh(id, makeBox(size), placeYaw(center, yaw));
@@ -396,25 +411,30 @@ Scene makeCaveScene() {
     return id;
   };
   // Target: rescue randy sitting x 0.35 (absent) -> a 1.0 x 0.4 x 0.6 m box under its two markers.
-  const ObjectId human = box("human_2_clone", "human", Vec3(1.0, 0.4, 0.6), Vec3(10.46, -6.167, 0.1), -0.177);
+  const ObjectId human =
+      box("human_2_clone", "human", Vec3(1.0, 0.4, 0.6), Vec3(10.46, -6.167, 0.1), -0.177);
   scene.addMarkerCube(human, Vec3(9.957, -6.077, 0.565), 0.2);
   scene.addMarkerCube(human, Vec3(10.963, -6.257, 0.596), 0.2);
   scene.targets.push_back(human);
   // Clues with their markers (published ids; marker_19_1 is textured as id 2 = helmet).
-  const ObjectId spill = box("coffee_spill", "blood", Vec3(0.4, 0.4, 0.01), Vec3(11.208, -0.404, -0.19), 0.0, false);
+  const ObjectId spill =
+      box("coffee_spill", "blood", Vec3(0.4, 0.4, 0.01), Vec3(11.208, -0.404, -0.19), 0.0, false);
   scene.addMarkerCube(spill, Vec3(10.998, -0.371, 0.453), 0.2);
   const ObjectId dog1 = box("dog_1", "dog", Vec3(0.7, 0.25, 0.45), Vec3(9.665, -4.462, 0.025), 1.2);
   scene.addMarkerCube(dog1, Vec3(9.771, -4.359, 0.549), 0.2);
-  const ObjectId dog2 = box("dog_2", "dog", Vec3(0.7, 0.25, 0.45), Vec3(12.327, -3.625, 0.025), -0.4);
+  const ObjectId dog2 =
+      box("dog_2", "dog", Vec3(0.7, 0.25, 0.45), Vec3(12.327, -3.625, 0.025), -0.4);
   scene.addMarkerCube(dog2, Vec3(12.264, -3.719, 0.679), 0.2);
   marker("marker_10_1", "flashlight", Vec3(11.281, -2.962, 0.945));
   const ObjectId radio = box("radios", "radio", Vec3(0.5, 0.3, 0.3), Vec3(13.3, -1.0, -0.05), 0.3);
   scene.addMarkerCube(radio, Vec3(13.061, -0.803, 0.717), 0.2);
-  const ObjectId rope = box("climbing_rope", "helmet", Vec3(0.6, 0.15, 0.1), Vec3(9.732, 1.434, -0.15), 0.819);
+  const ObjectId rope =
+      box("climbing_rope", "helmet", Vec3(0.6, 0.15, 0.1), Vec3(9.732, 1.434, -0.15), 0.819);
   scene.addMarkerCube(rope, Vec3(9.736, 1.382, 0.452), 0.2);
   // Unlabelled props (no markers in the original).
-  const std::vector<Vec3> helmets = {{11.10, -2.60, 0.88}, {10.69, -2.91, 0.80}, {9.78, -5.95, -0.1},
-                                     {10.50, -5.20, 1.13}, {10.49, -4.46, -0.1}, {13.40, 8.94, -0.1}};
+  const std::vector<Vec3> helmets = {{11.10, -2.60, 0.88}, {10.69, -2.91, 0.80},
+                                     {9.78, -5.95, -0.1},  {10.50, -5.20, 1.13},
+                                     {10.49, -4.46, -0.1}, {13.40, 8.94, -0.1}};
   for (std::size_t i = 0; i < helmets.size(); ++i) {
     box("caving_helmet_" + std::to_string(i + 1), "", Vec3(0.3, 0.25, 0.2), helmets[i], 0.0);
   }
@@ -438,30 +458,36 @@ Scene makeEarthquakeGen(std::uint64_t seed) {
     scene.map_bounds = {Vec3(-6, -6, -0.2), Vec3(6, 6, 1.6)};
     scene.exploration_box = {Vec3(-6, -6, 0), Vec3(6, 6, 1.5)};
     const double corner = 4.5;
-    const Vec2 start_xy(rng.bernoulli(0.5) ? -corner : corner, rng.bernoulli(0.5) ? -corner : corner);
-    scene.start = Pose{Vec3(start_xy.x(), start_xy.y(), 1.0), std::atan2(-start_xy.y(), -start_xy.x())};
+    const Vec2 start_xy(rng.bernoulli(0.5) ? -corner : corner,
+                        rng.bernoulli(0.5) ? -corner : corner);
+    scene.start =
+        Pose{Vec3(start_xy.x(), start_xy.y(), 1.0), std::atan2(-start_xy.y(), -start_xy.x())};
     scene.target_label = "human";
-    const ObjectId ground = scene.addObject({"ground", scene.labelValue("ground"), SegmentationMode::kMarker});
+    const ObjectId ground =
+        scene.addObject({"ground", scene.labelValue("ground"), SegmentationMode::kMarker});
     scene.addMesh(ground, makeBox(Vec3(13, 13, 0.05)), placeYaw(Vec3(0, 0, -0.025)));
     const double wall_h = 1.6, thick = 0.1;
     int wall_count = 0;
     auto wall = [&](const Vec2& a, const Vec2& b) {
       const Vec2 d = b - a;
       if (d.norm() < 0.2) return;
-      const ObjectId w = scene.addObject(
-          {"wall_" + std::to_string(++wall_count), scene.labelValue("wall"), SegmentationMode::kMarker});
+      const ObjectId w = scene.addObject({"wall_" + std::to_string(++wall_count),
+                                          scene.labelValue("wall"), SegmentationMode::kMarker});
       const Vec2 c = 0.5 * (a + b);
       scene.addMesh(w, makeBox(Vec3(d.norm() + thick, thick, wall_h)),
                     placeYaw(Vec3(c.x(), c.y(), 0.5 * wall_h), std::atan2(d.y(), d.x())));
     };
     // 1. The target room, in the quadrant opposite the start: 3-4 m square, 1-2 doorways of 1.2 m.
-    const Vec2 room_c(-start_xy.x() * rng.uniform(0.45, 0.75), -start_xy.y() * rng.uniform(0.45, 0.75));
+    const Vec2 room_c(-start_xy.x() * rng.uniform(0.45, 0.75),
+                      -start_xy.y() * rng.uniform(0.45, 0.75));
     const Vec2 half(rng.uniform(1.5, 2.0), rng.uniform(1.5, 2.0));
     const int doors = rng.bernoulli(0.5) ? 2 : 1;
     std::vector<int> door_side = {static_cast<int>(rng.uniformInt(0, 3))};
-    if (doors == 2) door_side.push_back(static_cast<int>((door_side[0] + rng.uniformInt(1, 3)) % 4));
-    const Vec2 corners[4] = {room_c + Vec2(-half.x(), -half.y()), room_c + Vec2(half.x(), -half.y()),
-                             room_c + Vec2(half.x(), half.y()), room_c + Vec2(-half.x(), half.y())};
+    if (doors == 2)
+      door_side.push_back(static_cast<int>((door_side[0] + rng.uniformInt(1, 3)) % 4));
+    const Vec2 corners[4] = {room_c + Vec2(-half.x(), -half.y()),
+                             room_c + Vec2(half.x(), -half.y()), room_c + Vec2(half.x(), half.y()),
+                             room_c + Vec2(-half.x(), half.y())};
     for (int side = 0; side < 4; ++side) {
       const Vec2 a = corners[side], b = corners[(side + 1) % 4];
       if (std::find(door_side.begin(), door_side.end(), side) == door_side.end()) {
@@ -479,7 +505,8 @@ Scene makeEarthquakeGen(std::uint64_t seed) {
     for (int i = 0; i < free_walls; ++i) {
       const Vec2 c(rng.uniform(-4.5, 4.5), rng.uniform(-4.5, 4.5));
       if ((c - start_xy).norm() < 2.0 || (c - room_c).norm() < 3.0) continue;
-      const double yaw = rng.bernoulli(0.7) ? kPi / 2 * static_cast<double>(rng.uniformInt(0, 1)) : rng.uniform(0, kPi);
+      const double yaw = rng.bernoulli(0.7) ? kPi / 2 * static_cast<double>(rng.uniformInt(0, 1))
+                                            : rng.uniform(0, kPi);
       const double len = rng.uniform(2.0, 4.0), gap = rng.uniform(0.9, 1.4);
       const Vec2 dir(std::cos(yaw), std::sin(yaw));
       const double g = rng.uniform(-0.5 * len + 0.3, 0.5 * len - 0.3 - gap);
@@ -500,7 +527,8 @@ Scene makeEarthquakeGen(std::uint64_t seed) {
       if (!farFromStart(c, 1.5) || (c - room_c).norm() < 0.5 * half.minCoeff()) continue;
       const ObjectId d = scene.addObject({"debris_" + std::to_string(i + 1)});
       const Vec3 size(rng.uniform(0.6, 1.2), rng.uniform(0.5, 1.0), rng.uniform(0.2, 0.4));
-      scene.addMesh(d, makeBox(size), placeYaw(Vec3(c.x(), c.y(), 0.5 * size.z()), rng.uniform(0, kPi)));
+      scene.addMesh(d, makeBox(size),
+                    placeYaw(Vec3(c.x(), c.y(), 0.5 * size.z()), rng.uniform(0, kPi)));
     }
     // 3. The target inside the room, 0.5 m from its walls, lying at a random yaw.
     const Vec2 target_xy(room_c.x() + rng.uniform(-half.x() + 0.8, half.x() - 0.8),
@@ -527,7 +555,9 @@ Scene makeEarthquakeGen(std::uint64_t seed) {
     }
     // 5. Acceptance: target hidden from the start and reachable at flight height.
     if (isTargetVisibleFrom(scene, scene.start.position_W)) continue;
-    if (!isReachable(scene, scene.start.position_W, Vec3(target_xy.x(), target_xy.y(), 1.0), 0.3, 0.25)) continue;
+    if (!isReachable(scene, scene.start.position_W, Vec3(target_xy.x(), target_xy.y(), 1.0), 0.3,
+                     0.25))
+      continue;
     return scene;
   }
   fail("earthquake-gen: seed ", seed, ": no valid layout in 50 attempts");
@@ -568,7 +598,8 @@ Scene makeCaveGen(std::uint64_t seed) {
     const int target_tree_size = static_cast<int>(rng.uniformInt(8, nx * ny));
     int tree_size = 1;
     while (!frontier.empty() && tree_size < target_tree_size) {
-      const auto k = static_cast<std::size_t>(rng.uniformInt(0, static_cast<std::int64_t>(frontier.size()) - 1));
+      const auto k = static_cast<std::size_t>(
+          rng.uniformInt(0, static_cast<std::int64_t>(frontier.size()) - 1));
       const auto [a, b] = frontier[k];
       frontier.erase(frontier.begin() + static_cast<std::ptrdiff_t>(k));
       if (in_tree[b]) continue;
@@ -577,7 +608,8 @@ Scene makeCaveGen(std::uint64_t seed) {
       edges.emplace_back(a, b);
       // Height change along the edge: floor steps of -0.3 .. +0.3 m, kept in [0, 0.6].
       floor[b] = std::clamp(floor[a] + rng.uniform(-0.3, 0.3), 0.0, 0.6);
-      for (int m : neighbours(b)) if (!in_tree[m]) frontier.emplace_back(b, m);
+      for (int m : neighbours(b))
+        if (!in_tree[m]) frontier.emplace_back(b, m);
     }
     const int loops = static_cast<int>(rng.uniformInt(0, 2));
     for (int l = 0; l < loops; ++l) {
@@ -586,7 +618,8 @@ Scene makeCaveGen(std::uint64_t seed) {
       for (int b : neighbours(a)) {
         if (!in_tree[b]) continue;
         if (std::find(edges.begin(), edges.end(), std::make_pair(a, b)) != edges.end() ||
-            std::find(edges.begin(), edges.end(), std::make_pair(b, a)) != edges.end()) continue;
+            std::find(edges.begin(), edges.end(), std::make_pair(b, a)) != edges.end())
+          continue;
         edges.emplace_back(a, b);
         break;
       }
@@ -601,35 +634,45 @@ Scene makeCaveGen(std::uint64_t seed) {
     for (std::size_t e = 0; e < edges.size(); ++e) {
       half_width[e] = rng.uniform(1.3, 1.6);
       const auto [a, b] = edges[e];
-      carver.add(TunnelSegment{pos(a), pos(b), floor[a], floor[b], half_width[e], rng.uniform(2.3, 2.7)});
+      carver.add(
+          TunnelSegment{pos(a), pos(b), floor[a], floor[b], half_width[e], rng.uniform(2.3, 2.7)});
     }
     for (int n = 0; n < nx * ny; ++n) {
       if (!in_tree[n]) continue;
       const double r = adj[n].size() >= 3 ? rng.uniform(2.2, 2.8) : 1.6;
       carver.add(Chamber{pos(n), r, floor[n], 2.6});
     }
-    const ObjectId rock = scene.addObject({"cave_rock", scene.labelValue("wall"), SegmentationMode::kMarker});
+    const ObjectId rock =
+        scene.addObject({"cave_rock", scene.labelValue("wall"), SegmentationMode::kMarker});
     scene.addMesh(rock, carver.surface());
     scene.start = Pose{Vec3(0, 0, floor[start_node] + 1.0), 0.0};
-    // Target: at the tree node farthest (in hops) from the start, offset up to 0.8 m from its centre.
+    // Target: at the tree node farthest (in hops) from the start, offset up to 0.8 m from its
+    // centre.
     std::vector<int> hops(nx * ny, -1);
     std::deque<int> queue{start_node};
     hops[start_node] = 0;
     while (!queue.empty()) {
       const int n = queue.front();
       queue.pop_front();
-      for (int m : adj[n]) if (hops[m] < 0) { hops[m] = hops[n] + 1; queue.push_back(m); }
+      for (int m : adj[n])
+        if (hops[m] < 0) {
+          hops[m] = hops[n] + 1;
+          queue.push_back(m);
+        }
     }
-    const int far_node = static_cast<int>(std::max_element(hops.begin(), hops.end()) - hops.begin());
+    const int far_node =
+        static_cast<int>(std::max_element(hops.begin(), hops.end()) - hops.begin());
     if (hops[far_node] < 2) continue;
     const Vec2 target_xy = pos(far_node) + Vec2(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8));
     const auto target_floor = carver.floorHeight(target_xy, floor[far_node]);
-    if (!target_floor || !carver.isFree(Vec3(target_xy.x(), target_xy.y(), *target_floor + 0.5))) continue;
+    if (!target_floor || !carver.isFree(Vec3(target_xy.x(), target_xy.y(), *target_floor + 0.5)))
+      continue;
     addProp(scene, "human", "human", target_xy, *target_floor, rng.uniform(-kPi, kPi), true);
-    // Clues: candidate floor points on random tunnel axes with a lateral offset; the floor height is
-    // the tunnel's floor there, and the prop's full height must be free space.
+    // Clues: candidate floor points on random tunnel axes with a lateral offset; the floor height
+    // is the tunnel's floor there, and the prop's full height must be free space.
     auto candidate = [&](Random& r) -> std::optional<Vec3> {
-      const auto e = static_cast<std::size_t>(r.uniformInt(0, static_cast<std::int64_t>(edges.size()) - 1));
+      const auto e =
+          static_cast<std::size_t>(r.uniformInt(0, static_cast<std::int64_t>(edges.size()) - 1));
       const auto [a, b] = edges[e];
       const double t = r.uniform(0, 1);
       const Vec2 axis = pos(b) - pos(a);

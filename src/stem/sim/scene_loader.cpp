@@ -7,9 +7,9 @@
 #include "stem/core/config.h"
 #include "stem/core/error.h"
 #include "stem/sim/mesh_loader.h"
+#include "stem/sim/pcd_loader.h"
 #include "stem/sim/scene_generators.h"
 #include "stem/sim/sdf_loader.h"
-#include "stem/sim/pcd_loader.h"
 
 namespace stem::sim {
 
@@ -47,9 +47,10 @@ Transform readPose(ConfigNode node) {
   }
   node.finish();
   Transform T = Transform::Identity();
-  T.linear() = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+          .toRotationMatrix();
   T.translation() = position;
   return T;
 }
@@ -155,7 +156,8 @@ struct Parser {
       } catch (const YAML::Exception&) {
         fail(node.where("size"), ": expected a list of 2 numbers [x, y]");
       }
-      if (!s.allFinite() || (s.array() <= 0).any()) fail(node.where("size"), ": must be finite and > 0");
+      if (!s.allFinite() || (s.array() <= 0).any())
+        fail(node.where("size"), ": must be finite and > 0");
       scene.addMesh(id, makePlane(s), T_W_S);
     } else if (type == "mesh") {
       const std::string file = resolve(node.require<std::string>("file"), base_dir);
@@ -167,7 +169,8 @@ struct Parser {
       if (!fs::is_regular_file(file, ec)) {
         if (options.strict) fail(node.where("file"), ": mesh '", file, "' not found");
         if (has_fallback) {
-          warn(node.where("file") + ": mesh '" + file + "' not found, using a box of fallback_size");
+          warn(node.where("file") + ": mesh '" + file +
+               "' not found, using a box of fallback_size");
           scene.addMesh(id, makeBox(fallback_size), T_W_S);
         } else {
           warn(node.where("file") + ": mesh '" + file + "' not found, skipped");
@@ -176,7 +179,8 @@ struct Parser {
         scene.addMesh(id, loadMeshFile(file), T_W_S, scale);
       }
     } else {
-      fail(node.where("type"), " = '", type, "': accepted types are box, cylinder, sphere, plane, mesh");
+      fail(node.where("type"), " = '", type,
+           "': accepted types are box, cylinder, sphere, plane, mesh");
     }
     node.finish();
   }
@@ -204,8 +208,10 @@ struct Parser {
     const Transform T_W_O = readOptionalPose(node, "pose");
     const auto shapes = node.list("shapes");
     for (std::size_t i = 0; i < shapes.size(); ++i) {
-      parseShape(scene, id, ConfigNode(shapes[i], node.source(), node.path() + ".shapes[" + std::to_string(i) + "]"),
-                 T_W_O, base_dir);
+      parseShape(
+          scene, id,
+          ConfigNode(shapes[i], node.source(), node.path() + ".shapes[" + std::to_string(i) + "]"),
+          T_W_O, base_dir);
     }
     const auto markers = node.list("markers");
     for (std::size_t i = 0; i < markers.size(); ++i) {
@@ -267,7 +273,8 @@ struct Parser {
       } else {
         const std::size_t offset = scene.objects().size();
         scene.merge(included);
-        for (ObjectId t : included.targets) scene.targets.push_back(static_cast<ObjectId>(t + offset));
+        for (ObjectId t : included.targets)
+          scene.targets.push_back(static_cast<ObjectId>(t + offset));
         if (!scene.map_bounds.isValid()) scene.map_bounds = included.map_bounds;
         if (!scene.exploration_box.isValid()) scene.exploration_box = included.exploration_box;
       }
@@ -280,7 +287,8 @@ struct Parser {
     }
     root.read("description", scene.description);
     for (const auto& item : root.list("labels")) {
-      if (!item.IsScalar() || item.Scalar().empty()) fail(root.where("labels"), ": expected a list of names");
+      if (!item.IsScalar() || item.Scalar().empty())
+        fail(root.where("labels"), ": expected a list of names");
       scene.labelValue(item.Scalar());
     }
     if (auto box = root.child("map_bounds")) scene.map_bounds = readBox(*box);
@@ -307,11 +315,14 @@ struct Parser {
     }
     const auto objects = root.list("objects");
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      parseObject(scene, ConfigNode(objects[i], root.source(), "objects[" + std::to_string(i) + "]"), base_dir);
+      parseObject(scene,
+                  ConfigNode(objects[i], root.source(), "objects[" + std::to_string(i) + "]"),
+                  base_dir);
     }
     for (const auto& object_name : target_objects) {
       const ObjectId id = scene.findObject(object_name);
-      if (id == kNoObject) fail(root.where("target.objects"), ": no object named '", object_name, "'");
+      if (id == kNoObject)
+        fail(root.where("target.objects"), ": no object named '", object_name, "'");
       scene.targets.push_back(id);
     }
     root.finish();
@@ -343,7 +354,8 @@ struct Parser {
 
 }  // namespace
 
-Scene loadSceneYaml(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
+Scene loadSceneYaml(const std::string& path, const SceneLoadOptions& options,
+                    SceneLoadReport* report) {
   Parser parser{options, report, {}};
   Scene scene = parser.loadFile(path, "");
   if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
@@ -360,14 +372,16 @@ Scene parseSceneYaml(const std::string& text, const std::string& source_name,
 void setDefaultEpisode(Scene& scene) {
   const AlignedBox g = scene.geometryBounds();
   if (!g.isValid() && !scene.map_bounds.isValid()) return;
-  if (!scene.map_bounds.isValid()) scene.map_bounds = {g.min - Vec3::Constant(0.5), g.max + Vec3::Constant(0.5)};
+  if (!scene.map_bounds.isValid())
+    scene.map_bounds = {g.min - Vec3::Constant(0.5), g.max + Vec3::Constant(0.5)};
   if (!scene.exploration_box.isValid()) scene.exploration_box = scene.map_bounds;
   if (scene.start.position_W.isZero() && !scene.map_bounds.contains(scene.start.position_W)) {
     scene.start.position_W = scene.exploration_box.center();
   }
 }
 
-Scene loadSceneFile(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
+Scene loadSceneFile(const std::string& path, const SceneLoadOptions& options,
+                    SceneLoadReport* report) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail(path, ": file not found");
   const std::string ext = lowerExtension(path);
@@ -395,7 +409,8 @@ Scene loadSceneFile(const std::string& path, const SceneLoadOptions& options, Sc
   return scene;
 }
 
-Scene loadScene(const std::string& name_or_path, const SceneLoadOptions& options, SceneLoadReport* report) {
+Scene loadScene(const std::string& name_or_path, const SceneLoadOptions& options,
+                SceneLoadReport* report) {
   if (isBuiltinScene(name_or_path)) return builtinScene(name_or_path);
   std::error_code ec;
   if (!fs::exists(name_or_path, ec)) {

@@ -1,5 +1,9 @@
 #include "stem/sim/sdf_loader.h"
 
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <regex>
 #include <sdf/Box.hh>
 #include <sdf/Collision.hh>
 #include <sdf/Cylinder.hh>
@@ -13,11 +17,6 @@
 #include <sdf/Sphere.hh>
 #include <sdf/Visual.hh>
 #include <sdf/World.hh>
-
-#include <cstdlib>
-#include <filesystem>
-#include <map>
-#include <regex>
 #include <sstream>
 
 #include "stem/core/config.h"
@@ -76,7 +75,8 @@ LabelMap loadLabelMap(const std::string& path) {
     rule.read("segmentation", mode);
     r.mode = parseSegmentationMode(mode, rule.where("segmentation"));
     rule.finish();
-    if (r.pattern.empty() || r.label.empty()) fail(rule.where("pattern"), ": pattern and label must not be empty");
+    if (r.pattern.empty() || r.label.empty())
+      fail(rule.where("pattern"), ": pattern and label must not be empty");
     map.rules.push_back(r);
   }
   if (auto ids = root.child("marker_ids")) {
@@ -162,7 +162,8 @@ struct SdfBuilder {
       if (std::regex_match(*name, m, aruco)) {
         const int id = std::stoi(m[1].str());
         auto it = label_map.marker_ids.find(id);
-        if (it != label_map.marker_ids.end()) return {scene.labelValue(it->second), SegmentationMode::kObject};
+        if (it != label_map.marker_ids.end())
+          return {scene.labelValue(it->second), SegmentationMode::kObject};
         if (id >= 1 && static_cast<std::size_t>(id) <= scene.labels().size()) {
           return {static_cast<SegmentationValue>(id), SegmentationMode::kObject};
         }
@@ -202,7 +203,8 @@ struct SdfBuilder {
         const auto* p = geom->PlaneShape();
         const Vec3 n(p->Normal().X(), p->Normal().Y(), p->Normal().Z());
         Transform T = Transform::Identity();
-        if (n.norm() > 0) T.linear() = Quat::FromTwoVectors(Vec3::UnitZ(), n.normalized()).toRotationMatrix();
+        if (n.norm() > 0)
+          T.linear() = Quat::FromTwoVectors(Vec3::UnitZ(), n.normalized()).toRotationMatrix();
         scene.addMesh(object, makePlane(Vec2(p->Size().X(), p->Size().Y())), T_W_G * T);
         break;
       }
@@ -265,12 +267,14 @@ struct SdfBuilder {
   }
 };
 
-Scene loadWith(const std::string& source, const std::string& base_dir, const SceneLoadOptions& options,
-               SceneLoadReport* report, const std::function<sdf::Errors(sdf::Root&, const sdf::ParserConfig&)>& load) {
+Scene loadWith(const std::string& source, const std::string& base_dir,
+               const SceneLoadOptions& options, SceneLoadReport* report,
+               const std::function<sdf::Errors(sdf::Root&, const sdf::ParserConfig&)>& load) {
   SdfBuilder builder{options, report, source, {}, loadLabelMap(options.label_map_file), Scene()};
   if (!base_dir.empty()) builder.model_dirs.push_back(base_dir);
   for (const auto& dir : options.search_path) builder.model_dirs.push_back(dir);
-  for (const auto& dir : splitPath(std::getenv("GAZEBO_MODEL_PATH"))) builder.model_dirs.push_back(dir);
+  for (const auto& dir : splitPath(std::getenv("GAZEBO_MODEL_PATH")))
+    builder.model_dirs.push_back(dir);
 
   sdf::ParserConfig config;
   const std::vector<std::string> dirs = builder.model_dirs;
@@ -289,7 +293,8 @@ Scene loadWith(const std::string& source, const std::string& base_dir, const Sce
   if (!errors.empty()) {
     std::ostringstream message;
     message << source << ": SDF error";
-    for (std::size_t i = 0; i < errors.size() && i < 5; ++i) message << (i ? "; " : ": ") << errors[i].Message();
+    for (std::size_t i = 0; i < errors.size() && i < 5; ++i)
+      message << (i ? "; " : ": ") << errors[i].Message();
     throw Error(message.str());
   }
   if (root.WorldCount() > 0) {
@@ -313,15 +318,18 @@ Scene loadWith(const std::string& source, const std::string& base_dir, const Sce
 Scene loadSdf(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail(path, ": SDF file not found");
-  return loadWith(path, fs::path(path).parent_path().string(), options, report,
-                  [&](sdf::Root& root, const sdf::ParserConfig& config) { return root.Load(path, config); });
+  return loadWith(
+      path, fs::path(path).parent_path().string(), options, report,
+      [&](sdf::Root& root, const sdf::ParserConfig& config) { return root.Load(path, config); });
 }
 
 Scene loadSdfString(const std::string& sdf_text, const std::string& source_name,
-                    const std::string& base_dir, const SceneLoadOptions& options, SceneLoadReport* report) {
-  return loadWith(source_name, base_dir, options, report, [&](sdf::Root& root, const sdf::ParserConfig& config) {
-    return root.LoadSdfString(sdf_text, config);
-  });
+                    const std::string& base_dir, const SceneLoadOptions& options,
+                    SceneLoadReport* report) {
+  return loadWith(source_name, base_dir, options, report,
+                  [&](sdf::Root& root, const sdf::ParserConfig& config) {
+                    return root.LoadSdfString(sdf_text, config);
+                  });
 }
 
 }  // namespace stem::sim

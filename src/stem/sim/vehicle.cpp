@@ -25,11 +25,13 @@ Trajectory::Trajectory(std::vector<TrajectorySample> samples) : samples_(std::mo
   }
 }
 
-Trajectory::Trajectory(std::function<TrajectorySample(double)> sample_at, double t_begin_s, double t_end_s)
+Trajectory::Trajectory(std::function<TrajectorySample(double)> sample_at, double t_begin_s,
+                       double t_end_s)
     : sample_at_(std::move(sample_at)), t_begin_(t_begin_s), t_end_(t_end_s) {
   if (!sample_at_) fail("Trajectory: empty callback");
   if (!std::isfinite(t_begin_s) || !std::isfinite(t_end_s) || t_end_s < t_begin_s) {
-    fail("Trajectory: callback interval [", t_begin_s, ", ", t_end_s, "] s must be finite and ordered");
+    fail("Trajectory: callback interval [", t_begin_s, ", ", t_end_s,
+         "] s must be finite and ordered");
   }
 }
 
@@ -47,8 +49,9 @@ TrajectorySample Trajectory::at(double t_s) const {
     } else if (t_s >= t_end_) {
       out = samples_.back();
     } else {
-      const auto it = std::upper_bound(samples_.begin(), samples_.end(), t_s,
-                                       [](double t, const TrajectorySample& s) { return t < s.t_s; });
+      const auto it =
+          std::upper_bound(samples_.begin(), samples_.end(), t_s,
+                           [](double t, const TrajectorySample& s) { return t < s.t_s; });
       const TrajectorySample& b = *it;
       const TrajectorySample& a = *(it - 1);
       const double w = (t_s - a.t_s) / (b.t_s - a.t_s);
@@ -66,13 +69,15 @@ TrajectorySample Trajectory::at(double t_s) const {
   return out;
 }
 
-Trajectory Trajectory::throughWaypoints(const std::vector<Pose>& waypoints, double t0_s, double v_max,
-                                        double a_max, double omega_max, double sample_dt_s) {
+Trajectory Trajectory::throughWaypoints(const std::vector<Pose>& waypoints, double t0_s,
+                                        double v_max, double a_max, double omega_max,
+                                        double sample_dt_s) {
   if (!(v_max > 0) || !(a_max > 0) || !(omega_max > 0) || !(sample_dt_s > 0)) {
     fail("Trajectory::throughWaypoints: v_max, a_max, omega_max and sample_dt_s must be > 0");
   }
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
-    if (!waypoints[i].isFinite()) fail("Trajectory::throughWaypoints: waypoint ", i, " is not finite");
+    if (!waypoints[i].isFinite())
+      fail("Trajectory::throughWaypoints: waypoint ", i, " is not finite");
   }
   std::vector<TrajectorySample> samples;
   if (waypoints.empty()) return Trajectory();
@@ -83,9 +88,11 @@ Trajectory Trajectory::throughWaypoints(const std::vector<Pose>& waypoints, doub
     const double length = d.norm();
     const double yaw0 = waypoints[i - 1].yaw_rad;
     const double dyaw = wrapAngle(waypoints[i].yaw_rad - yaw0);
-    // Fastest trapezoid (or triangle) for the distance, stretched to the yaw turn if that is slower.
+    // Fastest trapezoid (or triangle) for the distance, stretched to the yaw turn if that is
+    // slower.
     const double t_acc = v_max / a_max;
-    const double t_pos = length >= v_max * t_acc ? length / v_max + t_acc : 2.0 * std::sqrt(length / a_max);
+    const double t_pos =
+        length >= v_max * t_acc ? length / v_max + t_acc : 2.0 * std::sqrt(length / a_max);
     const double duration = std::max({t_pos, std::abs(dyaw) / omega_max, 1e-9});
     // Cruise speed that covers `length` in `duration` with acceleration a_max (smaller root).
     const double disc = std::max(0.0, duration * duration - 4.0 * length / a_max);
@@ -121,10 +128,12 @@ Trajectory Trajectory::throughWaypoints(const std::vector<Pose>& waypoints, doub
 
 void VehicleLimits::validate() const {
   constexpr const char* kOwner = "VehicleLimits";
-  checkField(std::isfinite(v_max_m_s) && v_max_m_s > 0, kOwner, "v_max_m_s", v_max_m_s, "must be finite and > 0");
-  checkField(std::isfinite(a_max_m_s2) && a_max_m_s2 > 0, kOwner, "a_max_m_s2", a_max_m_s2, "must be finite and > 0");
-  checkField(std::isfinite(omega_max_rad_s) && omega_max_rad_s > 0, kOwner, "omega_max_rad_s", omega_max_rad_s,
+  checkField(std::isfinite(v_max_m_s) && v_max_m_s > 0, kOwner, "v_max_m_s", v_max_m_s,
              "must be finite and > 0");
+  checkField(std::isfinite(a_max_m_s2) && a_max_m_s2 > 0, kOwner, "a_max_m_s2", a_max_m_s2,
+             "must be finite and > 0");
+  checkField(std::isfinite(omega_max_rad_s) && omega_max_rad_s > 0, kOwner, "omega_max_rad_s",
+             omega_max_rad_s, "must be finite and > 0");
   checkField(tolerance >= 0 && tolerance < 1, kOwner, "tolerance", tolerance, "must be in [0, 1)");
 }
 
@@ -138,16 +147,21 @@ void VehicleConfig::validate() const {
 
 const char* toString(LimitKind kind) {
   switch (kind) {
-    case LimitKind::kVelocity: return "velocity";
-    case LimitKind::kAcceleration: return "acceleration";
-    case LimitKind::kYawRate: return "yaw_rate";
+    case LimitKind::kVelocity:
+      return "velocity";
+    case LimitKind::kAcceleration:
+      return "acceleration";
+    case LimitKind::kYawRate:
+      return "yaw_rate";
   }
   return "?";
 }
 
-Vehicle::Vehicle(const VehicleConfig& config, const Pose& start, double t0_s) : config_(config), hover_(start) {
+Vehicle::Vehicle(const VehicleConfig& config, const Pose& start, double t0_s)
+    : config_(config), hover_(start) {
   config_.validate();
-  if (!start.isFinite() || !std::isfinite(t0_s)) fail("Vehicle: start pose ", start.toString(), " is not finite");
+  if (!start.isFinite() || !std::isfinite(t0_s))
+    fail("Vehicle: start pose ", start.toString(), " is not finite");
   state_.t_s = t0_s;
   state_.position_W = start.position_W;
   state_.yaw_rad = start.yaw_rad;
@@ -178,7 +192,8 @@ void Vehicle::check(LimitKind kind, double value, double limit) {
 }
 
 void Vehicle::step(double dt_s) {
-  if (!(dt_s > 0) || !std::isfinite(dt_s)) fail("Vehicle::step: dt = ", dt_s, " s must be finite and > 0");
+  if (!(dt_s > 0) || !std::isfinite(dt_s))
+    fail("Vehicle::step: dt = ", dt_s, " s must be finite and > 0");
   const double t = state_.t_s + dt_s;
   Pose reference = hover_;
   if (!trajectory_.empty()) {

@@ -67,7 +67,8 @@ struct VehicleConfig {
   void validate() const;
 };
 
-/// What the vehicle actually flew at time t_s (velocities are finite differences over the last step).
+/// What the vehicle actually flew at time t_s (velocities are finite differences over the last
+/// step).
 struct VehicleState {
   double t_s = 0.0;
   Vec3 position_W = Vec3::Zero();
@@ -86,7 +87,7 @@ struct LimitViolation {
   LimitKind kind = LimitKind::kVelocity;
   double t_begin_s = 0.0;
   double t_end_s = 0.0;
-  double peak = 0.0;   ///< largest |value| in the interval (m/s, m/s^2 or rad/s)
+  double peak = 0.0;  ///< largest |value| in the interval (m/s, m/s^2 or rad/s)
   double limit = 0.0;
   Vec3 position_W = Vec3::Zero();  ///< where it began
 };

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include "map/slow_reference.h"
 #include "stem/core/error.h"
+#include "stem/core/random.h"
 
 namespace stem {
 namespace {
@@ -142,6 +144,72 @@ TEST(OccupancyGrid, CastRayRules) {
   EXPECT_EQ(r.blocking_state, VoxelState::kOutside);
   EXPECT_TRUE(grid.castRay(Vec3(100, 0, 0), a, RayBlocking::kOccupied).blocked);
   EXPECT_TRUE(grid.castRay(a, Vec3(std::nan(""), 0, 0), RayBlocking::kOccupied).blocked);
+}
+
+TEST(OccupancyGrid, CastRayMatchesSlowReferenceOnRandomMaps) {
+  OccupancyGrid grid({}, box(Vec3(-1, -1, 0), Vec3(1, 1, 1)), box(Vec3(-1, -1, 0), Vec3(1, 1, 1)));
+  const GridGeometry& g = grid.geometry();
+  Random random(31);
+  for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
+    const double r = random.uniform();
+    if (r < 0.85) {
+      grid.setState(g.addressToIndex(a), VoxelState::kFree);
+    } else if (r < 0.88) {
+      grid.setState(g.addressToIndex(a), VoxelState::kOccupied);
+    }  // else unknown
+  }
+  const RayBlocking rules[] = {RayBlocking::kOccupiedOrUnknown, RayBlocking::kInflatedOrUnknown,
+                               RayBlocking::kOccupied, RayBlocking::kInflated};
+  auto blocks = [&](const Index3& i, RayBlocking rule) {
+    if (!g.contains(i)) return true;
+    switch (rule) {
+      case RayBlocking::kOccupiedOrUnknown:
+        return !grid.isFree(i);
+      case RayBlocking::kInflatedOrUnknown:
+        return grid.isInflatedOccupied(i) || grid.isUnknown(i);
+      case RayBlocking::kOccupied:
+        return grid.isOccupied(i);
+      case RayBlocking::kInflated:
+        return grid.isInflatedOccupied(i);
+    }
+    return true;
+  };
+  std::vector<test::Crossing> reference;
+  int compared = 0;
+  int blocked = 0;
+  for (int n = 0; n < 3000; ++n) {
+    // Mostly inside the map, sometimes leaving it.
+    const Vec3 from(random.uniform(-0.99, 0.99), random.uniform(-0.99, 0.99),
+                    random.uniform(0.01, 0.99));
+    const Vec3 to = from + Vec3(random.normal(), random.normal(), random.normal()) * 0.4;
+    const Vec3 from_g = (from - g.origin()) / g.resolution();
+    const Vec3 to_g = (to - g.origin()) / g.resolution();
+    if (!test::referenceTraversal(from_g, to_g, reference)) continue;
+    const RayBlocking rule = rules[n % 4];
+    const bool check_end = n % 3 != 0;
+    RayCastResult expected;
+    for (std::size_t k = 0; k < reference.size(); ++k) {
+      const Index3& i = reference[k].index;
+      if (k + 1 == reference.size() && !check_end && g.contains(i)) break;
+      if (blocks(i, rule)) {
+        expected.blocked = true;
+        expected.blocking_index = i;
+        expected.blocking_state = grid.state(i);
+        break;
+      }
+    }
+    const RayCastResult actual = grid.castRay(from, to, rule, check_end);
+    ++compared;
+    blocked += actual.blocked ? 1 : 0;
+    ASSERT_EQ(actual.blocked, expected.blocked) << "ray " << n;
+    if (expected.blocked) {
+      ASSERT_EQ(actual.blocking_index, expected.blocking_index) << "ray " << n;
+      ASSERT_EQ(actual.blocking_state, expected.blocking_state) << "ray " << n;
+    }
+  }
+  EXPECT_GT(compared, 2800);
+  EXPECT_GT(blocked, 300);
+  EXPECT_LT(blocked, compared - 300);
 }
 
 }  // namespace

@@ -72,11 +72,11 @@ class Descent {
     return best;
   }
 
-  void considerOrOpt(Move& best, int i, int len, int p) const {
+  void considerOrOpt(Move& best, int i, int len, int p, bool reverse) const {
     const int e = i + len - 1;
     if (p < 0 || p > state_.lastMovable() || (p >= i - 1 && p <= e)) return;
-    consider(best, state_.evalOrOpt(i, len, p, false), i, len, p, false);
-    if (len > 1) consider(best, state_.evalOrOpt(i, len, p, true), i, len, p, true);
+    if (reverse && len == 1) return;
+    consider(best, state_.evalOrOpt(i, len, p, reverse), i, len, p, reverse);
   }
 
   Move bestOrOpt(int len) const {
@@ -85,18 +85,29 @@ class Descent {
     const auto& route = state_.route();
     for (int i = 1; i + len - 1 <= last; ++i) {
       if (options_.neighbours == nullptr) {
-        for (int p = 0; p <= last; ++p) considerOrOpt(best, i, len, p);
+        for (int p = 0; p <= last; ++p) {
+          considerOrOpt(best, i, len, p, false);
+          considerOrOpt(best, i, len, p, true);
+        }
         continue;
       }
-      for (int end : {i, i + len - 1}) {
-        for (int u :
-             (*options_
-                   .neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(end)])]) {
-          const int q = positionOf(u);
-          if (q < 0) continue;
-          considerOrOpt(best, i, len, q);
-          considerOrOpt(best, i, len, q - 1);
-        }
+      // The moved block enters after route[p] and leaves before route[p+1]; one of these two new
+      // arcs must join a block end to one of its candidate neighbours.
+      const auto& near_first =
+          (*options_.neighbours)[static_cast<std::size_t>(route[static_cast<std::size_t>(i)])];
+      const auto& near_last = (*options_.neighbours)[static_cast<std::size_t>(
+          route[static_cast<std::size_t>(i + len - 1)])];
+      for (int u : near_first) {
+        const int q = positionOf(u);
+        if (q < 0) continue;
+        considerOrOpt(best, i, len, q, false);     // u -> first ... last
+        considerOrOpt(best, i, len, q - 1, true);  // last ... first -> u
+      }
+      for (int u : near_last) {
+        const int q = positionOf(u);
+        if (q < 0) continue;
+        considerOrOpt(best, i, len, q - 1, false);  // first ... last -> u
+        considerOrOpt(best, i, len, q, true);       // u -> last ... first
       }
     }
     return best;

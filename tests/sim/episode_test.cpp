@@ -187,6 +187,27 @@ TEST(Episode, DeterministicEarthquakeRunWithNoise) {
   EXPECT_NEAR(a.explored_volume[1].first - a.explored_volume[0].first, 1.0, 1e-9);
 }
 
+TEST(Episode, PoseNoiseAffectsObservationsOnly) {
+  const Scene scene = squareScene();
+  EpisodeConfig config = testConfig();
+  config.pose_noise_position_std_m = 0.05;
+  config.pose_noise_yaw_std_rad = 0.02;
+  config.seed = 3;
+  Episode episode(scene, config);
+  double max_error = 0;
+  const PlannerCallback scripted = makeWaypointPlanner({Pose{Vec3(1.0, 0, 1), 0.0}});
+  const EpisodeMetrics m = episode.run([&](const Observation& obs) {
+    max_error = std::max(max_error, (obs.pose.position_W - obs.state.position_W).norm());
+    EXPECT_LT((obs.T_W_C.translation() - obs.pose.toTransform() * Vec3::Zero()).norm(), 1e-12);
+    Observation truth = obs;  // plan from the true pose: the flight must then be noise-free
+    truth.pose = obs.state.pose();
+    return scripted(truth);
+  });
+  EXPECT_GT(max_error, 0.01);
+  EXPECT_LT(max_error, 0.5);
+  EXPECT_NEAR(m.path_length_m, 1.0, 1e-6);
+}
+
 TEST(Episode, BadConfigIsAnError) {
   const Scene scene = squareScene();
   EpisodeConfig config = testConfig();
@@ -194,6 +215,9 @@ TEST(Episode, BadConfigIsAnError) {
   EXPECT_THROW(Episode(scene, config), Error);
   config = testConfig();
   config.lambda_min = 0;
+  EXPECT_THROW(Episode(scene, config), Error);
+  config = testConfig();
+  config.pose_noise_yaw_std_rad = -1;
   EXPECT_THROW(Episode(scene, config), Error);
   Scene empty;
   EXPECT_THROW(Episode(empty, testConfig()), Error);

@@ -211,6 +211,38 @@ TEST(Renderer, NoiseIsSeededAndBounded) {
   EXPECT_LT(sum_err / n, 0.1);
 }
 
+TEST(Renderer, LabelNoiseModels) {
+  Scene scene = wallScene(3.0, SegmentationMode::kObject);
+  const CameraIntrinsics cam = smallCamera();
+  const RenderedFrame clean = Renderer(scene).render(cam, cameraAt(Vec3::Zero()));
+  RenderConfig missed;
+  missed.noise.missed_detection_probability = 1.0;
+  Random rng(1);
+  const RenderedFrame none = Renderer(scene, missed).render(cam, cameraAt(Vec3::Zero()), &rng);
+  EXPECT_EQ(pixelFraction(none.labels, kBackground), 1.0);  // every object missed
+  EXPECT_EQ(none.depth.pixels(), clean.depth.pixels());     // depth untouched
+  RenderConfig blob;
+  blob.noise.false_positive_blob_probability = 1.0;
+  blob.noise.false_positive_blob_radius_px = 5.0;
+  Scene plain;  // unlabelled wall: any label is a false positive
+  const ObjectId w = plain.addObject({"wall"});
+  plain.addMesh(w, makeBox(Vec3(0.1, 20, 20)), Transform(Eigen::Translation3d(3, 0, 0)));
+  const RenderedFrame blobbed = Renderer(plain, blob).render(cam, cameraAt(Vec3::Zero()), &rng);
+  const double labelled = 1.0 - pixelFraction(blobbed.labels, kBackground);
+  EXPECT_GT(labelled, 0.0);
+  EXPECT_LE(labelled * cam.width * cam.height, kPi * 6 * 6);  // at most one disc of radius ~5 px
+  RenderConfig confused;
+  confused.noise.label_confusion_probability = 1.0;
+  const RenderedFrame c = Renderer(scene, confused).render(cam, cameraAt(Vec3::Zero()), &rng);
+  int changed = 0, labelled_px = 0;
+  for (std::size_t i = 0; i < c.labels.size(); ++i) {
+    labelled_px += clean.labels.pixels()[i] != kBackground;
+    changed += c.labels.pixels()[i] != clean.labels.pixels()[i];
+    EXPECT_EQ(c.labels.pixels()[i] == kBackground, clean.labels.pixels()[i] == kBackground);
+  }
+  EXPECT_GT(changed, labelled_px / 2);  // a uniform draw keeps the true label 1 time in 23
+}
+
 TEST(Renderer, BadConfigAndPoseAreErrors) {
   Scene scene = wallScene(3.0, SegmentationMode::kObject);
   RenderConfig config;

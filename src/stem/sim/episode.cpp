@@ -22,6 +22,10 @@ void EpisodeConfig::validate() const {
              "must be in (0, 1]");
   checkField(explored_volume_rate_hz > 0 && std::isfinite(explored_volume_rate_hz), kOwner,
              "explored_volume_rate_hz", explored_volume_rate_hz, "must be finite and > 0");
+  checkField(std::isfinite(pose_noise_position_std_m) && pose_noise_position_std_m >= 0, kOwner,
+             "pose_noise_position_std_m", pose_noise_position_std_m, "must be finite and >= 0 m");
+  checkField(std::isfinite(pose_noise_yaw_std_rad) && pose_noise_yaw_std_rad >= 0, kOwner,
+             "pose_noise_yaw_std_rad", pose_noise_yaw_std_rad, "must be finite and >= 0 rad");
   checkField(T_B_C.matrix().allFinite(), kOwner, "T_B_C", "non-finite", "must be finite");
   intrinsics.validate();
   render.validate();
@@ -70,6 +74,7 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
   Vehicle vehicle(config_.vehicle, scene_.start, 0.0);
   Random noise_rng = Random(config_.seed).split(1);
   Random* noise = config_.render.noise.enabled() ? &noise_rng : nullptr;
+  Random pose_rng = Random(config_.seed).split(2);
   const SegmentationValue target_value = scene_.targetValue();
   const double radius = config_.vehicle.radius_m;
   // Integer step counters avoid drift: frame k at step round(k * period / dt).
@@ -131,6 +136,14 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
       obs.state = vehicle.state();
       obs.pose = obs.state.pose();
       obs.T_W_C = T_W_C;
+      if (config_.pose_noise_position_std_m > 0 || config_.pose_noise_yaw_std_rad > 0) {
+        const double sp = config_.pose_noise_position_std_m;
+        obs.pose.position_W +=
+            Vec3(pose_rng.normal(0, sp), pose_rng.normal(0, sp), pose_rng.normal(0, sp));
+        obs.pose.yaw_rad =
+            wrapAngle(obs.pose.yaw_rad + pose_rng.normal(0, config_.pose_noise_yaw_std_rad));
+        obs.T_W_C = obs.pose.toTransform() * config_.T_B_C;
+      }
       obs.intrinsics = &config_.intrinsics;
       obs.frame = &frame;
       PlannerCommand command = planner(obs);

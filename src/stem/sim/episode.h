@@ -25,8 +25,12 @@ struct EpisodeConfig {
   double lambda_min = 0.01;      ///< target found when its pixel fraction >= this (paper 0.01)
   bool stop_when_found = false;  ///< end at t* instead of waiting for exploration to finish
   double explored_volume_rate_hz = 1.0;  ///< explored-volume callback rate (the original: 1 Hz)
-  std::uint64_t seed = 0;                ///< seeds sensor noise
-  CameraIntrinsics intrinsics;           ///< D455 at 848 x 480
+  std::uint64_t seed = 0;                ///< seeds sensor and pose noise
+  /// Pose noise of the observation (not of the rendering): Gaussian std of each position axis [m]
+  /// and of the yaw [rad], drawn per frame. 0 = ground-truth poses.
+  double pose_noise_position_std_m = 0.0;
+  double pose_noise_yaw_std_rad = 0.0;
+  CameraIntrinsics intrinsics;                             ///< D455 at 848 x 480
   Transform T_B_C = cameraMount(Vec3(0.065, 0.0, 0.065));  ///< camera on the body (original mount)
   RenderConfig render;
   VehicleConfig vehicle;
@@ -37,9 +41,9 @@ struct EpisodeConfig {
 struct Observation {
   double t_s = 0.0;
   int frame_index = 0;
-  Pose pose;  ///< body pose (ground truth; no pose noise yet)
+  Pose pose;  ///< body pose as estimated (ground truth + optional pose noise)
   VehicleState state;
-  Transform T_W_C = Transform::Identity();
+  Transform T_W_C = Transform::Identity();  ///< camera pose from `pose` and T_B_C
   const CameraIntrinsics* intrinsics = nullptr;
   const RenderedFrame* frame =
       nullptr;  ///< depth, labels (and object ids: ground truth, do not use to plan)

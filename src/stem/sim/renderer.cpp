@@ -179,6 +179,10 @@ void SensorNoiseConfig::validate() const {
   prob(dropout_probability, "dropout_probability");
   prob(missed_detection_probability, "missed_detection_probability");
   prob(label_confusion_probability, "label_confusion_probability");
+  prob(false_positive_blob_probability, "false_positive_blob_probability");
+  checkField(std::isfinite(false_positive_blob_radius_px) && false_positive_blob_radius_px > 0,
+             kOwner, "false_positive_blob_radius_px", false_positive_blob_radius_px,
+             "must be finite and > 0 px");
 }
 
 void RenderConfig::validate() const {
@@ -335,6 +339,22 @@ void Renderer::render(const CameraIntrinsics& intrinsics, const Transform& T_W_C
         const double z = depth[i];
         const double noisy = z + noise_rng->normal() * noise.depth_noise_std_per_m2 * z * z;
         depth[i] = static_cast<float>(std::clamp(noisy, config_.clip_near_m, config_.clip_far_m));
+      }
+    }
+  }
+  if (noise.false_positive_blob_probability > 0 &&
+      noise_rng->bernoulli(noise.false_positive_blob_probability)) {
+    const double cu = noise_rng->uniform(0, w), cv = noise_rng->uniform(0, h);
+    const auto value = static_cast<SegmentationValue>(
+        noise_rng->uniformInt(1, static_cast<std::int64_t>(impl_->num_labels)));
+    const double r = noise.false_positive_blob_radius_px;
+    for (int v = std::max(0, static_cast<int>(cv - r));
+         v < std::min(h, static_cast<int>(cv + r) + 1); ++v) {
+      for (int u = std::max(0, static_cast<int>(cu - r));
+           u < std::min(w, static_cast<int>(cu + r) + 1); ++u) {
+        if ((u + 0.5 - cu) * (u + 0.5 - cu) + (v + 0.5 - cv) * (v + 0.5 - cv) <= r * r) {
+          frame.labels.at(u, v) = value;
+        }
       }
     }
   }

@@ -25,10 +25,15 @@ struct SensorNoiseConfig {
   double missed_detection_probability = 0.0;
   /// Probability per labelled pixel to report another (uniformly drawn) label of the set.
   double label_confusion_probability = 0.0;
+  /// Probability per frame of one false-positive blob: a disc of a uniformly drawn label at a
+  /// uniformly drawn pixel, painted over the labels (depth unchanged).
+  double false_positive_blob_probability = 0.0;
+  double false_positive_blob_radius_px = 10.0;
 
   bool enabled() const {
     return depth_noise_std_per_m2 > 0 || dropout_probability > 0 ||
-           missed_detection_probability > 0 || label_confusion_probability > 0;
+           missed_detection_probability > 0 || label_confusion_probability > 0 ||
+           false_positive_blob_probability > 0;
   }
   void validate() const;
 };

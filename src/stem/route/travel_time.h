@@ -30,11 +30,14 @@ struct TravelTimeConfig {
   double direction_weight_s_per_rad = 1.5;  ///< w_dir, >= 0
   /// Length assigned to pairs without a path (FUEL: 1000 m), > 0.
   double unreachable_length_m = 1000.0;
-  /// Path search for lengths: unknown space optimistic, as FUEL's tour costs.
+  /// Path search for lengths: unknown space optimistic, as FUEL's tour costs; weighted A*
+  /// (heuristic weight 2: lengths at most 2x the lattice optimum, in practice within a few percent;
+  /// bench_frontier: 16x faster than weight 1 in the earthquake scene). FUEL uses weight 10000.
   motion::AStarConfig astar = [] {
     motion::AStarConfig c;
     c.unknown = motion::UnknownPolicy::kOptimistic;
     c.max_expansions = 100000;
+    c.heuristic_weight = 2.0;
     return c;
   }();
 

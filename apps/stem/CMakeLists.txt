@@ -2,7 +2,7 @@
 # only the modules it needs (listed in STEM_APP_MODULES, filtered to those that exist).
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(stem ${app_sources})
-set(STEM_APP_MODULES core semantics map perception frontier gain route motion planner sim)
+set(STEM_APP_MODULES ${STEM_MODULES})
 foreach(module ${STEM_APP_MODULES})
   if(TARGET stem_${module})
     target_link_libraries(stem PRIVATE stem::${module})

@@ -1,0 +1,1 @@
+stem_add_module(mission DEPS stem::planner stem::sim)

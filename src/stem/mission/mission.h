@@ -1,0 +1,139 @@
+#pragma once
+// A simulated search mission: the simulator (scene, semantic RGB-D renderer, ground-truth collision
+// checks) drives one SearchPlanner until exploration is complete, the target is found (with
+// stop_on_target) or the time limit. This is what `stem run`, `stem bench`, the integration tests
+// and the mission benchmark execute.
+//
+// Module placement: ARCHITECTURE.md lists the episode runner under sim/. stem keeps sim/ free of
+// planner code (the simulator is the ground truth the planner is tested against and must not
+// depend on it), so the glue lives in this small module: planner <- mission, sim <- mission <- apps.
+//
+// The vehicle follows the planner's reference trajectory exactly (the trajectory is dynamically
+// feasible by construction; the mission measures speed, acceleration and yaw rate of what was
+// flown and counts every excess as a limit violation). The camera renders at camera_rate_hz.
+// For speed the renderer samples only the pixels the map uses: with a pixel skip s the camera is
+// rendered at 1/s resolution (intrinsics scaled by 1/s) and the planner integrates every pixel of
+// that image, which samples the same rays as skipping s pixels of the full image (up to the
+// half-pixel offset of the scaled principal point). The target pixel fraction is measured on the
+// same sampled image.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stem/planner/search_planner.h"
+#include "stem/semantics/priority_table.h"
+#include "stem/sim/renderer.h"
+#include "stem/sim/scene.h"
+
+namespace stem::mission {
+
+/// Reported after every frame of a mission.
+struct MissionProgress {
+  double t_s = 0.0;
+  double explored_fraction = 0.0;
+  int clusters = 0;
+  int nodes = 0;
+  bool target_found = false;
+};
+
+struct MissionOptions {
+  std::uint64_t seed = 0;
+  /// Simulated time limit [s]; 0 = the default limit (time_limit_default_s).
+  double time_limit_s = 0.0;
+  double time_limit_default_s = 600.0;
+  double camera_rate_hz = 10.0;      ///< frames per simulated second
+  Vec3 camera_offset_B = Vec3(0.065, 0.0, 0.065);  ///< camera position in the body frame [m]
+  CameraIntrinsics camera;           ///< full-resolution intrinsics (D455 848 x 480)
+  /// Render at 1/render_stride resolution (0 = the map's pixel skip; 1 = full resolution).
+  int render_stride = 0;
+  /// Radius of the vehicle for ground-truth collision counting [m] (the iris arm span / 2 ~ 0.25 m
+  /// is larger than the map inflation of 0.2 m; stem counts a collision when the body centre comes
+  /// closer than this to any collision surface).
+  double vehicle_radius_m = 0.1;
+  /// Start-pose perturbation of a trial (bench): uniform in a disc of this radius [m] and a yaw
+  /// range of +- this [rad], drawn from the seed. 0 = the scene's exact start pose.
+  double start_disc_radius_m = 0.0;
+  double start_yaw_range_rad = 0.0;
+  sim::SensorNoiseConfig noise;
+  bool stop_on_target = false;
+  /// Called after every frame (progress display); may be empty.
+  std::function<void(const MissionProgress&)> progress;
+
+  void validate() const;
+};
+
+struct TrajectoryRow {
+  double t_s = 0;
+  Vec3 position_W = Vec3::Zero();
+  double yaw_rad = 0;
+  Vec3 velocity_W = Vec3::Zero();
+};
+
+struct ExploredRow {
+  double t_s = 0;
+  double known_m3 = 0;
+  double known_fraction = 0;  ///< of the exploration box volume
+};
+
+struct LatencySummary {
+  double median_ms = 0, p95_ms = 0, max_ms = 0;
+  int count = 0;
+};
+/// Median / p95 / max of a sample (zeros for an empty sample).
+LatencySummary summarise(std::vector<double> values_ms);
+
+struct MissionResult {
+  std::string scene;
+  std::string method;
+  std::uint64_t seed = 0;
+  bool target_found = false;
+  std::optional<double> time_to_target_s;
+  bool exploration_complete = false;
+  double exploration_time_s = 0.0;  ///< when exploration completed, else the end of the mission
+  double time_limit_s = 0.0;
+  double path_length_m = 0.0;
+  int collisions = 0;         ///< entries of the vehicle sphere into collision geometry
+  int limit_violations = 0;   ///< flown samples exceeding v_max, a_max or omega_max
+  double max_speed_m_s = 0, max_acceleration_m_s2 = 0, max_yaw_rate_rad_s = 0;
+  double explored_fraction = 0.0;  ///< known fraction of the exploration box at the end
+  int frames = 0;
+  int planning_iterations = 0;
+  double wall_time_s = 0.0;
+  LatencySummary planning;    ///< per planning iteration (gain + route + motion)
+  LatencySummary iteration;   ///< per planning iteration including that frame's map/frontier update
+  std::vector<std::pair<std::string, LatencySummary>> stages;  ///< per stage, over planning iterations
+  Pose start;
+  std::vector<TrajectoryRow> trajectory;
+  std::vector<ExploredRow> explored;
+};
+
+class Mission {
+ public:
+  /// Validates the scene (must have a target), the options and the config; throws stem::Error
+  /// before anything runs, e.g. for a start pose inside an obstacle.
+  Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
+          PriorityTable priorities, const MissionOptions& options);
+  ~Mission();
+
+  /// Runs the whole episode and returns its result (also kept in result()).
+  const MissionResult& run();
+  const MissionResult& result() const { return result_; }
+  const planner::SearchPlanner& planner() const { return *planner_; }
+  const sim::Scene& scene() const { return scene_; }
+
+ private:
+  const sim::Scene& scene_;
+  MissionOptions options_;
+  CameraIntrinsics render_camera_;
+  Transform T_B_C_;
+  std::unique_ptr<sim::Renderer> renderer_;
+  std::unique_ptr<sim::CollisionChecker> collisions_;
+  std::unique_ptr<planner::SearchPlanner> planner_;
+  MissionResult result_;
+};
+
+}  // namespace stem::mission

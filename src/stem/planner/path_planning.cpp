@@ -1,0 +1,80 @@
+#include "stem/planner/path_planning.h"
+
+#include "stem/motion/path_shortening.h"
+
+namespace stem::planner {
+
+namespace {
+
+/// Cuts the polyline `path` (path[0] = start) at arc length `max_length` (interpolating the last
+/// segment) and returns the points after the start.
+std::vector<Vec3> truncated(const std::vector<Vec3>& path, double max_length) {
+  std::vector<Vec3> out;
+  double travelled = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double step = (path[i] - path[i - 1]).norm();
+    if (travelled + step >= max_length) {
+      const double f = step > 0 ? (max_length - travelled) / step : 0.0;
+      out.push_back(path[i - 1] + f * (path[i] - path[i - 1]));
+      return out;
+    }
+    travelled += step;
+    out.push_back(path[i]);
+  }
+  return out;
+}
+
+/// Nearest traversable voxel centre to p_W within `radius` voxels (Chebyshev), nearest first.
+std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_W, int radius) {
+  const GridGeometry& g = grid.geometry();
+  const Index3 c = g.positionToIndex(p_W);
+  std::optional<Vec3> best;
+  double best_distance = 0.0;
+  for (int dx = -radius; dx <= radius; ++dx) {
+    for (int dy = -radius; dy <= radius; ++dy) {
+      for (int dz = -radius; dz <= radius; ++dz) {
+        const Index3 i = c + Index3(dx, dy, dz);
+        if (!motion::isTraversable(grid, i, motion::UnknownPolicy::kBlocked, true)) continue;
+        const Vec3 centre = g.indexToPosition(i);
+        const double d = (centre - p_W).squaredNorm();
+        if (!best || d < best_distance) {
+          best = centre;
+          best_distance = d;
+        }
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+bool isExecutableSegment(const OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W) {
+  return motion::isSegmentTraversable(grid, a_W, b_W, motion::UnknownPolicy::kBlocked, true);
+}
+
+std::optional<std::vector<Vec3>> executablePath(const OccupancyGrid& grid, motion::GridAStar& astar,
+                                                const Vec3& from_W, const Vec3& to_W,
+                                                const PathSearchConfig& config) {
+  motion::PathResult result = astar.search(grid, from_W, to_W);
+  Vec3 start = from_W;
+  std::vector<Vec3> prefix;
+  if (result.status == motion::PathStatus::kStartBlocked) {
+    const std::optional<Vec3> exit = nearestTraversable(grid, from_W, 2);
+    if (!exit) return std::nullopt;
+    prefix.push_back(*exit);
+    start = *exit;
+    result = astar.search(grid, start, to_W);
+  }
+  if (!result.ok()) return std::nullopt;
+  motion::ShorteningConfig shortening;
+  const std::vector<Vec3> shortened = motion::shortenPath(grid, result.path_W, shortening);
+  std::vector<Vec3> path{from_W};
+  path.insert(path.end(), prefix.begin(), prefix.end());
+  path.insert(path.end(), shortened.begin() + 1, shortened.end());
+  std::vector<Vec3> waypoints = truncated(path, config.max_plan_length_m);
+  if (waypoints.empty()) return std::nullopt;
+  return waypoints;
+}
+
+}  // namespace stem::planner

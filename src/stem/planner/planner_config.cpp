@@ -1,0 +1,264 @@
+#include "stem/planner/planner_config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "stem/core/error.h"
+
+namespace stem::planner {
+
+void RouteStageConfig::validate() const {
+  stop.validate();
+  solvers.validate();
+}
+
+void PathSearchConfig::validate() const {
+  checkField(std::isfinite(max_plan_length_m) && max_plan_length_m > 0.5, "PathSearchConfig",
+             "max_plan_length_m", max_plan_length_m, "must be > 0.5 m");
+  checkField(max_expansions >= 100, "PathSearchConfig", "max_expansions", max_expansions,
+             "must be >= 100");
+}
+
+void LoopConfig::validate() const {
+  checkField(target_pixel_fraction > 0 && target_pixel_fraction <= 1, "LoopConfig",
+             "target_pixel_fraction", target_pixel_fraction, "must be in (0, 1]");
+  checkField(no_frontier_iterations >= 1, "LoopConfig", "no_frontier_iterations",
+             no_frontier_iterations, "must be >= 1");
+  checkField(replan_remaining_s >= 0 && std::isfinite(replan_remaining_s), "LoopConfig",
+             "replan_remaining_s", replan_remaining_s, "must be >= 0 s");
+  checkField(replan_period_s > 0 && std::isfinite(replan_period_s), "LoopConfig",
+             "replan_period_s", replan_period_s, "must be > 0 s");
+  checkField(goal_change_min_age_s >= 0 && std::isfinite(goal_change_min_age_s), "LoopConfig",
+             "goal_change_min_age_s", goal_change_min_age_s, "must be >= 0 s");
+  checkField(start_horizon_s >= 0 && start_horizon_s <= 2.0, "LoopConfig", "start_horizon_s",
+             start_horizon_s, "must be in [0, 2] s");
+  checkField(collision_check_distance_m >= 0 && std::isfinite(collision_check_distance_m),
+             "LoopConfig", "collision_check_distance_m", collision_check_distance_m,
+             "must be >= 0 m");
+  checkField(observe_turn_rad > 0 && observe_turn_rad <= 2 * kPi, "LoopConfig",
+             "observe_turn_rad", observe_turn_rad, "must be in (0, 2 pi]");
+}
+
+void PlannerConfig::validate() const {
+  map.validate();
+  priority.validate();
+  perception.validate();
+  frontier.validate();
+  gain.validate();
+  route.validate();
+  path.validate();
+  motion.validate();
+  loop.validate();
+  checkField(gain.diffusion.p_max == priority.p_max, "PlannerConfig", "gain.p_max",
+             gain.diffusion.p_max, "must equal priority.p_max");
+  checkField(frontier.min_coverage <= gain.evaluator.min_gain || gain.evaluator.gamma == 0,
+             "PlannerConfig", "frontier.min_coverage", frontier.min_coverage,
+             "must be <= gain.min_gain (I_min) when gamma > 0, or semantically hot viewpoints "
+             "would be dropped before they are scored");
+}
+
+namespace {
+
+OutlierFilter parseOutlierFilter(const std::string& text, const std::string& where) {
+  if (text == "none") return OutlierFilter::kNone;
+  if (text == "statistical") return OutlierFilter::kStatistical;
+  if (text == "radius") return OutlierFilter::kRadius;
+  fail(where, ": unknown outlier filter '", text, "' (accepted: none, statistical, radius)");
+}
+
+void readMap(ConfigNode& node, OccupancyConfig& c) {
+  node.read("resolution_m", c.resolution_m);
+  node.read("p_hit", c.p_hit);
+  node.read("p_miss", c.p_miss);
+  node.read("p_min", c.p_min);
+  node.read("p_max", c.p_max);
+  node.read("p_occ", c.p_occ);
+  node.read("first_update_from_occupancy_threshold", c.first_update_from_occupancy_threshold);
+  node.read("inflation_radius_m", c.inflation_radius_m);
+  node.read("pixel_skip", c.pixel_skip);
+  node.read("border_margin_px", c.border_margin_px);
+  node.read("min_depth_m", c.min_depth_m);
+  node.read("max_ray_length_m", c.max_ray_length_m);
+  node.read("clear_no_return", c.clear_no_return);
+  node.read("deduplicate_rays", c.deduplicate_rays);
+  node.finish();
+}
+
+void readPriority(ConfigNode& node, PriorityConfig& c) {
+  node.read("alpha", c.alpha);
+  node.read("p_max", c.p_max);
+  node.read("only_occupied", c.only_occupied);
+  node.read("one_update_per_voxel", c.one_update_per_voxel);
+  node.read("first_observation_from_zero", c.first_observation_from_zero);
+  node.finish();
+}
+
+void readPerception(ConfigNode& node, PriorityCloudFilterConfig& c) {
+  node.read("voxel_leaf_m", c.voxel_leaf_m);
+  std::string filter;
+  if (node.read("outlier_filter", filter)) c.outlier_filter = parseOutlierFilter(filter, node.where("outlier_filter"));
+  node.read("statistical_k", c.statistical_k);
+  node.read("statistical_stddev_multiplier", c.statistical_stddev_multiplier);
+  node.read("radius_m", c.radius_m);
+  node.read("radius_min_neighbours", c.radius_min_neighbours);
+  node.finish();
+}
+
+void readFrontier(ConfigNode& node, frontier::FrontierConfig& c) {
+  node.read("min_cluster_size", c.min_cluster_size);
+  node.read("min_height_m", c.min_height_m);
+  node.read("split_threshold_m", c.split_threshold_m);
+  node.read("downsample", c.downsample);
+  node.read("downsample_leaf_m", c.downsample_leaf_m);
+  node.read("viewpoint_min_radius_m", c.viewpoint_min_radius_m);
+  node.read("viewpoint_max_radius_m", c.viewpoint_max_radius_m);
+  node.read("viewpoint_radius_steps", c.viewpoint_radius_steps);
+  double step_deg = c.viewpoint_angle_step_rad * 180.0 / kPi;
+  if (node.read("viewpoint_angle_step_deg", step_deg)) c.viewpoint_angle_step_rad = step_deg * kPi / 180.0;
+  node.read("viewpoint_clearance_m", c.viewpoint_clearance_m);
+  node.read("min_coverage", c.min_coverage);
+  node.read("max_viewpoints_per_cluster", c.max_viewpoints_per_cluster);
+  std::string yaw_rule;
+  if (node.read("yaw_rule", yaw_rule)) c.yaw_rule = frontier::parseYawRule(yaw_rule, node.where("yaw_rule"));
+  double yaw_step_deg = c.yaw_search_step_rad * 180.0 / kPi;
+  if (node.read("yaw_search_step_deg", yaw_step_deg)) c.yaw_search_step_rad = yaw_step_deg * kPi / 180.0;
+  node.finish();
+}
+
+void readGain(ConfigNode& node, gain::GainConfig& c) {
+  node.read("sigma_voxels", c.diffusion.sigma_voxels);
+  node.read("window", c.diffusion.window);
+  node.read("p_max", c.diffusion.p_max);
+  node.readVec3("local_half_extent_m", c.diffusion.local_half_extent_m);
+  node.read("change_tolerance", c.diffusion.change_tolerance);
+  node.read("gamma", c.evaluator.gamma);
+  node.read("min_gain", c.evaluator.min_gain);
+  node.read("recast_visibility", c.recast_visibility);
+  node.finish();
+}
+
+void readRoute(ConfigNode& node, RouteStageConfig& c) {
+  std::string text;
+  if (node.read("solver", text)) c.solver = route::parseSolverType(text);
+  if (node.read("objective", text)) c.objective = route::parseObjective(text);
+  node.read("max_rounds", c.stop.max_rounds);
+  node.read("time_limit_ms", c.stop.time_limit_ms);
+  node.read("max_rounds_without_improvement", c.stop.max_rounds_without_improvement);
+  node.read("lns_max_destroy_fraction", c.solvers.lns.max_destroy_fraction);
+  node.read("lns_acceptance_threshold", c.solvers.lns.acceptance_threshold);
+  node.read("lns_use_or_opt", c.solvers.lns.use_or_opt);
+  node.read("lns_use_swap", c.solvers.lns.use_swap);
+  node.read("tsp_neighbours", c.solvers.tsp.neighbours);
+  node.finish();
+}
+
+void readPath(ConfigNode& node, PathSearchConfig& c) {
+  node.read("max_plan_length_m", c.max_plan_length_m);
+  node.read("max_expansions", c.max_expansions);
+  node.read("optimistic_costs", c.optimistic_costs);
+  node.finish();
+}
+
+void readMotion(ConfigNode& node, motion::TrajectoryConfig& c) {
+  node.read("max_speed_m_s", c.limits.max_speed_m_s);
+  node.read("max_acceleration_m_s2", c.limits.max_acceleration_m_s2);
+  node.read("max_yaw_rate_rad_s", c.limits.max_yaw_rate_rad_s);
+  node.read("sample_period_s", c.sample_period_s);
+  node.read("corner_blend_m", c.corner_blend_m);
+  node.read("look_ahead_s", c.look_ahead_s);
+  node.read("relax_time_s", c.relax_time_s);
+  node.finish();
+}
+
+void readLoop(ConfigNode& node, LoopConfig& c) {
+  node.read("target_pixel_fraction", c.target_pixel_fraction);
+  node.read("no_frontier_iterations", c.no_frontier_iterations);
+  node.read("stop_on_target", c.stop_on_target);
+  node.read("replan_remaining_s", c.replan_remaining_s);
+  node.read("replan_period_s", c.replan_period_s);
+  node.read("goal_change_min_age_s", c.goal_change_min_age_s);
+  node.read("start_horizon_s", c.start_horizon_s);
+  node.read("collision_check_distance_m", c.collision_check_distance_m);
+  node.read("observe_turn_rad", c.observe_turn_rad);
+  node.finish();
+}
+
+template <typename Reader, typename Target>
+void section(ConfigNode& root, const char* key, Reader reader, Target& target) {
+  if (auto node = root.child(key)) reader(*node, target);
+}
+
+void applySections(PlannerConfig& config, ConfigNode& root) {
+  root.read("method", config.method);
+  section(root, "map", readMap, config.map);
+  section(root, "priority", readPriority, config.priority);
+  section(root, "perception", readPerception, config.perception);
+  section(root, "frontier", readFrontier, config.frontier);
+  section(root, "gain", readGain, config.gain);
+  section(root, "route", readRoute, config.route);
+  section(root, "path", readPath, config.path);
+  section(root, "motion", readMotion, config.motion);
+  section(root, "loop", readLoop, config.loop);
+}
+
+}  // namespace
+
+void applyOverrides(PlannerConfig& config, ConfigNode& root, const std::string& scene_name) {
+  applySections(config, root);
+  if (auto per_scene = root.child("per_scene")) {
+    for (const std::string& scene : per_scene->keys()) {
+      auto scene_node = per_scene->child(scene);
+      if (!scene_node) continue;
+      if (scene == scene_name) {
+        applySections(config, *scene_node);
+        scene_node->finish();
+      } else {
+        // Still checked for unknown keys, on a throw-away copy.
+        PlannerConfig scratch = config;
+        applySections(scratch, *scene_node);
+        scene_node->finish();
+      }
+    }
+    per_scene->finish();
+  }
+  root.finish();
+  // The sensing range of the coverage model follows the map's ray length (one sensor).
+  config.frontier.camera.max_range_m = config.map.max_ray_length_m;
+  config.gain.diffusion.p_max = config.priority.p_max;
+}
+
+void applyOverridesFile(PlannerConfig& config, const std::string& path,
+                        const std::string& scene_name) {
+  ConfigNode root = ConfigNode::loadFile(path);
+  applyOverrides(config, root, scene_name);
+}
+
+std::vector<std::string> methodNames() {
+  return {"stem", "fuel-original", "fuel-complete", "greedy", "tsp"};
+}
+
+std::string configDirectory() {
+  if (const char* dir = std::getenv("STEM_CONFIG_DIR"); dir != nullptr && *dir != '\0') return dir;
+  return std::string(STEM_SOURCE_DIR) + "/config";
+}
+
+PlannerConfig loadMethod(const std::string& name_or_file, const std::string& scene_name) {
+  std::string path = name_or_file;
+  const auto names = methodNames();
+  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
+    path = configDirectory() + "/" + name_or_file + ".yaml";
+  } else if (!std::filesystem::exists(name_or_file)) {
+    std::string accepted;
+    for (const auto& n : names) accepted += (accepted.empty() ? "" : ", ") + n;
+    fail("unknown method '", name_or_file, "' (built-in methods: ", accepted,
+         "; or the path of a method YAML file)");
+  }
+  PlannerConfig config;
+  applyOverridesFile(config, path, scene_name);
+  config.validate();
+  return config;
+}
+
+}  // namespace stem::planner

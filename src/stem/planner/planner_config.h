@@ -1,0 +1,110 @@
+#pragma once
+// Configuration of the whole search planner and the five methods of the paper. A method is a
+// complete PlannerConfig; the presets live in config/<method>.yaml (the files are the reference,
+// the code only knows how to read them) and `--config FILE` overrides any subset of keys.
+//
+// YAML layout (every key optional; unknown keys are errors naming the file and key):
+//
+//   method: stem                  # name reported in summaries
+//   route: {solver: lns, objective: wmlp, max_rounds: 100}
+//   map: {resolution_m: 0.1, inflation_radius_m: 0.2, ...}         # OccupancyConfig
+//   priority: {alpha: 0.9, p_max: 8}                               # PriorityConfig
+//   perception: {voxel_leaf_m: 0.08, outlier_filter: statistical}  # PriorityCloudFilterConfig
+//   frontier: {min_cluster_size: 0, min_coverage: 1, downsample: true, ...}  # FrontierConfig
+//   gain: {sigma_voxels: 2, window: 5, gamma: 4, min_gain: 10}     # GainConfig
+//   motion: {max_speed_m_s: 0.5, max_acceleration_m_s2: 0.5, max_yaw_rate_rad_s: 0.7}
+//   loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10, ...}  # LoopConfig
+//   per_scene: {cave: {gain: {min_gain: 0}}}   # overrides applied when running that scene
+//
+// docs/parameters.md lists every key with its unit, default and accepted range.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stem/core/config.h"
+#include "stem/frontier/frontier_map.h"
+#include "stem/gain/semantic_gain.h"
+#include "stem/map/occupancy_grid.h"
+#include "stem/map/priority_grid.h"
+#include "stem/motion/trajectory.h"
+#include "stem/perception/priority_cloud.h"
+#include "stem/route/problem.h"
+#include "stem/route/solver.h"
+
+namespace stem::planner {
+
+/// Route stage: which solver orders the planner nodes and under which objective.
+struct RouteStageConfig {
+  route::SolverType solver = route::SolverType::kLns;
+  route::Objective objective = route::Objective::kWmlp;
+  route::StopCondition stop;  ///< paper: 100 LNS rounds
+  route::RouteSolverConfig solvers;
+  void validate() const;
+};
+
+/// Grid path search for execution (unknown space blocked) and for travel-time estimates.
+struct PathSearchConfig {
+  /// Longest path a single plan follows before replanning (FUEL 5 m) [m].
+  double max_plan_length_m = 5.0;
+  /// Expansion budget of one A* search (nodes); the search fails beyond it.
+  int max_expansions = 200000;
+  /// Travel-time estimates treat unknown space as free (FUEL's optimistic cost search).
+  bool optimistic_costs = true;
+  void validate() const;
+};
+
+/// The search loop: replanning triggers (FUEL's FSM, fuel_spec.md 5.7) and termination (paper).
+struct LoopConfig {
+  /// lambda_min: the target is found when its segmented pixel fraction reaches this.
+  double target_pixel_fraction = 0.01;
+  /// Exploration is complete after this many consecutive planning iterations without a planner
+  /// node (no cluster >= F_min with a viewpoint of gain >= I_min).
+  int no_frontier_iterations = 10;
+  bool stop_on_target = false;
+  /// Replan when less than this much of the trajectory is left [s].
+  double replan_remaining_s = 0.5;
+  /// Replan periodically after this long on one trajectory [s].
+  double replan_period_s = 1.5;
+  /// Replan when the goal's cluster vanished or changed, once the trajectory is this old [s].
+  double goal_change_min_age_s = 0.5;
+  /// New plans start from the current trajectory this far ahead [s].
+  double start_horizon_s = 0.2;
+  /// The current trajectory is checked against the map this far ahead for collisions [m].
+  double collision_check_distance_m = 6.0;
+  /// When there is no reachable node, the vehicle turns in place by this angle to observe [rad].
+  double observe_turn_rad = 1.5707963267948966;
+  void validate() const;
+};
+
+struct PlannerConfig {
+  std::string method = "stem";
+  OccupancyConfig map;
+  PriorityConfig priority;
+  PriorityCloudFilterConfig perception;
+  frontier::FrontierConfig frontier;
+  gain::GainConfig gain;
+  RouteStageConfig route;
+  PathSearchConfig path;
+  motion::TrajectoryConfig motion;
+  LoopConfig loop;
+
+  /// Validates every part; also the cross-field rules (p_max of priority and diffusion agree,
+  /// the frontier's coverage filter does not exceed I_min, the sensor ranges agree).
+  void validate() const;
+};
+
+/// Names of the built-in methods: stem, fuel-original, fuel-complete, greedy, tsp.
+std::vector<std::string> methodNames();
+/// Directory holding the method presets (config/ of the source tree, or $STEM_CONFIG_DIR).
+std::string configDirectory();
+/// Loads a built-in method by name (config/<name>.yaml) or a YAML file by path, then applies the
+/// per_scene overrides of `scene_name`. Throws stem::Error naming the method/file and key.
+PlannerConfig loadMethod(const std::string& name_or_file, const std::string& scene_name = "");
+/// Applies the keys of a YAML file on top of `config` (the --config overrides).
+void applyOverridesFile(PlannerConfig& config, const std::string& path,
+                        const std::string& scene_name = "");
+/// Applies a parsed document (for tests and embedded configs).
+void applyOverrides(PlannerConfig& config, ConfigNode& root, const std::string& scene_name = "");
+
+}  // namespace stem::planner

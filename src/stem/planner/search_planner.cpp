@@ -1,0 +1,311 @@
+#include "stem/planner/search_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/core/timer.h"
+#include "stem/perception/priority_cloud.h"
+#include "stem/planner/path_planning.h"
+#include "stem/route/problem.h"
+
+namespace stem::planner {
+
+const char* toString(SearchStatus status) {
+  switch (status) {
+    case SearchStatus::kSearching: return "searching";
+    case SearchStatus::kExplorationComplete: return "exploration-complete";
+    case SearchStatus::kTargetFoundStop: return "target-found-stop";
+  }
+  return "?";
+}
+
+SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_bounds,
+                             const AlignedBox& exploration_box, const CameraIntrinsics& camera,
+                             const Transform& T_B_C, PriorityTable priority_table,
+                             std::uint64_t seed)
+    : config_(config), camera_(camera), T_B_C_(T_B_C), table_(std::move(priority_table)), seed_(seed) {
+  config_.validate();
+  camera_.validate();
+  if (!T_B_C_.matrix().allFinite()) fail("SearchPlanner: camera mount T_B_C is not finite");
+  if (table_.pMax() != static_cast<int>(config_.priority.p_max)) {
+    fail("SearchPlanner: the priority table's p_max (", table_.pMax(),
+         ") differs from priority.p_max (", config_.priority.p_max, ")");
+  }
+  // One sensor: the coverage model uses the real camera with the map's ray length.
+  config_.frontier.camera = camera_;
+  config_.frontier.camera.max_range_m = config_.map.max_ray_length_m;
+  occupancy_ = std::make_unique<OccupancyGrid>(config_.map, map_bounds, exploration_box);
+  priority_grid_ = std::make_unique<PriorityGrid>(config_.priority, occupancy_->geometry());
+  frontiers_ = std::make_unique<frontier::FrontierMap>(config_.frontier, *occupancy_);
+  gain_ = std::make_unique<gain::SemanticGain>(config_.gain, occupancy_->geometry());
+  solver_ = route::makeRouteSolver(config_.route.solver, config_.route.solvers);
+  route::TravelTimeConfig travel;
+  travel.max_speed_m_s = config_.motion.limits.max_speed_m_s;
+  travel.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
+  travel.astar.unknown = config_.path.optimistic_costs ? motion::UnknownPolicy::kOptimistic
+                                                       : motion::UnknownPolicy::kBlocked;
+  travel_ = std::make_unique<route::TravelTimeMatrix>(travel);
+  motion::AStarConfig astar;
+  astar.unknown = motion::UnknownPolicy::kBlocked;
+  astar.max_expansions = config_.path.max_expansions;
+  astar_ = std::make_unique<motion::GridAStar>(astar);
+}
+
+SearchPlanner::~SearchPlanner() = default;
+
+namespace {
+
+void checkFrame(const SensorFrame& frame, const CameraIntrinsics& camera) {
+  if (frame.depth == nullptr || frame.labels == nullptr) fail("SensorFrame: missing depth or label image");
+  if (frame.depth->empty() || frame.labels->empty()) fail("SensorFrame: empty depth or label image");
+  if (!frame.depth->sameShape(*frame.labels)) {
+    fail("SensorFrame: depth (", frame.depth->width(), " x ", frame.depth->height(),
+         ") and labels (", frame.labels->width(), " x ", frame.labels->height(), ") differ in size");
+  }
+  if (!frame.depth->sameShape(camera.width, camera.height)) {
+    fail("SensorFrame: images are ", frame.depth->width(), " x ", frame.depth->height(),
+         " but the camera is ", camera.width, " x ", camera.height);
+  }
+  if (!std::isfinite(frame.t_s) || !frame.T_W_C.matrix().allFinite() || !frame.body.isFinite() ||
+      !frame.velocity_W.allFinite()) {
+    fail("SensorFrame: non-finite time, pose or velocity at t = ", frame.t_s);
+  }
+}
+
+double targetFraction(const LabelImage& labels, SegmentationValue target) {
+  if (target == kBackground) return 0.0;
+  std::size_t count = 0;
+  for (const auto value : labels.pixels()) count += value == target;
+  return static_cast<double>(count) / static_cast<double>(labels.size());
+}
+
+}  // namespace
+
+void SearchPlanner::processFrame(const SensorFrame& frame) {
+  checkFrame(frame, camera_);
+  StageTimings timings;
+  Stopwatch watch;
+  const IndexBox update = occupancy_->integrateDepth(*frame.depth, camera_, frame.T_W_C);
+  timings.map_ms = watch.elapsedMs();
+
+  watch.restart();
+  table_.mask(*frame.labels, mask_);
+  const PriorityCloud cloud = filterPriorityCloud(
+      backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C,
+                              BackProjectionConfig::fromOccupancy(config_.map)),
+      config_.perception);
+  priority_grid_->integrate(cloud, *occupancy_);
+  const double fraction = targetFraction(*frame.labels, table_.targetValue());
+  max_target_fraction_ = std::max(max_target_fraction_, fraction);
+  if (!target_found_time_ && fraction >= config_.loop.target_pixel_fraction) {
+    target_found_time_ = frame.t_s;
+  }
+  timings.semantics_ms = watch.elapsedMs();
+
+  watch.restart();
+  pending_update_ = pending_update_.merged(update);
+  if (!pending_update_.empty()) {
+    frontiers_->update(*occupancy_, pending_update_);
+    pending_update_ = IndexBox{};
+  }
+  timings.frontier_ms = watch.elapsedMs();
+
+  if (status_ == SearchStatus::kSearching && config_.loop.stop_on_target && target_found_time_) {
+    status_ = SearchStatus::kTargetFoundStop;
+    holdPosition(motion::MotionStart{frame.t_s, frame.body.position_W, Vec3::Zero(), frame.body.yaw_rad});
+  }
+  std::string trigger;
+  if (status_ == SearchStatus::kSearching && shouldReplan(frame.t_s, trigger)) {
+    plan(frame.t_s, frame.body, frame.velocity_W, trigger, timings);
+  }
+  frame_timings_.push_back(timings);
+}
+
+bool SearchPlanner::shouldReplan(double t_s, std::string& trigger) const {
+  const LoopConfig& loop = config_.loop;
+  if (trajectory_.empty()) {
+    trigger = "start";
+    return true;
+  }
+  const double age = t_s - trajectory_start_s_;
+  if (trajectory_.endTime() - t_s < loop.replan_remaining_s) {
+    trigger = "remaining";
+  } else if (age > loop.replan_period_s) {
+    trigger = "periodic";
+  } else if (goal_cluster_ != frontier::kNoCluster && age > loop.goal_change_min_age_s &&
+             frontiers_->find(goal_cluster_) == nullptr) {
+    trigger = "goal";
+  } else if (trajectoryCollides(t_s)) {
+    trigger = "collision";
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool SearchPlanner::segmentFree(const Vec3& a_W, const Vec3& b_W) const {
+  return isExecutableSegment(*occupancy_, a_W, b_W);
+}
+
+bool SearchPlanner::trajectoryCollides(double t_s) const {
+  const auto& samples = trajectory_.samples();
+  double travelled = 0.0;
+  Vec3 previous = trajectory_.at(t_s).position_W;
+  for (const auto& s : samples) {
+    if (s.t_s <= t_s) continue;
+    if (!occupancy_->isSegmentClear(previous, s.position_W, RayBlocking::kInflated)) return true;
+    travelled += (s.position_W - previous).norm();
+    previous = s.position_W;
+    if (travelled > config_.loop.collision_check_distance_m) break;
+  }
+  return false;
+}
+
+void SearchPlanner::adoptTrajectory(const motion::Trajectory& next, double start_t_s) {
+  std::vector<motion::TrajectorySample> samples;
+  if (!trajectory_.empty() && start_t_s > trajectory_.startTime()) {
+    // Keep the part of the current trajectory that is still ahead of "now" (start_t_s minus the
+    // horizon) up to the start of the new plan, so the vehicle's reference is continuous.
+    const double keep_from = start_t_s - config_.loop.start_horizon_s - 0.1;
+    const motion::Trajectory current = trajectory_.truncatedAt(start_t_s);
+    for (const auto& s : current.samples()) {
+      if (s.t_s >= keep_from && s.t_s < start_t_s) samples.push_back(s);
+    }
+  }
+  for (const auto& s : next.samples()) {
+    if (samples.empty() || s.t_s > samples.back().t_s) samples.push_back(s);
+  }
+  trajectory_ = motion::Trajectory(std::move(samples));
+  trajectory_start_s_ = start_t_s;
+}
+
+void SearchPlanner::holdPosition(const motion::MotionStart& start) {
+  motion::Trajectory hold({motion::TrajectorySample{start.t_s, start.position_W, Vec3::Zero(),
+                                                    start.yaw_rad, 0.0},
+                           motion::TrajectorySample{start.t_s + 1.0, start.position_W, Vec3::Zero(),
+                                                    start.yaw_rad, 0.0}});
+  // A hold must not jump: if the vehicle is moving, brake along the current trajectory instead.
+  if (!trajectory_.empty() && start.velocity_W.norm() > 1e-6) {
+    const motion::Trajectory brake = motion::planTrajectory(
+        start, {}, start.yaw_rad, config_.motion, [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); });
+    adoptTrajectory(brake, start.t_s);
+    return;
+  }
+  adoptTrajectory(hold, start.t_s);
+}
+
+void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, std::string trigger,
+                         StageTimings& timings) {
+  ++planning_iteration_;
+  PlanningRecord record;
+  record.t_s = t_s;
+  record.trigger = std::move(trigger);
+
+  // Start state: the current trajectory a short horizon ahead, or the vehicle itself.
+  motion::MotionStart start;
+  if (trajectory_.empty()) {
+    start = {t_s, body.position_W, velocity_W, body.yaw_rad};
+  } else {
+    const double t0 = t_s + config_.loop.start_horizon_s;
+    const motion::TrajectorySample s = trajectory_.at(t0);
+    start = {t0, s.position_W, s.velocity_W, s.yaw_rad};
+  }
+
+  Stopwatch watch;
+  std::vector<gain::PlannerNode> nodes;
+  for (const auto& node : gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
+    if (!unreachable_.count(node.cluster)) nodes.push_back(node);
+  }
+  // Forget unreachable marks of clusters that no longer exist.
+  std::erase_if(unreachable_, [this](frontier::ClusterId id) { return frontiers_->find(id) == nullptr; });
+  timings.gain_ms = watch.elapsedMs();
+  record.clusters = static_cast<int>(frontiers_->clusters().size());
+  record.nodes = static_cast<int>(nodes.size());
+
+  const auto is_free = [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); };
+  const auto observe = [&](const char* outcome) {
+    // Turn in place to observe the surroundings (from rest at the start position).
+    watch.restart();
+    motion::Trajectory turn = motion::planTrajectory(
+        start, {}, wrapAngle(start.yaw_rad + config_.loop.observe_turn_rad), config_.motion, is_free);
+    adoptTrajectory(turn, start.t_s);
+    goal_cluster_ = frontier::kNoCluster;
+    tour_.clear();
+    timings.motion_ms = watch.elapsedMs();
+    record.outcome = outcome;
+  };
+
+  if (nodes.empty()) {
+    ++iterations_without_nodes_;
+    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations) {
+      status_ = SearchStatus::kExplorationComplete;
+      holdPosition(start);
+      record.outcome = "no-frontier";
+    } else {
+      observe("observe");
+    }
+    record.timings = timings;
+    records_.push_back(record);
+    return;
+  }
+  iterations_without_nodes_ = 0;
+
+  // Route over {start} + nodes.
+  watch.restart();
+  route::RouteProblem problem;
+  problem.objective = config_.route.objective;
+  std::vector<route::TravelNode> travel_nodes;
+  travel_nodes.reserve(nodes.size());
+  for (const auto& node : nodes) travel_nodes.push_back({node.viewpoint, node.position_W, node.yaw_rad});
+  travel_->update(*occupancy_, Pose{start.position_W, start.yaw_rad}, travel_nodes, start.velocity_W);
+  problem.costs = travel_->costs();
+  problem.weights.assign(nodes.size() + 1, 0.0);
+  for (std::size_t i = 0; i < nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
+  const route::RouteResult result =
+      solver_->solve(problem, config_.route.stop, seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
+  timings.route_ms = watch.elapsedMs();
+
+  // Motion to the first reachable node of the tour.
+  watch.restart();
+  constexpr int kMaxGoalAttempts = 4;
+  int attempts = 0;
+  for (std::size_t k = 1; k < result.order.size() && attempts < kMaxGoalAttempts; ++k, ++attempts) {
+    const gain::PlannerNode& goal = nodes[static_cast<std::size_t>(result.order[k] - 1)];
+    const std::optional<std::vector<Vec3>> path =
+        executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
+    if (!path) {
+      unreachable_.insert(goal.cluster);
+      continue;
+    }
+    const motion::Trajectory next =
+        motion::planTrajectory(start, *path, goal.yaw_rad, config_.motion, is_free);
+    bool clear = true;
+    const auto& samples = next.samples();
+    for (std::size_t i = 1; i < samples.size() && clear; ++i) {
+      clear = occupancy_->isSegmentClear(samples[i - 1].position_W, samples[i].position_W,
+                                         RayBlocking::kInflated);
+    }
+    if (!clear) {
+      unreachable_.insert(goal.cluster);
+      continue;
+    }
+    adoptTrajectory(next, start.t_s);
+    goal_cluster_ = goal.cluster;
+    tour_.clear();
+    for (std::size_t j = k; j < result.order.size(); ++j) {
+      tour_.push_back(nodes[static_cast<std::size_t>(result.order[j] - 1)]);
+    }
+    record.goal_cluster = goal.cluster;
+    record.outcome = "planned";
+    timings.motion_ms = watch.elapsedMs();
+    record.timings = timings;
+    records_.push_back(record);
+    return;
+  }
+  observe("unreachable");
+  record.timings = timings;
+  records_.push_back(record);
+}
+
+}  // namespace stem::planner

@@ -1,0 +1,162 @@
+#pragma once
+// SearchPlanner: the middleware-free search loop of STEM (ARCHITECTURE.md step 6). It owns the maps,
+// the frontier structure, the semantic gain, the route solver and the local motion, and turns
+// sensor frames into a trajectory. The same object runs in the simulator (stem::mission), in tests
+// and behind a robot middleware.
+//
+//   SearchPlanner planner(config, map_bounds, exploration_box, camera, T_B_C, priorities, seed);
+//   for each sensor frame:
+//     planner.processFrame(frame);              // maps + frontiers, replans on the FSM triggers
+//     follow planner.trajectory();              // absolute times, same clock as the frames
+//
+// Each planning iteration: gains (diffusion + viewpoint evaluation, I_min filter) -> travel-time
+// matrix over {start} + nodes -> route (WMLP / TSP / greedy) -> A* to the first node (unknown
+// space blocked), shortened and truncated to max_plan_length_m -> time-parameterised trajectory,
+// re-checked against the inflated map. Replanning triggers (fuel_spec.md 5.7): little trajectory
+// left, periodic, the goal's cluster vanished, a predicted collision; plans start from the current
+// trajectory start_horizon_s ahead so velocity stays continuous.
+//
+// Failure handling: a node whose viewpoint cannot be reached is skipped for the life of its
+// cluster; with no reachable node the vehicle turns in place to observe; the planner never
+// commands a trajectory through occupied, inflated or unknown space (it hovers instead).
+//
+// Thread-safety: none; one thread drives one planner. Deterministic for a given seed.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "stem/core/camera.h"
+#include "stem/core/image.h"
+#include "stem/core/pose.h"
+#include "stem/frontier/frontier_map.h"
+#include "stem/gain/semantic_gain.h"
+#include "stem/map/occupancy_grid.h"
+#include "stem/map/priority_grid.h"
+#include "stem/motion/astar.h"
+#include "stem/motion/trajectory.h"
+#include "stem/planner/planner_config.h"
+#include "stem/route/solver.h"
+#include "stem/route/travel_time.h"
+#include "stem/semantics/priority_table.h"
+
+namespace stem::planner {
+
+/// One RGB-D + segmentation frame. Images are borrowed for the call only.
+struct SensorFrame {
+  double t_s = 0.0;                 ///< time of the frame [s]
+  const DepthImage* depth = nullptr;
+  const LabelImage* labels = nullptr;  ///< segmentation values (label index + 1, 0 background)
+  Transform T_W_C = Transform::Identity();  ///< camera (optical frame) pose
+  Pose body;                        ///< body pose at the frame time
+  Vec3 velocity_W = Vec3::Zero();   ///< body velocity [m/s]
+};
+
+enum class SearchStatus {
+  kSearching,            ///< still exploring (the target may already be found)
+  kExplorationComplete,  ///< no visible frontier for LoopConfig::no_frontier_iterations iterations
+  kTargetFoundStop,      ///< target found and LoopConfig::stop_on_target
+};
+const char* toString(SearchStatus status);
+
+/// Wall-clock time of the stages of one frame / planning iteration [ms].
+struct StageTimings {
+  double map_ms = 0;        ///< occupancy integration
+  double semantics_ms = 0;  ///< priority mask, 4D cloud, filters, priority grid
+  double frontier_ms = 0;   ///< frontier update
+  double gain_ms = 0;       ///< diffusion + viewpoint gains
+  double route_ms = 0;      ///< travel-time matrix + route solver
+  double motion_ms = 0;     ///< A*, shortening, trajectory, collision re-check
+  double total_ms() const { return map_ms + semantics_ms + frontier_ms + gain_ms + route_ms + motion_ms; }
+  double planning_ms() const { return gain_ms + route_ms + motion_ms; }
+};
+
+/// Record of one planning iteration.
+struct PlanningRecord {
+  double t_s = 0.0;
+  std::string trigger;       ///< why the iteration ran (start, remaining, periodic, goal, collision, idle)
+  StageTimings timings;      ///< includes the map/frontier time of the frame that triggered it
+  int clusters = 0;          ///< frontier clusters (active + dormant)
+  int nodes = 0;             ///< planner nodes after I_min
+  std::string outcome;       ///< planned, observe, no-frontier, unreachable
+  frontier::ClusterId goal_cluster = frontier::kNoCluster;
+};
+
+class SearchPlanner {
+ public:
+  /// Validates everything; throws stem::Error on a bad config, invalid boxes, or camera
+  /// intrinsics. `T_B_C` mounts the camera on the body. `priority_table` maps labels to r(label).
+  SearchPlanner(const PlannerConfig& config, const AlignedBox& map_bounds,
+                const AlignedBox& exploration_box, const CameraIntrinsics& camera,
+                const Transform& T_B_C, PriorityTable priority_table, std::uint64_t seed);
+  ~SearchPlanner();
+
+  /// Integrates one frame and replans when a trigger fires. Throws stem::Error for frames with
+  /// missing, empty or mismatched images or a non-finite pose (nothing is integrated then).
+  void processFrame(const SensorFrame& frame);
+
+  /// The trajectory to follow (absolute times). Empty before the first plan: hold position.
+  const motion::Trajectory& trajectory() const { return trajectory_; }
+  SearchStatus status() const { return status_; }
+  bool targetFound() const { return target_found_time_.has_value(); }
+  std::optional<double> targetFoundTime() const { return target_found_time_; }
+  /// Largest target pixel fraction seen so far.
+  double maxTargetFraction() const { return max_target_fraction_; }
+  /// True when the planner will not move any more (exploration complete or stopped on target).
+  bool finished() const { return status_ != SearchStatus::kSearching; }
+
+  const std::vector<PlanningRecord>& planningRecords() const { return records_; }
+  /// Timings of every frame (map + semantics + frontier; planning stages when it planned).
+  const std::vector<StageTimings>& frameTimings() const { return frame_timings_; }
+  /// The current tour (planner nodes in visiting order) of the last successful plan.
+  const std::vector<gain::PlannerNode>& tour() const { return tour_; }
+
+  const PlannerConfig& config() const { return config_; }
+  const OccupancyGrid& occupancy() const { return *occupancy_; }
+  const PriorityGrid& priorities() const { return *priority_grid_; }
+  const frontier::FrontierMap& frontiers() const { return *frontiers_; }
+  const gain::SemanticGain& gain() const { return *gain_; }
+  const PriorityTable& priorityTable() const { return table_; }
+
+ private:
+  bool shouldReplan(double t_s, std::string& trigger) const;
+  void plan(double t_s, const Pose& body, const Vec3& velocity_W, std::string trigger,
+            StageTimings& timings);
+  bool trajectoryCollides(double t_s) const;
+  bool segmentFree(const Vec3& a_W, const Vec3& b_W) const;
+  void adoptTrajectory(const motion::Trajectory& next, double start_t_s);
+  void holdPosition(const motion::MotionStart& start);
+
+  PlannerConfig config_;
+  CameraIntrinsics camera_;
+  Transform T_B_C_;
+  PriorityTable table_;
+  std::uint64_t seed_;
+  std::unique_ptr<OccupancyGrid> occupancy_;
+  std::unique_ptr<PriorityGrid> priority_grid_;
+  std::unique_ptr<frontier::FrontierMap> frontiers_;
+  std::unique_ptr<gain::SemanticGain> gain_;
+  std::unique_ptr<route::RouteSolver> solver_;
+  std::unique_ptr<route::TravelTimeMatrix> travel_;
+  std::unique_ptr<motion::GridAStar> astar_;
+
+  motion::Trajectory trajectory_;
+  double trajectory_start_s_ = 0.0;      ///< when the current plan took over
+  frontier::ClusterId goal_cluster_ = frontier::kNoCluster;
+  std::vector<gain::PlannerNode> tour_;
+  std::unordered_set<frontier::ClusterId> unreachable_;
+  IndexBox pending_update_;              ///< map changes not yet given to the frontier map
+  int iterations_without_nodes_ = 0;
+  int planning_iteration_ = 0;
+  SearchStatus status_ = SearchStatus::kSearching;
+  std::optional<double> target_found_time_;
+  double max_target_fraction_ = 0.0;
+  std::vector<PlanningRecord> records_;
+  std::vector<StageTimings> frame_timings_;
+  PriorityMask mask_;                    ///< scratch
+};
+
+}  // namespace stem::planner

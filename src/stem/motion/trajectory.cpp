@@ -160,8 +160,8 @@ std::vector<Vec3> blendSamples(const Vec3& a, const Vec3& p, const Vec3& c, doub
   return out;
 }
 
-DensePath buildDensePath(const std::vector<Vec3>& corners, const TrajectoryConfig& config,
-                         const SegmentFreeFn& is_free) {
+DensePath buildDensePath(const std::vector<Vec3>& corners, std::size_t stop_corner,
+                         const TrajectoryConfig& config, const SegmentFreeFn& is_free) {
   DensePath path;
   path.add(corners.front(), false);
   Vec3 cursor = corners.front();
@@ -171,7 +171,13 @@ DensePath buildDensePath(const std::vector<Vec3>& corners, const TrajectoryConfi
     const Vec3 out = corners[i + 1] - p;
     const Vec3 u_in = in.normalized(), u_out = out.normalized();
     const double turn = std::acos(std::clamp(u_in.dot(u_out), -1.0, 1.0));
-    if (turn < 1e-3) continue;  // straight through: no corner
+    if (turn < 1e-3 && i != stop_corner) continue;  // straight through: no corner
+    if (i == stop_corner) {
+      path.addLine(cursor, p, config.path_step_m);
+      path.stop.back() = true;
+      cursor = p;
+      continue;
+    }
     double d = std::min({config.corner_blend_m, 0.5 * in.norm(), 0.5 * out.norm()});
     std::vector<Vec3> blend;
     // A reversal cannot be blended; shrink the blend until the curve is free.
@@ -230,13 +236,21 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     if ((w - last).norm() > kSamePointM) rest.push_back(w);
   }
   double start_speed = 0.0;
+  std::size_t stop_corner = 0;  // index of a corner where the vehicle must be at rest (0 = none)
   if (v0 > 1e-3) {
-    const Vec3 prefix = start.position_W + start.velocity_W.normalized() *
-                                               (v0 * v0 / (2 * a_t) + config.corner_blend_m);
-    const bool prefix_free = is_free(start.position_W, prefix) &&
-                             (rest.empty() || is_free(prefix, rest.front()));
-    if (prefix_free) {
-      corners.push_back(prefix);
+    const Vec3 direction = start.velocity_W.normalized();
+    const double stopping_m = v0 * v0 / (2 * a_t);
+    // Preferred: brake distance plus a blend; fallback: exactly the braking distance, ending at
+    // rest there (no blend needed).
+    const Vec3 long_prefix = start.position_W + direction * (stopping_m + config.corner_blend_m);
+    const Vec3 short_prefix = start.position_W + direction * stopping_m;
+    if (is_free(start.position_W, long_prefix) && (rest.empty() || is_free(long_prefix, rest.front()))) {
+      corners.push_back(long_prefix);
+      start_speed = v0;
+    } else if (is_free(start.position_W, short_prefix) &&
+               (rest.empty() || is_free(short_prefix, rest.front()))) {
+      corners.push_back(short_prefix);
+      stop_corner = corners.size() - 1;
       start_speed = v0;
     }
   }
@@ -248,7 +262,7 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
                      wrapAngle(start.yaw_rad), 0.0});
 
   if (corners.size() >= 2) {
-    const DensePath path = buildDensePath(corners, config, is_free);
+    const DensePath path = buildDensePath(corners, stop_corner, config, is_free);
     const std::size_t n = path.points.size();
     // Speed limits from curvature and corner stops.
     std::vector<double> v_limit(n, limits.max_speed_m_s);

@@ -180,6 +180,10 @@ void SearchPlanner::adoptTrajectory(const motion::Trajectory& next, double start
   trajectory_start_s_ = start_t_s;
 }
 
+bool SearchPlanner::continuesFrom(const motion::Trajectory& next, const motion::MotionStart& start) {
+  return !next.empty() && (next.samples().front().velocity_W - start.velocity_W).norm() < 1e-6;
+}
+
 void SearchPlanner::holdPosition(const motion::MotionStart& start) {
   motion::Trajectory hold({motion::TrajectorySample{start.t_s, start.position_W, Vec3::Zero(),
                                                     start.yaw_rad, 0.0},
@@ -189,7 +193,7 @@ void SearchPlanner::holdPosition(const motion::MotionStart& start) {
   if (!trajectory_.empty() && start.velocity_W.norm() > 1e-6) {
     const motion::Trajectory brake = motion::planTrajectory(
         start, {}, start.yaw_rad, config_.motion, [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); });
-    adoptTrajectory(brake, start.t_s);
+    if (continuesFrom(brake, start)) adoptTrajectory(brake, start.t_s);
     return;
   }
   adoptTrajectory(hold, start.t_s);
@@ -229,7 +233,9 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     watch.restart();
     motion::Trajectory turn = motion::planTrajectory(
         start, {}, wrapAngle(start.yaw_rad + config_.loop.observe_turn_rad), config_.motion, is_free);
-    adoptTrajectory(turn, start.t_s);
+    // The current trajectory ends at rest: when the new one cannot continue its velocity (its
+    // braking prefix is blocked), keep following the current one and decide again later.
+    if (continuesFrom(turn, start)) adoptTrajectory(turn, start.t_s);
     goal_cluster_ = frontier::kNoCluster;
     tour_.clear();
     timings.motion_ms = watch.elapsedMs();
@@ -280,7 +286,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     }
     const motion::Trajectory next =
         motion::planTrajectory(start, *path, goal.yaw_rad, config_.motion, is_free);
-    bool clear = true;
+    bool clear = continuesFrom(next, start);
     const auto& samples = next.samples();
     for (std::size_t i = 1; i < samples.size() && clear; ++i) {
       clear = occupancy_->isSegmentClear(samples[i - 1].position_W, samples[i].position_W,

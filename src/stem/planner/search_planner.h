@@ -129,6 +129,8 @@ class SearchPlanner {
   bool segmentFree(const Vec3& a_W, const Vec3& b_W) const;
   void adoptTrajectory(const motion::Trajectory& next, double start_t_s);
   void holdPosition(const motion::MotionStart& start);
+  /// True when `next` starts with the velocity of `start` (no jump at the splice).
+  static bool continuesFrom(const motion::Trajectory& next, const motion::MotionStart& start);
 
   PlannerConfig config_;
   CameraIntrinsics camera_;

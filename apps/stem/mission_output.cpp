@@ -37,6 +37,18 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   j["path_length_m"] = r.path_length_m;
   j["collisions"] = r.collisions;
   j["limit_violations"] = r.limit_violations;
+  nlohmann::json violations = nlohmann::json::array();
+  for (const auto& v : r.violations) {
+    violations.push_back({{"kind", sim::toString(v.kind)}, {"t_begin_s", v.t_begin_s},
+                          {"t_end_s", v.t_end_s}, {"peak", v.peak}, {"limit", v.limit}});
+  }
+  j["violation_events"] = violations;
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const auto& c : r.collision_events) {
+    contacts.push_back({{"t_s", c.t_s}, {"object", c.object_name},
+                        {"position", {c.position_W.x(), c.position_W.y(), c.position_W.z()}}});
+  }
+  j["collision_events"] = contacts;
   j["max_speed_m_s"] = r.max_speed_m_s;
   j["max_acceleration_m_s2"] = r.max_acceleration_m_s2;
   j["max_yaw_rate_rad_s"] = r.max_yaw_rate_rad_s;

@@ -82,7 +82,7 @@ void writeTopdownPng(const TopdownData& data, const std::string& path, int width
   pls->col0(kInk);
   pls->schr(0, 0.9);
   pls->adv(0);
-  pls->vpor(0.10, 0.97, 0.22, 0.92);
+  pls->vpor(0.12, 0.97, 0.22, 0.92);
   pls->wind(data.x_min, data.x_max, data.y_min, data.y_max);
   // Map cells, merged into horizontal runs of equal state.
   if (data.nx > 0 && data.ny > 0 && data.cells.size() == static_cast<std::size_t>(data.nx) * data.ny) {
@@ -163,8 +163,7 @@ void writeTopdownPng(const TopdownData& data, const std::string& path, int width
   pls->mtex("b", 7.0, 0.0, 0.0,
             "semantic observations: yellow = low ... dark red = high priority");
   pls->mtex("b", 8.4, 0.0, 0.0,
-            (std::string("path: light blue (start) -> purple (end);  green square = start;  magenta "
-                         "star = target (") +
+            (std::string("path: light blue (start) -> purple (end);  square = start;  star = target (") +
              (data.target_found ? "found" : "not found") + ")")
                 .c_str());
   pls.reset();  // closes and flushes the PNG

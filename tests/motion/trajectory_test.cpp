@@ -17,6 +17,21 @@ void expectWithinLimits(const Trajectory& trajectory, const MotionLimits& limits
   EXPECT_LE(extremes.max_speed_m_s, limits.max_speed_m_s + 1e-9);
   EXPECT_LE(extremes.max_acceleration_m_s2, limits.max_acceleration_m_s2 + 1e-6);
   EXPECT_LE(extremes.max_yaw_rate_rad_s, limits.max_yaw_rate_rad_s + 1e-9);
+  // What a vehicle tracking the interpolated reference at 100 Hz measures: velocity and
+  // acceleration as finite differences of position.
+  const double dt = 0.01;
+  Vec3 previous_position = trajectory.at(trajectory.startTime()).position_W;
+  Vec3 previous_velocity = trajectory.samples().front().velocity_W;
+  double worst_acceleration = 0.0;
+  for (double t = trajectory.startTime() + dt; t <= trajectory.endTime() + dt; t += dt) {
+    const Vec3 position = trajectory.at(t).position_W;
+    const Vec3 velocity = (position - previous_position) / dt;
+    worst_acceleration = std::max(worst_acceleration, (velocity - previous_velocity).norm() / dt);
+    ASSERT_LE(velocity.norm(), limits.max_speed_m_s * 1.01);
+    previous_position = position;
+    previous_velocity = velocity;
+  }
+  EXPECT_LE(worst_acceleration, limits.max_acceleration_m_s2 * 1.02);
 }
 
 TEST(Trajectory, StraightLineEndsAtRestAtGoalWithGoalYaw) {
@@ -29,8 +44,9 @@ TEST(Trajectory, StraightLineEndsAtRestAtGoalWithGoalYaw) {
   EXPECT_NEAR((end.position_W - Vec3(3, 0, 1)).norm(), 0.0, 1e-9);
   EXPECT_EQ(end.velocity_W.norm(), 0.0);
   EXPECT_NEAR(wrapAngle(end.yaw_rad - 1.0), 0.0, 1e-9);
-  // Trapezoid: 3 m at 0.5 m/s with a_t = 0.325 m/s^2 takes 3/0.5 + 0.5/0.325 s.
-  EXPECT_NEAR(trajectory.duration(), 6.0 + 0.5 / 0.325, 0.1);
+  // Trapezoid: 3 m at v = 0.5 m/s with tangential acceleration a_t takes 3 / v + v / a_t.
+  const double a_t = config.acceleration_share * config.limits.max_acceleration_m_s2;
+  EXPECT_NEAR(trajectory.duration(), 3.0 / 0.5 + 0.5 / a_t, 0.1);
   EXPECT_NEAR(trajectory.length(), 3.0, 1e-6);
   expectWithinLimits(trajectory, config.limits);
 }

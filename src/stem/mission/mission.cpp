@@ -89,109 +89,135 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
   T_B_C_ = cameraMount(options_.camera_offset_B);
 
   // Start pose, perturbed per trial when asked.
-  Pose start = scene_.start;
   if (options_.start_disc_radius_m > 0 || options_.start_yaw_range_rad > 0) {
     Random random(options_.seed ^ 0x5DEECE66DULL);
     const double r = options_.start_disc_radius_m * std::sqrt(random.uniform());
     const double a = random.uniform(-kPi, kPi);
-    start.position_W += Vec3(r * std::cos(a), r * std::sin(a), 0.0);
-    start.yaw_rad = wrapAngle(start.yaw_rad + random.uniform(-1.0, 1.0) * options_.start_yaw_range_rad);
+    scene_.start.position_W += Vec3(r * std::cos(a), r * std::sin(a), 0.0);
+    scene_.start.yaw_rad =
+        wrapAngle(scene_.start.yaw_rad + random.uniform(-1.0, 1.0) * options_.start_yaw_range_rad);
+    scene_.validate();
   }
-  result_.start = start;
-
-  renderer_ = std::make_unique<sim::Renderer>(scene_);
-  collisions_ = std::make_unique<sim::CollisionChecker>(scene_);
-  if (collisions_->sphereCollides(start.position_W, std::max(options_.vehicle_radius_m, 0.05))) {
-    fail("scene '", scene_.name, "': the start pose ", start.toString(),
-         " is inside or touching an obstacle");
-  }
-  planner_ = std::make_unique<planner::SearchPlanner>(planner_config, scene_.map_bounds,
-                                                      scene_.exploration_box, render_camera_,
-                                                      T_B_C_, std::move(priorities), options_.seed);
+  result_.start = scene_.start;
   result_.scene = scene_.name;
   result_.method = config.method;
   result_.seed = options_.seed;
   result_.time_limit_s = options_.time_limit_s > 0 ? options_.time_limit_s : options_.time_limit_default_s;
+
+  sim::EpisodeConfig episode;
+  episode.camera_rate_hz = options_.camera_rate_hz;
+  episode.time_limit_s = result_.time_limit_s;
+  episode.lambda_min = config.loop.target_pixel_fraction;
+  episode.stop_when_found = options_.stop_on_target;
+  episode.seed = options_.seed;
+  episode.intrinsics = render_camera_;
+  episode.T_B_C = T_B_C_;
+  episode.render.noise = options_.noise;
+  episode.vehicle.radius_m = options_.vehicle_radius_m;
+  episode.vehicle.lag_time_constant_s = options_.vehicle_lag_s;
+  episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
+  episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
+  episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
+  episode_ = std::make_unique<sim::Episode>(scene_, episode);
+  if (episode_->collisionChecker().sphereCollides(scene_.start.position_W, options_.vehicle_radius_m)) {
+    fail("scene '", scene_.name, "': the start pose ", scene_.start.toString(),
+         " is inside or closer than ", options_.vehicle_radius_m, " m to an obstacle");
+  }
+  planner_ = std::make_unique<planner::SearchPlanner>(planner_config, scene_.map_bounds,
+                                                      scene_.exploration_box, render_camera_,
+                                                      T_B_C_, std::move(priorities), options_.seed);
 }
 
 Mission::~Mission() = default;
 
+namespace {
+
+/// The planner's trajectory as the simulator's reference (smooth Hermite evaluation).
+sim::Trajectory toSimTrajectory(const motion::Trajectory& trajectory) {
+  auto shared = std::make_shared<const motion::Trajectory>(trajectory);
+  return sim::Trajectory(
+      [shared](double t) {
+        const motion::TrajectorySample s = shared->at(t);
+        return sim::TrajectorySample{s.t_s, s.position_W, s.velocity_W, s.yaw_rad, s.yaw_rate_rad_s};
+      },
+      trajectory.startTime(), trajectory.endTime());
+}
+
+}  // namespace
+
 const MissionResult& Mission::run() {
   Stopwatch wall;
-  const double dt = 1.0 / options_.camera_rate_hz;
   const double box_volume = scene_.exploration_box.size().prod();
-  const motion::MotionLimits& limits = planner_->config().motion.limits;
-  Random noise_rng(options_.seed ^ 0xA5A5A5A5ULL);
-  sim::RenderedFrame frame;
+  std::size_t last_records = 0;
+  bool sent_any = false;
 
-  Pose body = result_.start;
-  Vec3 velocity = Vec3::Zero();
-  bool in_collision = false;
-  TrajectoryRow previous{0.0, body.position_W, body.yaw_rad, Vec3::Zero()};
-  const int num_frames = static_cast<int>(std::floor(result_.time_limit_s / dt + 1e-9)) + 1;
-  for (int k = 0; k < num_frames; ++k) {
-    const double t = k * dt;
-    // Vehicle state: the reference trajectory at t (hold the start before the first plan).
-    if (!planner_->trajectory().empty()) {
-      const motion::TrajectorySample s = planner_->trajectory().at(t);
-      body = Pose{s.position_W, s.yaw_rad};
-      velocity = s.velocity_W;
-    }
-    const TrajectoryRow row{t, body.position_W, body.yaw_rad, velocity};
-    if (k > 0) {
-      const double step = (row.position_W - previous.position_W).norm();
-      result_.path_length_m += step;
-      const double speed = row.velocity_W.norm();
-      const double acceleration = (row.velocity_W - previous.velocity_W).norm() / dt;
-      const double yaw_rate = std::abs(wrapAngle(row.yaw_rad - previous.yaw_rad)) / dt;
-      result_.max_speed_m_s = std::max(result_.max_speed_m_s, speed);
-      result_.max_acceleration_m_s2 = std::max(result_.max_acceleration_m_s2, acceleration);
-      result_.max_yaw_rate_rad_s = std::max(result_.max_yaw_rate_rad_s, yaw_rate);
-      // 1% tolerance for the finite differences of the sampled reference.
-      if (speed > limits.max_speed_m_s * 1.01 || acceleration > limits.max_acceleration_m_s2 * 1.01 ||
-          yaw_rate > limits.max_yaw_rate_rad_s * 1.01) {
-        ++result_.limit_violations;
-      }
-      const bool colliding =
-          collisions_->segmentHit(previous.position_W, row.position_W).has_value() ||
-          collisions_->sphereCollides(row.position_W, options_.vehicle_radius_m);
-      if (colliding && !in_collision) ++result_.collisions;
-      in_collision = colliding;
-    }
-    result_.trajectory.push_back(row);
-    previous = row;
-
-    const Transform T_W_C = body.toTransform() * T_B_C_;
-    renderer_->render(render_camera_, T_W_C, frame, options_.noise.enabled() ? &noise_rng : nullptr);
+  const sim::PlannerCallback callback = [&](const sim::Observation& observation) {
     planner::SensorFrame sensor;
-    sensor.t_s = t;
-    sensor.depth = &frame.depth;
-    sensor.labels = &frame.labels;
-    sensor.T_W_C = T_W_C;
-    sensor.body = body;
-    sensor.velocity_W = velocity;
+    sensor.t_s = observation.t_s;
+    sensor.depth = &observation.frame->depth;
+    sensor.labels = &observation.frame->labels;
+    sensor.T_W_C = observation.T_W_C;
+    sensor.body = observation.pose;
+    sensor.velocity_W = observation.state.velocity_W;
     planner_->processFrame(sensor);
-    ++result_.frames;
-
+    result_.trajectory.push_back({observation.t_s, observation.state.position_W,
+                                  observation.state.yaw_rad, observation.state.velocity_W});
     const double known = planner_->occupancy().knownVolumeM3();
-    result_.explored.push_back({t, known, box_volume > 0 ? known / box_volume : 0.0});
+    result_.explored.push_back({observation.t_s, known, box_volume > 0 ? known / box_volume : 0.0});
     if (options_.progress) {
       MissionProgress progress;
-      progress.t_s = t;
+      progress.t_s = observation.t_s;
       progress.explored_fraction = result_.explored.back().known_fraction;
       progress.clusters = static_cast<int>(planner_->frontiers().clusters().size());
       progress.nodes = planner_->planningRecords().empty() ? 0 : planner_->planningRecords().back().nodes;
       progress.target_found = planner_->targetFound();
       options_.progress(progress);
     }
-    result_.exploration_time_s = t;
-    if (planner_->finished()) break;
-  }
+    sim::PlannerCommand command;
+    // A new plan is adopted whenever the planner ran an iteration that changed its trajectory.
+    const bool replanned = planner_->planningRecords().size() != last_records || !sent_any;
+    last_records = planner_->planningRecords().size();
+    if (replanned && !planner_->trajectory().empty()) {
+      command.trajectory = toSimTrajectory(planner_->trajectory());
+      sent_any = true;
+    }
+    command.exploration_finished = planner_->finished();
+    return command;
+  };
+  const sim::EpisodeMetrics metrics = episode_->run(
+      callback, [this](double) { return planner_->occupancy().knownVolumeM3(); });
 
-  result_.target_found = planner_->targetFound();
-  result_.time_to_target_s = planner_->targetFoundTime();
+  result_.frames = metrics.frames;
+  result_.target_found = metrics.target_found;
+  if (metrics.target_found) result_.time_to_target_s = metrics.time_to_target_s;
   result_.exploration_complete =
+      metrics.exploration_finished &&
       planner_->status() == planner::SearchStatus::kExplorationComplete;
+  result_.exploration_time_s =
+      std::isfinite(metrics.exploration_time_s) ? metrics.exploration_time_s : metrics.sim_time_s;
+  result_.path_length_m = metrics.path_length_m;
+  result_.collisions = static_cast<int>(metrics.collisions.size());
+  result_.limit_violations = static_cast<int>(metrics.violations.size());
+  result_.violations = metrics.violations;
+  result_.collision_events = metrics.collisions;
+  for (const auto& v : metrics.violations) {
+    double& peak = v.kind == sim::LimitKind::kVelocity       ? result_.max_speed_m_s
+                   : v.kind == sim::LimitKind::kAcceleration ? result_.max_acceleration_m_s2
+                                                             : result_.max_yaw_rate_rad_s;
+    peak = std::max(peak, v.peak);
+  }
+  for (std::size_t i = 1; i < result_.trajectory.size(); ++i) {
+    const auto& a = result_.trajectory[i - 1];
+    const auto& b = result_.trajectory[i];
+    result_.max_speed_m_s = std::max(result_.max_speed_m_s, b.velocity_W.norm());
+    const double dt = b.t_s - a.t_s;
+    if (dt > 0) {
+      result_.max_acceleration_m_s2 =
+          std::max(result_.max_acceleration_m_s2, (b.velocity_W - a.velocity_W).norm() / dt);
+      result_.max_yaw_rate_rad_s =
+          std::max(result_.max_yaw_rate_rad_s, std::abs(wrapAngle(b.yaw_rad - a.yaw_rad)) / dt);
+    }
+  }
   result_.explored_fraction = result_.explored.empty() ? 0.0 : result_.explored.back().known_fraction;
 
   // Planning latencies per iteration and per stage.

@@ -8,9 +8,11 @@
 // planner code (the simulator is the ground truth the planner is tested against and must not
 // depend on it), so the glue lives in this small module: planner <- mission, sim <- mission <- apps.
 //
-// The vehicle follows the planner's reference trajectory exactly (the trajectory is dynamically
-// feasible by construction; the mission measures speed, acceleration and yaw rate of what was
-// flown and counts every excess as a limit violation). The camera renders at camera_rate_hz.
+// The simulation itself is sim::Episode: its Vehicle tracks the planner's reference trajectory
+// (100 Hz steps), measures what was flown and records every excess of v_max, a_max or omega_max;
+// its CollisionChecker counts contacts of the vehicle sphere with the true geometry; the target
+// counts as found when its segmented pixel fraction reaches lambda_min. The camera renders at
+// camera_rate_hz.
 // For speed the renderer samples only the pixels the map uses: with a pixel skip s the camera is
 // rendered at 1/s resolution (intrinsics scaled by 1/s) and the planner integrates every pixel of
 // that image, which samples the same rays as skipping s pixels of the full image (up to the
@@ -26,6 +28,7 @@
 
 #include "stem/planner/search_planner.h"
 #include "stem/semantics/priority_table.h"
+#include "stem/sim/episode.h"
 #include "stem/sim/renderer.h"
 #include "stem/sim/scene.h"
 
@@ -50,10 +53,12 @@ struct MissionOptions {
   CameraIntrinsics camera;           ///< full-resolution intrinsics (D455 848 x 480)
   /// Render at 1/render_stride resolution (0 = the map's pixel skip; 1 = full resolution).
   int render_stride = 0;
-  /// Radius of the vehicle for ground-truth collision counting [m] (the iris arm span / 2 ~ 0.25 m
-  /// is larger than the map inflation of 0.2 m; stem counts a collision when the body centre comes
-  /// closer than this to any collision surface).
-  double vehicle_radius_m = 0.1;
+  /// Radius of the vehicle sphere for ground-truth collision counting [m]. The default equals the
+  /// map's obstacle inflation (0.2 m), so a contact means the planner flew closer to a true surface
+  /// than its own safety margin.
+  double vehicle_radius_m = 0.2;
+  /// First-order tracking lag of the vehicle [s] (0 = exact tracking of the reference).
+  double vehicle_lag_s = 0.0;
   /// Start-pose perturbation of a trial (bench): uniform in a disc of this radius [m] and a yaw
   /// range of +- this [rad], drawn from the seed. 0 = the scene's exact start pose.
   double start_disc_radius_m = 0.0;
@@ -97,7 +102,9 @@ struct MissionResult {
   double time_limit_s = 0.0;
   double path_length_m = 0.0;
   int collisions = 0;         ///< entries of the vehicle sphere into collision geometry
-  int limit_violations = 0;   ///< flown samples exceeding v_max, a_max or omega_max
+  int limit_violations = 0;   ///< intervals of flight exceeding v_max, a_max or omega_max
+  std::vector<sim::LimitViolation> violations;
+  std::vector<sim::CollisionEvent> collision_events;
   double max_speed_m_s = 0, max_acceleration_m_s2 = 0, max_yaw_rate_rad_s = 0;
   double explored_fraction = 0.0;  ///< known fraction of the exploration box at the end
   int frames = 0;
@@ -123,15 +130,15 @@ class Mission {
   const MissionResult& run();
   const MissionResult& result() const { return result_; }
   const planner::SearchPlanner& planner() const { return *planner_; }
+  /// The scene as flown (with the trial's start pose).
   const sim::Scene& scene() const { return scene_; }
 
  private:
-  const sim::Scene& scene_;
+  sim::Scene scene_;
   MissionOptions options_;
   CameraIntrinsics render_camera_;
   Transform T_B_C_;
-  std::unique_ptr<sim::Renderer> renderer_;
-  std::unique_ptr<sim::CollisionChecker> collisions_;
+  std::unique_ptr<sim::Episode> episode_;
   std::unique_ptr<planner::SearchPlanner> planner_;
   MissionResult result_;
 };

@@ -265,7 +265,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     const DensePath path = buildDensePath(corners, stop_corner, config, is_free);
     const std::size_t n = path.points.size();
     // Speed limits from curvature and corner stops.
-    std::vector<double> v_limit(n, limits.max_speed_m_s);
+    // 0.1% below v_max leaves room for the end-residual correction of the integrated positions.
+    std::vector<double> v_limit(n, 0.999 * limits.max_speed_m_s);
     for (std::size_t k = 1; k + 1 < n; ++k) {
       if (path.stop[k]) {
         v_limit[k] = 0.0;
@@ -314,9 +315,37 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
       const Vec3 mean = direction[j] + direction[j + 1];
       tangent[j] = mean.norm() > 1e-9 ? mean.normalized() : direction[j + 1];
     }
+    // Sample times: a uniform grid plus the exact times of the corner stops, so no sample
+    // interval straddles a stop (where the direction of motion changes at rest).
+    std::vector<double> times;
+    std::vector<std::size_t> anchors;  // dense point index anchoring a sample (stops and the end)
+    {
+      std::vector<std::pair<double, std::size_t>> stops;
+      for (std::size_t j = 1; j + 1 < n; ++j) {
+        if (path.stop[j] && v[j] == 0.0) stops.emplace_back(t[j], j);
+      }
+      stops.emplace_back(duration, n - 1);
+      std::size_t next_stop = 0;
+      for (int i = 1;; ++i) {
+        const double grid = i * dt;
+        while (next_stop < stops.size() && stops[next_stop].first <= grid + 1e-4) {
+          if (times.empty() || stops[next_stop].first > times.back() + 1e-9) {
+            times.push_back(stops[next_stop].first);
+            anchors.push_back(stops[next_stop].second);
+          }
+          ++next_stop;
+        }
+        if (next_stop == stops.size()) break;
+        if (times.empty() || grid > times.back() + 1e-4) {
+          times.push_back(grid);
+          anchors.push_back(n);  // not anchored
+        }
+      }
+    }
     std::size_t k = 0;
-    for (int i = 1;; ++i) {
-      const double ti = std::min(i * dt, duration);
+    std::size_t leg_begin = 0;  // index in `samples` of the last anchored sample
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      const double ti = times[i];
       while (k + 2 < n && t[k + 1] <= ti) ++k;
       const double tau = ti - t[k];
       const double h = t[k + 1] - t[k];
@@ -340,12 +369,29 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
       const Vec3 heading = (from + (to - from) * (s / ds[k + 1])).normalized();
       TrajectorySample sample;
       sample.t_s = start.t_s + ti;
-      sample.position_W = path.points[k] + d * s;
-      sample.velocity_W = heading * std::max(0.0, speed);
+      sample.velocity_W = anchors[i] < n ? Vec3(Vec3::Zero()) : Vec3(heading * std::max(0.0, speed));
+      // Positions integrate the velocities (trapezoid rule) rather than following the dense
+      // polyline, so that every sample pair is consistent and the Hermite interpolation between
+      // them has no acceleration spikes. The integrated curve stays within a fraction of a
+      // millimetre of the polyline; at every stop and at the end the residual to the exact point
+      // is spread linearly over the leg (a tiny constant velocity offset).
+      const TrajectorySample& prev = samples.back();
+      sample.position_W =
+          prev.position_W + 0.5 * (prev.velocity_W + sample.velocity_W) * (sample.t_s - prev.t_s);
       samples.push_back(sample);
-      if (ti >= duration) break;
+      if (anchors[i] < n) {
+        const std::size_t leg_end = samples.size() - 1;
+        const Vec3 residual = path.points[anchors[i]] - samples[leg_end].position_W;
+        const double t0 = samples[leg_begin].t_s;
+        const double span = samples[leg_end].t_s - t0;
+        for (std::size_t j = leg_begin + 1; j <= leg_end && span > 0; ++j) {
+          samples[j].position_W += residual * ((samples[j].t_s - t0) / span);
+          if (j < leg_end) samples[j].velocity_W += residual / span;
+        }
+        samples[leg_end].position_W = path.points[anchors[i]];
+        leg_begin = leg_end;
+      }
     }
-    samples.back().velocity_W.setZero();
   }
 
   // Yaw: look at the point look_ahead_s ahead; during the last relax_time_s turn to the goal.

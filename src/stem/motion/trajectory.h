@@ -26,8 +26,8 @@ struct TrajectoryConfig {
   double corner_blend_m = 0.4;    ///< largest distance from a corner at which its blend starts
   double path_step_m = 0.02;      ///< arc-length step of the speed profile
   /// Fraction of a_max given to the tangential and to the normal acceleration each; their vector
-  /// sum stays below a_max (sqrt(2) * 0.65 < 1).
-  double acceleration_share = 0.65;
+  /// sum stays below a_max (sqrt(2) * 0.6 = 0.85).
+  double acceleration_share = 0.6;
   double look_ahead_s = 2.0;  ///< the camera looks at the point this far ahead along the path
   double relax_time_s = 1.0;  ///< the last part of the trajectory where yaw turns to the goal yaw
   void validate() const;

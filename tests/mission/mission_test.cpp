@@ -1,0 +1,141 @@
+// Integration tests of the whole search loop in the simulator (issue: search loop and stem run).
+
+#include "stem/mission/mission.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "stem/core/error.h"
+#include "stem/planner/planner_config.h"
+#include "stem/semantics/priority_table.h"
+#include "stem/sim/scene_loader.h"
+
+namespace stem::mission {
+namespace {
+
+std::string scenePath(const std::string& name) {
+  return std::string(STEM_TEST_DATA_DIR) + "/mission/" + name + ".yaml";
+}
+
+MissionResult runScene(const std::string& scene_name, const std::string& method,
+                       double time_limit_s, std::uint64_t seed = 0) {
+  const sim::Scene scene = sim::loadScene(scenePath(scene_name));
+  const planner::PlannerConfig config = planner::loadMethod(method, scene.name);
+  MissionOptions options;
+  options.seed = seed;
+  options.time_limit_s = time_limit_s;
+  Mission mission(scene, config, PriorityTable::earthquake(), options);
+  return mission.run();
+}
+
+void expectSafe(const MissionResult& r) {
+  EXPECT_EQ(r.collisions, 0) << r.method << " on " << r.scene;
+  EXPECT_EQ(r.limit_violations, 0) << r.method << " on " << r.scene;
+  EXPECT_LE(r.max_speed_m_s, 0.5 * 1.02);
+  EXPECT_GT(r.path_length_m, 1.0) << "the vehicle should have moved";
+}
+
+class EveryMethod : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryMethod, ShortEpisodeIsSafeAndExploresTheRoom) {
+  const MissionResult r = runScene("room", GetParam(), 90.0);
+  expectSafe(r);
+  EXPECT_EQ(r.method, GetParam());
+  // In 90 s every method explores most of a 6 x 4 m room.
+  EXPECT_GT(r.explored_fraction, 0.6) << GetParam();
+  EXPECT_GT(r.planning_iterations, 5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, EveryMethod,
+                         ::testing::Values("stem", "fuel-original", "fuel-complete", "greedy", "tsp"));
+
+TEST(Mission, StemFindsTheTargetAndCompletesExploration) {
+  const MissionResult r = runScene("room", "stem", 150.0);
+  expectSafe(r);
+  ASSERT_TRUE(r.target_found);
+  ASSERT_TRUE(r.time_to_target_s.has_value());
+  EXPECT_GT(*r.time_to_target_s, 0.0);
+  EXPECT_TRUE(r.exploration_complete);
+  EXPECT_LE(*r.time_to_target_s, r.exploration_time_s);
+  EXPECT_GT(r.explored_fraction, 0.95);
+}
+
+TEST(Mission, SameSeedGivesBitIdenticalEpisodes) {
+  const MissionResult a = runScene("room", "stem", 40.0, 7);
+  const MissionResult b = runScene("room", "stem", 40.0, 7);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
+    ASSERT_EQ(a.trajectory[i].position_W, b.trajectory[i].position_W) << "frame " << i;
+    ASSERT_EQ(a.trajectory[i].yaw_rad, b.trajectory[i].yaw_rad) << "frame " << i;
+  }
+  EXPECT_EQ(a.path_length_m, b.path_length_m);
+  EXPECT_EQ(a.time_to_target_s, b.time_to_target_s);
+  EXPECT_EQ(a.planning_iterations, b.planning_iterations);
+}
+
+// The target is reachable only through a 1.0 m gap in a dividing wall. STEM (F_min = 0) keeps the
+// small frontier clusters seen through the gap and finds the target. What fuel-original
+// (F_min = 100, I_min = 20) does is recorded here: it declares exploration complete with the far
+// room unexplored and never sees the target. (With a 0.7 m gap STEM fails too: the inflated gap
+// leaves no admissible viewpoint with enough visible frontier; see the issue notes.)
+TEST(Mission, NarrowGapStemFindsTargetFuelOriginalDoesNot) {
+  const MissionResult stem = runScene("narrow_gap", "stem", 150.0);
+  expectSafe(stem);
+  EXPECT_TRUE(stem.target_found);
+  EXPECT_GT(stem.explored_fraction, 0.9);
+  const MissionResult fuel = runScene("narrow_gap", "fuel-original", 150.0);
+  expectSafe(fuel);
+  EXPECT_FALSE(fuel.target_found);
+  EXPECT_TRUE(fuel.exploration_complete);
+  EXPECT_LT(fuel.explored_fraction, 0.85);
+}
+
+TEST(Mission, WithoutSemanticCluesStemFallsBackToCoverage) {
+  const MissionResult r = runScene("room_no_clues", "stem", 150.0);
+  expectSafe(r);
+  EXPECT_TRUE(r.exploration_complete);
+  EXPECT_GT(r.explored_fraction, 0.95);
+  EXPECT_TRUE(r.target_found);
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Mission, BadInputFailsBeforeTheEpisode) {
+  EXPECT_NE(errorOf([] { planner::loadMethod("fuel-imaginary"); }).find("unknown method 'fuel-imaginary'"),
+            std::string::npos);
+  EXPECT_NE(errorOf([] { sim::loadScene("no-such-scene"); }), "");
+
+  planner::PlannerConfig config = planner::loadMethod("stem");
+  ConfigNode unknown = ConfigNode::loadString("gain: {gamma: 4, gama: 3}\n", "override.yaml");
+  const std::string unknown_key = errorOf([&] { planner::applyOverrides(config, unknown); });
+  EXPECT_NE(unknown_key.find("override.yaml"), std::string::npos) << unknown_key;
+  EXPECT_NE(unknown_key.find("gain.gama"), std::string::npos) << unknown_key;
+
+  planner::PlannerConfig out_of_range = planner::loadMethod("stem");
+  ConfigNode negative = ConfigNode::loadString("gain: {gamma: -1}\n", "range.yaml");
+  planner::applyOverrides(out_of_range, negative);
+  EXPECT_NE(errorOf([&] { out_of_range.validate(); }).find("gamma"), std::string::npos);
+
+  sim::Scene scene = sim::loadScene(scenePath("room"));
+  scene.start.position_W = Vec3(0.8, 0.7, 0.8);  // inside the inner wall
+  EXPECT_NE(errorOf([&] { Mission(scene, config, PriorityTable::earthquake(), MissionOptions{}); })
+                .find("start pose"),
+            std::string::npos);
+
+  sim::Scene no_target = sim::loadScene(scenePath("room"));
+  no_target.targets.clear();
+  EXPECT_NE(errorOf([&] { Mission(no_target, config, PriorityTable::earthquake(), MissionOptions{}); })
+                .find("no target"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace stem::mission

@@ -19,6 +19,8 @@ void PathSearchConfig::validate() const {
              "max_plan_length_m", max_plan_length_m, "must be > 0.5 m");
   checkField(max_expansions >= 100, "PathSearchConfig", "max_expansions", max_expansions,
              "must be >= 100");
+  checkField(travel_time_max_expansions >= 100, "PathSearchConfig", "travel_time_max_expansions",
+             travel_time_max_expansions, "must be >= 100");
 }
 
 void LoopConfig::validate() const {
@@ -157,6 +159,7 @@ void readRoute(ConfigNode& node, RouteStageConfig& c) {
 void readPath(ConfigNode& node, PathSearchConfig& c) {
   node.read("max_plan_length_m", c.max_plan_length_m);
   node.read("max_expansions", c.max_expansions);
+  node.read("travel_time_max_expansions", c.travel_time_max_expansions);
   node.read("optimistic_costs", c.optimistic_costs);
   node.finish();
 }

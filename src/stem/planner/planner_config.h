@@ -47,8 +47,11 @@ struct RouteStageConfig {
 struct PathSearchConfig {
   /// Longest path a single plan follows before replanning (FUEL 5 m) [m].
   double max_plan_length_m = 5.0;
-  /// Expansion budget of one A* search (nodes); the search fails beyond it.
-  int max_expansions = 200000;
+  /// Expansion budget of one executable-path A* search (nodes); the search fails beyond it.
+  int max_expansions = 50000;
+  /// Expansion budget of one travel-time A* search; a pair beyond it counts as unreachable
+  /// (1000 m), as FUEL's 1 ms budget does. Bounds the route stage in large maps.
+  int travel_time_max_expansions = 10000;
   /// Travel-time estimates treat unknown space as free (FUEL's optimistic cost search).
   bool optimistic_costs = true;
   void validate() const;

@@ -45,6 +45,7 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   travel.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
   travel.astar.unknown = config_.path.optimistic_costs ? motion::UnknownPolicy::kOptimistic
                                                        : motion::UnknownPolicy::kBlocked;
+  travel.astar.max_expansions = config_.path.travel_time_max_expansions;
   travel_ = std::make_unique<route::TravelTimeMatrix>(travel);
   motion::AStarConfig astar;
   astar.unknown = motion::UnknownPolicy::kBlocked;

@@ -68,7 +68,7 @@ BenchConfig tinyConfig() {
   c.scenes = {"earthquake"};
   c.methods = {"fuel-complete", "stem"};
   c.trials = 2;
-  c.time_limit_s = 12.0;
+  c.time_limit_s = 4.0;
   c.start_disc_radius_m = 0.3;
   c.start_yaw_range_rad = 0.2;
   return c;
@@ -133,7 +133,7 @@ TEST_F(BenchRunner, TinyBenchProducesAllFiles) {
   EXPECT_EQ(rows[3].at("method"), "stem");
   for (const auto& row : rows) {
     EXPECT_EQ(row.at("scene"), "earthquake");
-    EXPECT_EQ(row.at("time_limit_s"), "12.0");
+    EXPECT_EQ(row.at("time_limit_s"), "4.0");
     for (const char* key :
          {"target_found", "time_to_target_s", "exploration_complete", "exploration_time_s",
           "path_length_m", "collisions", "explored_fraction", "start.x", "start.yaw_rad"}) {

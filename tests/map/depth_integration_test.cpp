@@ -287,7 +287,10 @@ TEST(DepthIntegration, FirstTouchRuleClassifiesAfterOneObservation) {
 
 TEST(DepthIntegration, BeyondMaxRangeAndNoReturnAreFreeUpToMaxRange) {
   for (const float d : {5.0f, 0.0f, std::numeric_limits<float>::infinity()}) {
-    PixelProbe probe(probeConfig());
+    // Depth 0 means "no return" only with FUEL's reading (zero_depth_is_no_return).
+    OccupancyConfig config = probeConfig();
+    config.zero_depth_is_no_return = d == 0.0f;
+    PixelProbe probe(config);
     probe.shoot(d);
     EXPECT_EQ(probe.grid.explorationCounts().occupied, 0) << d;
     EXPECT_TRUE(probe.grid.isFree(Vec3(-2.45 + 2.9, 0.05, 1.05))) << d;
@@ -296,6 +299,15 @@ TEST(DepthIntegration, BeyondMaxRangeAndNoReturnAreFreeUpToMaxRange) {
   OccupancyConfig no_clear = probeConfig();
   no_clear.clear_no_return = false;
   PixelProbe probe(no_clear);
+  probe.shoot(std::numeric_limits<float>::infinity());
+  EXPECT_EQ(probe.grid.explorationCounts().known, 0);
+  EXPECT_EQ(probe.grid.lastIntegrationStats().pixels_skipped, 1);
+}
+
+TEST(DepthIntegration, ZeroDepthIsSkippedByDefault) {
+  // The simulator and a RealSense report 0 for a surface closer than the near clip: clearing
+  // space along that ray would erase the obstacle in front of the camera.
+  PixelProbe probe(probeConfig());
   probe.shoot(0.0f);
   EXPECT_EQ(probe.grid.explorationCounts().known, 0);
   EXPECT_EQ(probe.grid.lastIntegrationStats().pixels_skipped, 1);
@@ -340,7 +352,8 @@ TEST(DepthIntegration, RaysLeavingTheMapAreClippedAndFree) {
   const CameraIntrinsics intrinsics;
   // Near the +x map face looking out: everything is free space clipped at the border.
   const Transform T = levelCamera(Vec3(2.5, 0.05, 1.05), 0.0);
-  const IndexBox box = grid.integrateDepth(DepthImage(848, 480, 0.0f), intrinsics, T);
+  const IndexBox box = grid.integrateDepth(
+      DepthImage(848, 480, std::numeric_limits<float>::infinity()), intrinsics, T);
   ASSERT_FALSE(box.empty());
   EXPECT_EQ(box.max.x(), grid.geometry().dims().x());
   EXPECT_TRUE(grid.isFree(Vec3(2.95, 0.05, 1.05)));

@@ -267,6 +267,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   column_x_.clear();
   for (int u = 0; u < width; ++u) column_x_.push_back((u - intrinsics.cx) / intrinsics.fx);
   const double max_len_sq = max_len * max_len;
+  const bool zero_is_no_return = config_.zero_depth_is_no_return;
   VoxelAddress last_end_address = -1;  // end voxel of the previous used pixel and its hit flag
   bool last_end_hit = false;
   for (int v = margin; v < height - margin; v += skip) {
@@ -280,7 +281,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
       const Vec3 ray_g = A.col(0) * x + row_term;  // A * ray_C
       double scale;  // end point = camera + scale * ray (scale = depth for hits)
       bool hit = true;
-      if (d == 0.0f || d == std::numeric_limits<float>::infinity()) {
+      if (d == std::numeric_limits<float>::infinity() || (d == 0.0f && zero_is_no_return)) {
         if (!config_.clear_no_return) {
           ++stats_.pixels_skipped;
           continue;

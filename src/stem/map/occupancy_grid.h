@@ -41,8 +41,14 @@ struct OccupancyConfig {
   int border_margin_px = 2;         ///< pixels skipped on each image border, >= 0
   double min_depth_m = 0.2;         ///< depths (z along the optical axis) below are skipped
   double max_ray_length_m = 3.0;  ///< rays are truncated to this length; the truncated end is free
-  /// Pixels without a return (depth 0 or +inf) clear space along their ray up to max_ray_length_m.
+  /// Pixels without a return (+inf; and 0 when zero_depth_is_no_return) clear space along their
+  /// ray up to max_ray_length_m.
   bool clear_no_return = true;
+  /// FUEL reads depth 0 as "no return" (free up to the max range). stem's simulator, like a
+  /// RealSense, reports 0 for surfaces closer than the near clip and for invalid pixels, where
+  /// clearing 3 m of space would erase the obstacle right in front of the camera; so by default a
+  /// 0 is skipped like any invalid depth. True restores FUEL's reading.
+  bool zero_depth_is_no_return = false;
   /// FUEL's ray de-duplication: a ray whose end voxel already ended a traversed ray in this frame
   /// is not traversed again (its end voxel is still updated). Much faster for dense images; rays
   /// into the same end voxel may cross slightly different voxels, so a few voxels that only such a
@@ -121,8 +127,8 @@ class OccupancyGrid {
   /// inflated state changed lie in updateBox.inflated(config().inflationVoxels()) clipped to the
   /// map. Rules (per sampled pixel (u, v), u, v = margin, margin + skip, ... < size - margin):
   ///  * depth NaN, -inf or negative: pixel skipped; 0 < depth < min_depth_m: skipped;
-  ///  * depth 0 or +inf ("no return"): free ray of max_ray_length_m if clear_no_return, else
-  ///  skipped;
+  ///  * depth +inf ("no return", and 0 if zero_depth_is_no_return): free ray of max_ray_length_m
+  ///  if clear_no_return, else skipped; a 0 is otherwise skipped;
   ///  * otherwise the point (pixelRay(u, v) * depth) is a hit; if its distance from the camera
   ///  exceeds
   ///    max_ray_length_m the ray is truncated there and its end voxel is free;

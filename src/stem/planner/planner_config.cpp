@@ -84,6 +84,7 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("min_depth_m", c.min_depth_m);
   node.read("max_ray_length_m", c.max_ray_length_m);
   node.read("clear_no_return", c.clear_no_return);
+  node.read("zero_depth_is_no_return", c.zero_depth_is_no_return);
   node.read("deduplicate_rays", c.deduplicate_rays);
   node.finish();
 }

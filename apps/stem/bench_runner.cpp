@@ -210,9 +210,12 @@ std::string manifestDifference(const nlohmann::json& have, const nlohmann::json&
     const auto b = wc.contains(k) ? wc[k].dump() : "(none)";
     if (a != b) diffs.push_back(k + ": " + a + " there vs " + b + " here");
   }
-  if (have.value("method_file_hashes", nlohmann::json()) !=
-      want.value("method_file_hashes", nlohmann::json())) {
-    diffs.push_back("method files (config/<method>.yaml) changed since that run");
+  const auto hh = have.value("method_file_hashes", nlohmann::json::object());
+  const auto wh = want.value("method_file_hashes", nlohmann::json::object());
+  for (auto it = wh.begin(); it != wh.end(); ++it) {
+    if (hh.contains(it.key()) && hh[it.key()] != it.value()) {
+      diffs.push_back("the method file of '" + it.key() + "' changed since that run");
+    }
   }
   if (compare_shard &&
       have.value("shard", nlohmann::json()) != want.value("shard", nlohmann::json())) {
@@ -331,8 +334,8 @@ std::string csvCell(const nlohmann::json& v) {
 // ---- config ----
 
 void BenchConfig::validate() const {
-  if (scenes.empty()) fail("stem bench: --scenes is empty (give at least one scene)");
-  if (methods.empty()) fail("stem bench: --methods is empty (give at least one method)");
+  if (scenes.empty()) fail("--scenes is empty (give at least one scene)");
+  if (methods.empty()) fail("--methods is empty (give at least one method)");
   checkField(trials >= 1 && trials <= 100000, "BenchConfig", "trials", trials,
              "must be in [1, 100000]");
   checkField(time_limit_s >= 0 && std::isfinite(time_limit_s), "BenchConfig", "time_limit_s",
@@ -346,11 +349,10 @@ void BenchConfig::validate() const {
   checkField(missed_detection_probability >= 0 && missed_detection_probability <= 1, "BenchConfig",
              "missed_detection_probability", missed_detection_probability, "must be in [0, 1]");
   const std::set<std::string> unique_scenes(scenes.begin(), scenes.end());
-  if (unique_scenes.size() != scenes.size())
-    fail("stem bench: --scenes lists a scene twice: ", join(scenes));
+  if (unique_scenes.size() != scenes.size()) fail("--scenes lists a scene twice: ", join(scenes));
   const std::set<std::string> unique_methods(methods.begin(), methods.end());
   if (unique_methods.size() != methods.size())
-    fail("stem bench: --methods lists a method twice: ", join(methods));
+    fail("--methods lists a method twice: ", join(methods));
 }
 
 nlohmann::json BenchConfig::toJson() const {
@@ -430,7 +432,7 @@ BenchConfig presetConfig(const std::string& name) {
     c.start_disc_radius_m = 0.0;
     c.start_yaw_range_rad = 0.0;
   } else {
-    fail("stem bench: unknown preset '", name, "' (accepted: ", join(presetNames(), ", "), ")");
+    fail("unknown preset '", name, "' (accepted: ", join(presetNames(), ", "), ")");
   }
   return c;
 }
@@ -449,7 +451,7 @@ std::vector<Episode> episodeList(const BenchConfig& config) {
       for (int t = 0; t < config.trials; ++t) {
         Episode e{scene, method, t, config.base_seed + static_cast<std::uint64_t>(t)};
         if (!ids.insert(e.id()).second) {
-          fail("stem bench: two episodes map to the file name '", e.id(),
+          fail("two episodes map to the file name '", e.id(),
                "' (scene or method names differ only in special characters)");
         }
         out.push_back(std::move(e));
@@ -471,10 +473,10 @@ Shard Shard::parse(const std::string& text) {
     s.count = std::stoi(rest, &used);
     if (used != rest.size()) throw std::invalid_argument("trailing");
   } catch (const std::exception&) {
-    fail("stem bench: --shard '", text, "': expected i/n with integers 1 <= i <= n (e.g. 2/8)");
+    fail("--shard '", text, "': expected i/n with integers 1 <= i <= n (e.g. 2/8)");
   }
   if (s.count < 1 || s.index < 1 || s.index > s.count) {
-    fail("stem bench: --shard '", text, "': expected 1 <= i <= n");
+    fail("--shard '", text, "': expected 1 <= i <= n");
   }
   return s;
 }
@@ -501,8 +503,8 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
                   const RunOptions& options) {
   config.validate();
   if (options.jobs < 1 || options.jobs > 256)
-    fail("stem bench: --jobs ", options.jobs, ": must be in [1, 256]");
-  if (options.max_episodes < 0) fail("stem bench: --max-episodes must be >= 0");
+    fail("--jobs ", options.jobs, ": must be in [1, 256]");
+  if (options.max_episodes < 0) fail("--max-episodes must be >= 0");
   const std::vector<Episode> all = episodeList(config);
   const std::vector<Episode> mine = shardOf(all, options.shard);
   const std::optional<Shard> shard =
@@ -518,7 +520,7 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
     try {
       scenes[name] = std::make_unique<sim::Scene>(sim::loadScene(name, {}, &report));
     } catch (const Error& e) {
-      fail("stem bench: scene '", name, "': ", e.what());
+      fail("scene '", name, "': ", e.what());
     }
     for (const auto& w : report.warnings)
       std::fprintf(stderr, "warning: scene %s: %s\n", name.c_str(), w.c_str());
@@ -527,7 +529,7 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
       try {
         configs[{name, method}] = planner::loadMethod(method, scenes[name]->name);
       } catch (const Error& e) {
-        fail("stem bench: method '", method, "' (accepted: ", join(planner::methodNames(), ", "),
+        fail("method '", method, "' (accepted: ", join(planner::methodNames(), ", "),
              ", or a method YAML file): ", e.what());
       }
     }
@@ -673,11 +675,11 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
 // ---- merge ----
 
 int mergeBenches(const std::vector<std::string>& inputs, const std::string& out, bool plots) {
-  if (inputs.empty()) fail("stem bench merge: give at least one input directory");
+  if (inputs.empty()) fail("merge: give at least one input directory");
   std::optional<nlohmann::json> reference;
   std::string reference_dir;
   for (const auto& dir : inputs) {
-    if (!fs::is_directory(dir)) fail("stem bench merge: ", dir, ": not a directory");
+    if (!fs::is_directory(dir)) fail("merge: ", dir, ": not a directory");
     nlohmann::json m = readManifest(dir);
     if (!reference) {
       reference = m;
@@ -685,11 +687,10 @@ int mergeBenches(const std::vector<std::string>& inputs, const std::string& out,
     } else {
       const std::string diff = manifestDifference(m, *reference, false);
       if (!diff.empty())
-        fail("stem bench merge: ", dir, " and ", reference_dir, " hold different configurations (",
-             diff, ")");
+        fail("merge: ", dir, " and ", reference_dir, " hold different configurations (", diff, ")");
     }
     if (fs::weakly_canonical(dir) == fs::weakly_canonical(out)) {
-      fail("stem bench merge: the output directory ", out, " is also an input");
+      fail("merge: the output directory ", out, " is also an input");
     }
   }
   nlohmann::json manifest = *reference;
@@ -718,8 +719,8 @@ int mergeBenches(const std::vector<std::string>& inputs, const std::string& out,
           k = isTimingColumn(k->first) ? m->erase(k) : std::next(k);
       }
       if (a != b)
-        fail("stem bench merge: episode ", e.id(),
-             " appears in several inputs with different results (", path, ")");
+        fail("merge: episode ", e.id(), " appears in several inputs with different results (", path,
+             ")");
     }
   }
   std::error_code ec;

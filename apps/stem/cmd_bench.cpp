@@ -45,7 +45,7 @@ bench::BenchConfig configFrom(const BenchOptions& o) {
     c = bench::presetConfig(o.preset);
   } else if (o.scenes.empty() || o.methods.empty()) {
     fail(
-        "stem bench: give --preset (",
+        "give --preset (",
         [] {
           std::string s;
           for (const auto& n : bench::presetNames()) s += (s.empty() ? "" : ", ") + n;

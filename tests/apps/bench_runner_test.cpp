@@ -260,6 +260,30 @@ TEST(BenchInput, NonBenchDirectoryIsRefused) {
   fs::remove_all(dir);
 }
 
+TEST(BenchInput, ChangedMethodFileIsRefused) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("stem_test_bench_method_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path method = dir / "my-stem.yaml";
+  fs::copy_file(fs::path(STEM_SOURCE_DIR) / "config" / "stem.yaml", method);
+  BenchConfig c = tinyConfig();
+  c.methods = {method.string()};
+  c.trials = 1;
+  c.time_limit_s = 2.0;
+  RunOptions o = quietOptions();
+  o.plots = false;
+  EXPECT_EQ(runBench(c, (dir / "out").string(), o).run, 1);
+  { std::ofstream(method, std::ios::app) << "\n# edited\n"; }
+  try {
+    runBench(c, (dir / "out").string(), o);
+    FAIL() << "expected stem::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("changed since that run"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(BenchInput, UnknownPresetSceneOrMethod) {
   try {
     presetConfig("paper-comparisons");

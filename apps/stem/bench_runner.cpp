@@ -306,12 +306,13 @@ void flatten(const nlohmann::json& j, const std::string& prefix,
     for (auto it = j.begin(); it != j.end(); ++it) {
       flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
     }
-  } else if (j.is_array()) {
+  } else if (j.is_array() && prefix == "start") {
     static const char* kStartNames[] = {"x", "y", "z", "yaw_rad"};
     for (std::size_t i = 0; i < j.size(); ++i) {
-      const std::string name = (prefix == "start" && i < 4) ? kStartNames[i] : std::to_string(i);
-      flatten(j[i], prefix + "." + name, out);
+      flatten(j[i], prefix + "." + (i < 4 ? kStartNames[i] : std::to_string(i)), out);
     }
+  } else if (j.is_array()) {
+    out[prefix] = j.dump();  // variable-length lists (e.g. collision_events): one JSON cell
   } else {
     out[prefix] = j;
   }
@@ -888,10 +889,10 @@ void writeReports(const std::string& directory, bool plots) {
     const std::vector<std::string> ablation = {"greedy", "tsp", "stem"};
     if (has(comparison)) table("Comparison study with baselines", comparison);
     if (has(ablation)) table("Planner ablation", ablation);
-    if (!(has(comparison) && config.methods.size() == 3) &&
-        !(has(ablation) && config.methods.size() == 3)) {
-      table("All methods", config.methods);
-    }
+    std::set<std::string> covered;
+    if (has(comparison)) covered.insert(comparison.begin(), comparison.end());
+    if (has(ablation)) covered.insert(ablation.begin(), ablation.end());
+    if (covered.size() < config.methods.size()) table("All methods", config.methods);
     if (plots) {
       md << "Plots: trajectories.png (trial 0 of every scene and method), time_to_target.png "
             "(fraction of trials that found the target by time t), explored_volume.png (mean "

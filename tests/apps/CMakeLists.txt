@@ -16,3 +16,19 @@ target_compile_definitions(test_apps PRIVATE
   STEM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 stem_apply_warnings(test_apps)
 gtest_discover_tests(test_apps DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The command line itself: bad input is a clear error before anything is written.
+if(TARGET stem)
+  add_test(NAME stem_bench_cli.unknown_preset
+           COMMAND stem bench --preset paper-comparisons --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_preset)
+  set_tests_properties(stem_bench_cli.unknown_preset PROPERTIES
+    PASS_REGULAR_EXPRESSION "unknown preset 'paper-comparisons' \\(accepted: paper-comparison")
+  add_test(NAME stem_bench_cli.unknown_method
+           COMMAND stem bench --scenes earthquake --methods stem,fuel --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_method)
+  set_tests_properties(stem_bench_cli.unknown_method PROPERTIES
+    PASS_REGULAR_EXPRESSION "method 'fuel'")
+  add_test(NAME stem_bench_cli.bad_shard
+           COMMAND stem bench --preset paper --shard 0/4 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_shard)
+  set_tests_properties(stem_bench_cli.bad_shard PROPERTIES
+    PASS_REGULAR_EXPRESSION "--shard '0/4': expected 1 <= i <= n")
+endif()

@@ -1,5 +1,7 @@
 #include "bench_runner.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -628,7 +630,13 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
   };
 
   const auto t0 = std::chrono::steady_clock::now();
+  // On a terminal the bar is redrawn every second; in a log file (cluster jobs) one line is
+  // printed per finished episode.
+  const bool tty = ::isatty(::fileno(stderr)) != 0;
+  int last_drawn = -1;
   auto draw = [&](bool final_line) {
+    if (!tty && finished == last_drawn) return;
+    last_drawn = finished;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const int done = stats.skipped + finished;
@@ -636,13 +644,13 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
     const int filled = stats.total > 0 ? width * done / stats.total : width;
     const double eta =
         finished > 0 ? elapsed / finished * static_cast<double>(to_run - finished) : -1.0;
-    std::fprintf(stderr, "\r  [%s%s] %d/%d episodes%s | %d running | elapsed %s | ETA %s   ",
-                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done,
-                 stats.total,
+    std::fprintf(stderr, "%s  [%s%s] %d/%d episodes%s | %d running | elapsed %s | ETA %s   ",
+                 tty ? "\r" : "", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, stats.total,
                  stats.skipped ? (" (" + std::to_string(stats.skipped) + " resumed)").c_str() : "",
                  running, formatDuration(elapsed).c_str(),
                  finished > 0 ? formatDuration(eta).c_str() : "--");
-    if (final_line) std::fprintf(stderr, "\n");
+    if (final_line || !tty) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   };
 

@@ -8,9 +8,9 @@ frontier:
 gain: {gamma: 0.0, min_gain: 5.0}
 route: {solver: tsp, objective: tsp-open}
 per_scene:
-  cave:
-    frontier: {min_coverage: 0}
+  cave:                     # I_min = 0: every viewpoint that sees at least one cell
+    frontier: {min_coverage: 1}
     gain: {min_gain: 0.0}
   cave-gen:
-    frontier: {min_coverage: 0}
+    frontier: {min_coverage: 1}
     gain: {min_gain: 0.0}

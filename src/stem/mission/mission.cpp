@@ -136,10 +136,7 @@ namespace {
 sim::Trajectory toSimTrajectory(const motion::Trajectory& trajectory) {
   auto shared = std::make_shared<const motion::Trajectory>(trajectory);
   return sim::Trajectory(
-      [shared](double t) {
-        const motion::TrajectorySample s = shared->at(t);
-        return sim::TrajectorySample{s.t_s, s.position_W, s.velocity_W, s.yaw_rad, s.yaw_rate_rad_s};
-      },
+      [shared](double t) { return shared->at(t); },
       trajectory.startTime(), trajectory.endTime());
 }
 

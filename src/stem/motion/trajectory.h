@@ -8,6 +8,7 @@
 #include <functional>
 #include <vector>
 
+#include "stem/core/trajectory_sample.h"
 #include "stem/core/types.h"
 
 namespace stem::motion {
@@ -34,13 +35,7 @@ struct TrajectoryConfig {
 };
 
 /// One state of the trajectory at time t_s (absolute, same clock as the episode).
-struct TrajectorySample {
-  double t_s = 0.0;
-  Vec3 position_W = Vec3::Zero();
-  Vec3 velocity_W = Vec3::Zero();
-  double yaw_rad = 0.0;
-  double yaw_rate_rad_s = 0.0;
-};
+using TrajectorySample = stem::TrajectorySample;
 
 /// A sampled trajectory; between samples position is cubic Hermite, yaw linear. Before the first
 /// sample it holds the first state, after the last it holds the last state at rest.

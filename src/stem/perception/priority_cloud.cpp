@@ -223,6 +223,13 @@ std::string_view toString(OutlierFilter filter) {
   return "invalid";
 }
 
+OutlierFilter parseOutlierFilter(std::string_view name, std::string_view where) {
+  for (const OutlierFilter f : {OutlierFilter::kNone, OutlierFilter::kStatistical, OutlierFilter::kRadius}) {
+    if (toString(f) == name) return f;
+  }
+  fail(where, ": unknown outlier filter '", name, "' (accepted: none, statistical, radius)");
+}
+
 void PriorityCloudFilterConfig::validate() const {
   constexpr const char* kOwner = "PriorityCloudFilterConfig";
   checkField(std::isfinite(voxel_leaf_m) && voxel_leaf_m >= 0, kOwner, "voxel_leaf_m", voxel_leaf_m,

@@ -59,6 +59,8 @@ PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m, 
 
 enum class OutlierFilter : std::uint8_t { kNone, kStatistical, kRadius };
 std::string_view toString(OutlierFilter filter);
+/// Inverse of toString ("none", "statistical", "radius"); throws stem::Error naming `where`.
+OutlierFilter parseOutlierFilter(std::string_view name, std::string_view where);
 
 /// Post-processing pipeline of the paper: voxel-grid filter, then outlier removal.
 struct PriorityCloudFilterConfig {

@@ -63,13 +63,6 @@ void PlannerConfig::validate() const {
 
 namespace {
 
-OutlierFilter parseOutlierFilter(const std::string& text, const std::string& where) {
-  if (text == "none") return OutlierFilter::kNone;
-  if (text == "statistical") return OutlierFilter::kStatistical;
-  if (text == "radius") return OutlierFilter::kRadius;
-  fail(where, ": unknown outlier filter '", text, "' (accepted: none, statistical, radius)");
-}
-
 void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("resolution_m", c.resolution_m);
   node.read("p_hit", c.p_hit);
@@ -228,8 +221,6 @@ void applyOverrides(PlannerConfig& config, ConfigNode& root, const std::string& 
     per_scene->finish();
   }
   root.finish();
-  // The sensing range of the coverage model follows the map's ray length (one sensor).
-  config.frontier.camera.max_range_m = config.map.max_ray_length_m;
   config.gain.diffusion.p_max = config.priority.p_max;
 }
 

@@ -8,17 +8,12 @@
 #include <vector>
 
 #include "stem/core/pose.h"
+#include "stem/core/trajectory_sample.h"
 
 namespace stem::sim {
 
-/// One sample of a planned trajectory.
-struct TrajectorySample {
-  double t_s = 0.0;
-  Vec3 position_W = Vec3::Zero();
-  Vec3 velocity_W = Vec3::Zero();
-  double yaw_rad = 0.0;
-  double yaw_rate_rad_s = 0.0;
-};
+/// One sample of a planned trajectory (the type shared with the planner, core/trajectory_sample.h).
+using TrajectorySample = stem::TrajectorySample;
 
 /// A trajectory over [startTime(), endTime()]: either samples (position and yaw interpolated
 /// linearly between them, yaw along the shorter arc) or a callback pose(t). Before the start it

@@ -1,7 +1,8 @@
-// bench_frontier: frontier update + viewpoint sampling per frame along a recorded flight through the
-// built-in earthquake and cave scenes (median and p95 ms per frame), the same flight in a map 8x
-// larger in volume (the work must stay bounded by the update box), and the incremental travel-time
-// matrix over the best viewpoint of every active cluster (docs/benchmarks.md, "Frontiers").
+// bench_frontier: frontier update + viewpoint sampling per frame along a recorded flight through
+// the built-in earthquake and cave scenes (median and p95 ms per frame), the same flight in a map
+// 8x larger in volume (the work must stay bounded by the update box), and the incremental
+// travel-time matrix over the best viewpoint of every active cluster (docs/benchmarks.md,
+// "Frontiers").
 //
 // Each benchmark replays the whole flight once per iteration; only the measured step is timed
 // (manual time), map integration and rendering are excluded.
@@ -36,7 +37,8 @@ Recorded record(const std::string& name, int frames) {
   const Vec3 s = r.scene.start.position_W;
   std::vector<Vec3> waypoints{s};
   if (name == "earthquake") {
-    for (const Vec2& xy : {Vec2(-4.5, 4.5), Vec2(0, 4.5), Vec2(0, -4.5), Vec2(4.5, -4.5), Vec2(4.5, 4.5)}) {
+    for (const Vec2& xy :
+         {Vec2(-4.5, 4.5), Vec2(0, 4.5), Vec2(0, -4.5), Vec2(4.5, -4.5), Vec2(4.5, 4.5)}) {
       waypoints.push_back(Vec3(xy.x(), xy.y(), 1.0));
     }
   } else {
@@ -61,7 +63,8 @@ void enlarge(sim::Scene& scene) {
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
+  return v[static_cast<std::size_t>(
+      std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
 }
 
 void runFlight(benchmark::State& state, const std::string& name, bool large, bool with_matrix,
@@ -113,7 +116,8 @@ void runFlight(benchmark::State& state, const std::string& name, bool large, boo
   state.counters["active_clusters_end"] = clusters;
   state.counters["frontier_median_ms"] = percentile(frontier_ms, 0.5);
   state.counters["frontier_p95_ms"] = percentile(frontier_ms, 0.95);
-  const double frames = std::max<double>(1.0, static_cast<double>(state.iterations() * rec.poses.size()));
+  const double frames =
+      std::max<double>(1.0, static_cast<double>(state.iterations() * rec.poses.size()));
   state.counters["scanned_voxels_per_frame"] = scanned / frames;
   state.counters["rays_per_frame"] = rays / frames;
   state.counters["admissible_candidates_per_frame"] = candidates / frames;
@@ -139,9 +143,18 @@ void BM_FrontierCave(benchmark::State& s) { runFlight(s, "cave", false, true); }
 void BM_FrontierCaveLargeMap(benchmark::State& s) { runFlight(s, "cave", true, false); }
 
 BENCHMARK(BM_FrontierEarthquake)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FrontierEarthquakeLargeMap)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FrontierEarthquakeMeanBearing)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FrontierEarthquakeNoDownsampling)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrontierEarthquakeLargeMap)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrontierEarthquakeMeanBearing)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrontierEarthquakeNoDownsampling)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FrontierCave)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FrontierCaveLargeMap)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -68,7 +68,7 @@ std::unique_ptr<plstream> openPlot(const std::string& path, int width_px, int he
   }
   // PLplot scales characters with the subpage layout; keep them readable for wide layouts.
   pls->schr(0, 0.85 * std::min(1.0, 2.0 * std::min(std::max(1, nx), std::max(1, ny)) /
-                                           std::max({2, nx, ny})));
+                                        std::max({2, nx, ny})));
   return pls;
 }
 

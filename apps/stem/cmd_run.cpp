@@ -76,7 +76,8 @@ int run(const RunOptions& o) {
     options.progress = [last = -1.0](const mission::MissionProgress& p) mutable {
       if (p.t_s - last < 1.0 - 1e-9) return;
       last = p.t_s;
-      std::fprintf(stderr, "\r  t %6.1f s | explored %5.1f%% | clusters %4d | nodes %3d | target %s  ",
+      std::fprintf(stderr,
+                   "\r  t %6.1f s | explored %5.1f%% | clusters %4d | nodes %3d | target %s  ",
                    p.t_s, 100.0 * p.explored_fraction, p.clusters, p.nodes,
                    p.target_found ? "FOUND" : "not yet");
       std::fflush(stderr);
@@ -95,10 +96,12 @@ int run(const RunOptions& o) {
             << "  target found:          "
             << (r.target_found ? "yes, t* = " + fmt(*r.time_to_target_s) + " s" : std::string("no"))
             << "\n"
-            << "  exploration complete:  " << (r.exploration_complete ? "yes" : "no") << ", t_f = "
-            << fmt(r.exploration_time_s) << " s, explored " << fmt(100 * r.explored_fraction) << "% of the box\n"
+            << "  exploration complete:  " << (r.exploration_complete ? "yes" : "no")
+            << ", t_f = " << fmt(r.exploration_time_s) << " s, explored "
+            << fmt(100 * r.explored_fraction) << "% of the box\n"
             << "  path length:           " << fmt(r.path_length_m, 2) << " m\n"
-            << "  collisions:            " << r.collisions << ", limit violations: " << r.limit_violations << "\n"
+            << "  collisions:            " << r.collisions
+            << ", limit violations: " << r.limit_violations << "\n"
             << "  planning [ms]:         median " << fmt(r.planning.median_ms, 2) << ", p95 "
             << fmt(r.planning.p95_ms, 2) << ", max " << fmt(r.planning.max_ms, 2) << " over "
             << r.planning_iterations << " iterations\n";
@@ -107,9 +110,11 @@ int run(const RunOptions& o) {
               << ", p95 " << fmt(s.p95_ms, 2) << ", max " << fmt(s.max_ms, 2) << "\n";
   }
   std::cout << "  simulated " << fmt(r.exploration_time_s) << " s in " << fmt(r.wall_time_s, 2)
-            << " s wall time (" << fmt(r.wall_time_s > 0 ? r.exploration_time_s / r.wall_time_s : 0.0)
+            << " s wall time ("
+            << fmt(r.wall_time_s > 0 ? r.exploration_time_s / r.wall_time_s : 0.0)
             << "x real time)\n"
-            << "  outputs: " << o.out << "/{summary.json,trajectory.csv,timings.csv,explored.csv,topdown.png}\n";
+            << "  outputs: " << o.out
+            << "/{summary.json,trajectory.csv,timings.csv,explored.csv,topdown.png}\n";
   return 0;
 }
 
@@ -117,10 +122,12 @@ const CommandRegistration registration{Command{
     "run", "Run one simulated search mission (default: earthquake scene, method stem, seed 0)",
     [](CLI::App& sub) {
       auto o = std::make_shared<RunOptions>();
-      sub.add_option("--scene", o->scene, "Built-in scene name or scene file (YAML, SDF, mesh, PCD)")
+      sub.add_option("--scene", o->scene,
+                     "Built-in scene name or scene file (YAML, SDF, mesh, PCD)")
           ->capture_default_str();
-      sub.add_option("--method", o->method,
-                     "Method: stem, fuel-original, fuel-complete, greedy, tsp, or a method YAML file")
+      sub.add_option(
+             "--method", o->method,
+             "Method: stem, fuel-original, fuel-complete, greedy, tsp, or a method YAML file")
           ->capture_default_str();
       sub.add_option("--seed", o->seed, "Episode seed")->capture_default_str();
       sub.add_option("--config", o->config, "YAML file overriding method parameters");
@@ -129,7 +136,8 @@ const CommandRegistration registration{Command{
       sub.add_option("--out", o->out, "Output directory")->capture_default_str();
       sub.add_option("--time-limit", o->time_limit_s, "Simulated time limit [s] (0 = 600 s)")
           ->check(CLI::NonNegativeNumber);
-      sub.add_flag("--stop-on-target", o->stop_on_target, "End the mission when the target is found");
+      sub.add_flag("--stop-on-target", o->stop_on_target,
+                   "End the mission when the target is found");
       sub.add_flag("--quiet", o->quiet, "No progress line");
       sub.add_option("--model-path", o->model_path, "SDF model search path (repeatable)");
       sub.add_option("--labels", o->labels, "SDF label mapping file (YAML)");

@@ -3,7 +3,6 @@
 // registers it with a static StemCommandRegistration, so adding a subcommand touches one file.
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>

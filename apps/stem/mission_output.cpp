@@ -30,7 +30,8 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   j["method"] = r.method;
   j["seed"] = r.seed;
   j["target_found"] = r.target_found;
-  j["time_to_target_s"] = r.time_to_target_s ? nlohmann::json(*r.time_to_target_s) : nlohmann::json(nullptr);
+  j["time_to_target_s"] =
+      r.time_to_target_s ? nlohmann::json(*r.time_to_target_s) : nlohmann::json(nullptr);
   j["exploration_complete"] = r.exploration_complete;
   j["exploration_time_s"] = r.exploration_time_s;
   j["time_limit_s"] = r.time_limit_s;
@@ -39,13 +40,17 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   j["limit_violations"] = r.limit_violations;
   nlohmann::json violations = nlohmann::json::array();
   for (const auto& v : r.violations) {
-    violations.push_back({{"kind", sim::toString(v.kind)}, {"t_begin_s", v.t_begin_s},
-                          {"t_end_s", v.t_end_s}, {"peak", v.peak}, {"limit", v.limit}});
+    violations.push_back({{"kind", sim::toString(v.kind)},
+                          {"t_begin_s", v.t_begin_s},
+                          {"t_end_s", v.t_end_s},
+                          {"peak", v.peak},
+                          {"limit", v.limit}});
   }
   j["violation_events"] = violations;
   nlohmann::json contacts = nlohmann::json::array();
   for (const auto& c : r.collision_events) {
-    contacts.push_back({{"t_s", c.t_s}, {"object", c.object_name},
+    contacts.push_back({{"t_s", c.t_s},
+                        {"object", c.object_name},
                         {"position", {c.position_W.x(), c.position_W.y(), c.position_W.z()}}});
   }
   j["collision_events"] = contacts;
@@ -62,7 +67,8 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   j["stage_ms"] = stages;
   j["wall_time_s"] = r.wall_time_s;
   j["real_time_factor"] = r.wall_time_s > 0 ? r.exploration_time_s / r.wall_time_s : 0.0;
-  j["start"] = {r.start.position_W.x(), r.start.position_W.y(), r.start.position_W.z(), r.start.yaw_rad};
+  j["start"] = {r.start.position_W.x(), r.start.position_W.y(), r.start.position_W.z(),
+                r.start.yaw_rad};
   return j;
 }
 
@@ -152,13 +158,13 @@ void writeMissionOutputs(const mission::Mission& mission, const std::string& dir
     int k = 0;
     for (const auto& rec : mission.planner().planningRecords()) {
       const std::pair<const char*, double> stages[] = {
-          {"map", rec.timings.map_ms},       {"semantics", rec.timings.semantics_ms},
+          {"map", rec.timings.map_ms},           {"semantics", rec.timings.semantics_ms},
           {"frontier", rec.timings.frontier_ms}, {"gain", rec.timings.gain_ms},
-          {"route", rec.timings.route_ms},   {"motion", rec.timings.motion_ms},
+          {"route", rec.timings.route_ms},       {"motion", rec.timings.motion_ms},
           {"total", rec.timings.total_ms()}};
       for (const auto& [stage, ms] : stages) {
-        out << k << "," << rec.t_s << "," << rec.trigger << "," << rec.outcome << "," << stage << ","
-            << ms << "," << rec.clusters << "," << rec.nodes << "\n";
+        out << k << "," << rec.t_s << "," << rec.trigger << "," << rec.outcome << "," << stage
+            << "," << ms << "," << rec.clusters << "," << rec.nodes << "\n";
       }
       ++k;
     }
@@ -166,7 +172,8 @@ void writeMissionOutputs(const mission::Mission& mission, const std::string& dir
   {
     std::ofstream out = openOutput(directory + "/explored.csv");
     out << "t_s,known_m3,known_fraction\n";
-    for (const auto& row : r.explored) out << row.t_s << "," << row.known_m3 << "," << row.known_fraction << "\n";
+    for (const auto& row : r.explored)
+      out << row.t_s << "," << row.known_m3 << "," << row.known_fraction << "\n";
   }
   writeTopdownPng(topdownData(mission), directory + "/topdown.png");
 }

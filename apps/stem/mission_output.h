@@ -2,9 +2,8 @@
 // Files written for one mission (stem run, stem bench): summary.json, trajectory.csv, timings.csv,
 // explored.csv and topdown.png. Key names are documented in docs/outputs.md.
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "stem/mission/mission.h"
 #include "topdown_plot.h"

@@ -30,12 +30,14 @@ enum Colour : int {
 
 /// Yellow -> orange -> red -> dark red: a sequential map that survives grey-scale printing.
 std::array<int, 3> priorityColour(double f) {
-  const std::array<std::array<double, 3>, 4> stops{{{255, 220, 60}, {250, 140, 30}, {215, 40, 30}, {110, 0, 40}}};
+  const std::array<std::array<double, 3>, 4> stops{
+      {{255, 220, 60}, {250, 140, 30}, {215, 40, 30}, {110, 0, 40}}};
   f = std::clamp(f, 0.0, 1.0) * 3.0;
   const int i = std::min(2, static_cast<int>(f));
   const double w = f - i;
   std::array<int, 3> out{};
-  for (int c = 0; c < 3; ++c) out[c] = static_cast<int>(std::lround(stops[i][c] * (1 - w) + stops[i + 1][c] * w));
+  for (int c = 0; c < 3; ++c)
+    out[c] = static_cast<int>(std::lround(stops[i][c] * (1 - w) + stops[i + 1][c] * w));
   return out;
 }
 
@@ -54,7 +56,8 @@ void writeTopdownPng(const TopdownData& data, const std::string& path, int width
   }
   const double span_x = std::max(1e-3, data.x_max - data.x_min);
   const double span_y = std::max(1e-3, data.y_max - data.y_min);
-  const int height_px = std::clamp(static_cast<int>(0.87 * width_px * span_y / span_x / 0.72), 450, 2400);
+  const int height_px =
+      std::clamp(static_cast<int>(0.87 * width_px * span_y / span_x / 0.72), 450, 2400);
 
   auto pls = std::make_unique<plstream>();
   pls->sdev("pngcairo");
@@ -85,7 +88,8 @@ void writeTopdownPng(const TopdownData& data, const std::string& path, int width
   pls->vpor(0.12, 0.97, 0.22, 0.92);
   pls->wind(data.x_min, data.x_max, data.y_min, data.y_max);
   // Map cells, merged into horizontal runs of equal state.
-  if (data.nx > 0 && data.ny > 0 && data.cells.size() == static_cast<std::size_t>(data.nx) * data.ny) {
+  if (data.nx > 0 && data.ny > 0 &&
+      data.cells.size() == static_cast<std::size_t>(data.nx) * data.ny) {
     const double dx = span_x / data.nx, dy = span_y / data.ny;
     pls->col0(kUnknown);
     rectangle(*pls, data.x_min, data.y_min, data.x_max, data.y_max);
@@ -94,7 +98,8 @@ void writeTopdownPng(const TopdownData& data, const std::string& path, int width
       while (x < data.nx) {
         const unsigned char state = data.cells[static_cast<std::size_t>(y) * data.nx + x];
         int end = x + 1;
-        while (end < data.nx && data.cells[static_cast<std::size_t>(y) * data.nx + end] == state) ++end;
+        while (end < data.nx && data.cells[static_cast<std::size_t>(y) * data.nx + end] == state)
+          ++end;
         if (state != 0) {
           pls->col0(state == 2 ? kObstacle : kFree);
           rectangle(*pls, data.x_min + x * dx, data.y_min + y * dy, data.x_min + end * dx,
@@ -160,12 +165,12 @@ void writeTopdownPng(const TopdownData& data, const std::string& path, int width
   pls->schr(0, 0.75);
   pls->mtex("b", 5.6, 0.0, 0.0,
             "map: grey = unknown, white = free, dark = obstacle;  teal dots = frontier cells");
-  pls->mtex("b", 7.0, 0.0, 0.0,
-            "semantic observations: yellow = low ... dark red = high priority");
-  pls->mtex("b", 8.4, 0.0, 0.0,
-            (std::string("path: light blue (start) -> purple (end);  square = start;  star = target (") +
-             (data.target_found ? "found" : "not found") + ")")
-                .c_str());
+  pls->mtex("b", 7.0, 0.0, 0.0, "semantic observations: yellow = low ... dark red = high priority");
+  pls->mtex(
+      "b", 8.4, 0.0, 0.0,
+      (std::string("path: light blue (start) -> purple (end);  square = start;  star = target (") +
+       (data.target_found ? "found" : "not found") + ")")
+          .c_str());
   pls.reset();  // closes and flushes the PNG
   if (!std::filesystem::exists(path) || std::filesystem::file_size(path) == 0) {
     fail(path, ": PLplot produced no image");

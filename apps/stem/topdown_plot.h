@@ -18,14 +18,21 @@ struct TopdownData {
   int nx = 0, ny = 0;
   /// Per cell (row-major, x fastest): 0 unknown, 1 free, 2 occupied.
   std::vector<unsigned char> cells;
-  struct Point { double x = 0, y = 0; };
+  struct Point {
+    double x = 0, y = 0;
+  };
   std::vector<Point> frontiers;
   /// Semantic observations: position and priority in [1, p_max].
-  struct PriorityPoint { double x = 0, y = 0; int priority = 1; };
+  struct PriorityPoint {
+    double x = 0, y = 0;
+    int priority = 1;
+  };
   std::vector<PriorityPoint> priorities;
   int p_max = 8;
   /// Trajectory samples (x, y, t [s]).
-  struct TrajectoryPoint { double x = 0, y = 0, t = 0; };
+  struct TrajectoryPoint {
+    double x = 0, y = 0, t = 0;
+  };
   std::vector<TrajectoryPoint> trajectory;
   Point start;
   std::vector<Point> targets;

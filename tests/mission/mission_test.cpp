@@ -48,7 +48,8 @@ TEST_P(EveryMethod, ShortEpisodeIsSafeAndExploresTheRoom) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, EveryMethod,
-                         ::testing::Values("stem", "fuel-original", "fuel-complete", "greedy", "tsp"));
+                         ::testing::Values("stem", "fuel-original", "fuel-complete", "greedy",
+                                           "tsp"));
 
 TEST(Mission, StemFindsTheTargetAndCompletesExploration) {
   const MissionResult r = runScene("room", "stem", 150.0);
@@ -109,7 +110,9 @@ std::string errorOf(const std::function<void()>& f) {
 }
 
 TEST(Mission, BadInputFailsBeforeTheEpisode) {
-  EXPECT_NE(errorOf([] { planner::loadMethod("fuel-imaginary"); }).find("unknown method 'fuel-imaginary'"),
+  EXPECT_NE(errorOf([] {
+              planner::loadMethod("fuel-imaginary");
+            }).find("unknown method 'fuel-imaginary'"),
             std::string::npos);
   EXPECT_NE(errorOf([] { sim::loadScene("no-such-scene"); }), "");
 
@@ -126,14 +129,16 @@ TEST(Mission, BadInputFailsBeforeTheEpisode) {
 
   sim::Scene scene = sim::loadScene(scenePath("room"));
   scene.start.position_W = Vec3(0.8, 0.7, 0.8);  // inside the inner wall
-  EXPECT_NE(errorOf([&] { Mission(scene, config, PriorityTable::earthquake(), MissionOptions{}); })
-                .find("start pose"),
+  EXPECT_NE(errorOf([&] {
+              Mission(scene, config, PriorityTable::earthquake(), MissionOptions{});
+            }).find("start pose"),
             std::string::npos);
 
   sim::Scene no_target = sim::loadScene(scenePath("room"));
   no_target.targets.clear();
-  EXPECT_NE(errorOf([&] { Mission(no_target, config, PriorityTable::earthquake(), MissionOptions{}); })
-                .find("no target"),
+  EXPECT_NE(errorOf([&] {
+              Mission(no_target, config, PriorityTable::earthquake(), MissionOptions{});
+            }).find("no target"),
             std::string::npos);
 }
 

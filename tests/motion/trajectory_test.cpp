@@ -59,8 +59,8 @@ TEST(Trajectory, RotationInPlaceTakesYawOverOmega) {
   EXPECT_LT(trajectory.length(), 1e-12);
   expectWithinLimits(trajectory, config.limits);
   // The turn goes the short way across +-pi.
-  const Trajectory wrap =
-      planTrajectory(MotionStart{0.0, Vec3(1, 1, 1), Vec3::Zero(), 3.0}, {}, -3.0, config, kAlwaysFree);
+  const Trajectory wrap = planTrajectory(MotionStart{0.0, Vec3(1, 1, 1), Vec3::Zero(), 3.0}, {},
+                                         -3.0, config, kAlwaysFree);
   EXPECT_LT(wrap.duration(), 0.5);
 }
 
@@ -75,7 +75,8 @@ TEST(Trajectory, RandomPolylinesRespectLimitsAndContinuity) {
       p += Vec3(random.uniform(-2, 2), random.uniform(-2, 2), random.uniform(-0.3, 0.3));
       waypoints.push_back(p);
     }
-    const Vec3 v0 = trial % 2 ? Vec3(random.uniform(-0.35, 0.35), random.uniform(-0.35, 0.35), 0) : Vec3::Zero();
+    const Vec3 v0 = trial % 2 ? Vec3(random.uniform(-0.35, 0.35), random.uniform(-0.35, 0.35), 0)
+                              : Vec3::Zero();
     const MotionStart start{0.0, Vec3(0, 0, 1), v0, random.uniform(-kPi, kPi)};
     const Trajectory trajectory =
         planTrajectory(start, waypoints, random.uniform(-kPi, kPi), config, kAlwaysFree);
@@ -128,7 +129,8 @@ TEST(Trajectory, BadInputIsRejected) {
   config = TrajectoryConfig{};
   EXPECT_THROW(planTrajectory(MotionStart{}, {Vec3(std::nan(""), 0, 0)}, 0.0, config, kAlwaysFree),
                Error);
-  EXPECT_THROW(planTrajectory(MotionStart{}, {Vec3(1, 0, 0)}, INFINITY, config, kAlwaysFree), Error);
+  EXPECT_THROW(planTrajectory(MotionStart{}, {Vec3(1, 0, 0)}, INFINITY, config, kAlwaysFree),
+               Error);
 }
 
 }  // namespace

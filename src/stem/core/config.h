@@ -17,8 +17,8 @@
 #include <memory>
 #include <optional>
 #include <set>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "stem/core/error.h"

@@ -50,16 +50,16 @@ YawRule parseYawRule(std::string_view name, std::string_view where) {
 void FrontierConfig::validate() const {
   checkField(min_cluster_size >= 0, kOwner, "min_cluster_size", min_cluster_size, "must be >= 0");
   checkField(std::isfinite(min_height_m), kOwner, "min_height_m", min_height_m, "must be finite");
-  checkField(std::isfinite(split_threshold_m) && split_threshold_m > 0, kOwner,
-             "split_threshold_m", split_threshold_m, "must be finite and > 0 m");
-  checkField(std::isfinite(downsample_leaf_m) && downsample_leaf_m > 0, kOwner,
-             "downsample_leaf_m", downsample_leaf_m, "must be finite and > 0 m");
+  checkField(std::isfinite(split_threshold_m) && split_threshold_m > 0, kOwner, "split_threshold_m",
+             split_threshold_m, "must be finite and > 0 m");
+  checkField(std::isfinite(downsample_leaf_m) && downsample_leaf_m > 0, kOwner, "downsample_leaf_m",
+             downsample_leaf_m, "must be finite and > 0 m");
   checkField(std::isfinite(viewpoint_min_radius_m) && viewpoint_min_radius_m >= 0, kOwner,
              "viewpoint_min_radius_m", viewpoint_min_radius_m, "must be finite and >= 0 m");
-  checkField(std::isfinite(viewpoint_max_radius_m) &&
-                 viewpoint_max_radius_m >= viewpoint_min_radius_m,
-             kOwner, "viewpoint_max_radius_m", viewpoint_max_radius_m,
-             "must be finite and >= viewpoint_min_radius_m");
+  checkField(
+      std::isfinite(viewpoint_max_radius_m) && viewpoint_max_radius_m >= viewpoint_min_radius_m,
+      kOwner, "viewpoint_max_radius_m", viewpoint_max_radius_m,
+      "must be finite and >= viewpoint_min_radius_m");
   checkField(viewpoint_radius_steps >= 0 && viewpoint_radius_steps <= 100, kOwner,
              "viewpoint_radius_steps", viewpoint_radius_steps, "must be in [0, 100]");
   checkField(std::isfinite(viewpoint_angle_step_rad) && viewpoint_angle_step_rad > 1e-3 &&
@@ -169,8 +169,8 @@ FrontierMap::FrontierMap(const FrontierConfig& config, const OccupancyGrid& grid
     : config_(config), geometry_(grid.geometry()) {
   config_.validate();
   const double r = geometry_.resolution();
-  const int k_min = static_cast<int>(
-      std::ceil((config_.min_height_m - geometry_.origin().z()) / r - 0.5 - 1e-9));
+  const int k_min =
+      static_cast<int>(std::ceil((config_.min_height_m - geometry_.origin().z()) / r - 0.5 - 1e-9));
   frontier_box_ = grid.explorationIndexBox();
   frontier_box_.min.z() = std::max(frontier_box_.min.z(), k_min);
   owner_.assign(static_cast<std::size_t>(geometry_.numVoxels()), -1);
@@ -227,8 +227,9 @@ void FrontierMap::dissolve(int slot) {
 
 void FrontierMap::update(const OccupancyGrid& grid, const IndexBox& update_box) {
   if (!sameGeometry(grid.geometry(), geometry_)) {
-    fail("FrontierMap::update: the occupancy grid's geometry differs from the one the frontier map "
-         "was built for");
+    fail(
+        "FrontierMap::update: the occupancy grid's geometry differs from the one the frontier map "
+        "was built for");
   }
   added_.clear();
   removed_.clear();
@@ -459,8 +460,8 @@ bool FrontierMap::isAdmissibleViewpoint(const OccupancyGrid& grid, const Vec3& p
   if (grid.state(position_W) != VoxelState::kFree) return false;
   if (grid.isInflatedOccupied(position_W)) return false;
   const Index3 c = geometry_.positionToIndex(position_W);
-  const int n = static_cast<int>(
-      std::floor(config_.viewpoint_clearance_m / geometry_.resolution() + 1e-9));
+  const int n =
+      static_cast<int>(std::floor(config_.viewpoint_clearance_m / geometry_.resolution() + 1e-9));
   for (int dx = -n; dx <= n; ++dx) {
     for (int dy = -n; dy <= n; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
@@ -483,20 +484,21 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
     points.push_back(geometry_.indexToPosition(geometry_.addressToIndex(v)));
   }
   // Horizontal reach of the frustum: depth <= max range at up to the widest half angle.
-  const double half_x = std::max(std::atan(cam.cx / cam.fx), std::atan((cam.width - cam.cx) / cam.fx));
+  const double half_x =
+      std::max(std::atan(cam.cx / cam.fx), std::atan((cam.width - cam.cx) / cam.fx));
   const double reach = half_x < kPi / 2 - 1e-6 ? cam.max_range_m / std::cos(half_x)
                                                : std::numeric_limits<double>::infinity();
   const double reach2 = reach * reach;
 
-  std::vector<int> near;          // indices of points within reach of the candidate
-  std::vector<std::int8_t> ray;   // per near point: -1 not cast, 0 blocked, 1 clear
+  std::vector<int> near;         // indices of points within reach of the candidate
+  std::vector<std::int8_t> ray;  // per near point: -1 not cast, 0 blocked, 1 clear
   std::vector<double> yaws;
 
   const int steps = config_.viewpoint_radius_steps;
   const double dr =
       steps > 0 ? (config_.viewpoint_max_radius_m - config_.viewpoint_min_radius_m) / steps : 0.0;
-  const int num_angles = std::max(
-      1, static_cast<int>(std::ceil(2.0 * kPi / config_.viewpoint_angle_step_rad - 1e-9)));
+  const int num_angles =
+      std::max(1, static_cast<int>(std::ceil(2.0 * kPi / config_.viewpoint_angle_step_rad - 1e-9)));
   for (int s = 0; s <= steps; ++s) {
     const double radius = config_.viewpoint_min_radius_m + s * dr;
     for (int a = 0; a < num_angles; ++a) {
@@ -567,8 +569,9 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
 
 void FrontierMap::resampleViewpoints(const OccupancyGrid& grid, std::span<const ClusterId> ids) {
   if (!sameGeometry(grid.geometry(), geometry_)) {
-    fail("FrontierMap::resampleViewpoints: the occupancy grid's geometry differs from the one the "
-         "frontier map was built for");
+    fail(
+        "FrontierMap::resampleViewpoints: the occupancy grid's geometry differs from the one the "
+        "frontier map was built for");
   }
   for (ClusterId id : ids) {
     if (find(id) == nullptr) fail("FrontierMap::resampleViewpoints: no cluster with id ", id);

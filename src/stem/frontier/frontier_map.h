@@ -1,11 +1,12 @@
 #pragma once
-// Frontier information structure (FUEL's frontier finder, fuel_spec.md sections 2-3, re-implemented):
-// incremental detection of frontier voxels, 26-connected clustering, PCA splitting, viewpoint
-// sampling in cylindrical coordinates around each cluster with a coverage-maximising yaw, and the
-// ray-cast visibility test through known free space.
+// Frontier information structure (FUEL's frontier finder, fuel_spec.md sections 2-3,
+// re-implemented): incremental detection of frontier voxels, 26-connected clustering, PCA
+// splitting, viewpoint sampling in cylindrical coordinates around each cluster with a
+// coverage-maximising yaw, and the ray-cast visibility test through known free space.
 //
 // Definitions (stem's, stated where they differ from FUEL):
-//  * Frontier voxel: known FREE, at least one of its 6 face neighbours UNKNOWN (neighbours outside the
+//  * Frontier voxel: known FREE, at least one of its 6 face neighbours UNKNOWN (neighbours outside
+//  the
 //    map do not count), inside the exploration index box and with centre z >= min_height_m.
 //  * Component: a maximal 26-connected set of frontier voxels. Unlike FUEL (whose incremental
 //    update can leave two touching clusters unmerged and keeps the cells of rejected small clusters
@@ -47,22 +48,24 @@ std::string_view toString(YawRule rule);
 /// "coverage_search" / "mean_bearing"; throws stem::Error naming `where` otherwise.
 YawRule parseYawRule(std::string_view name, std::string_view where = "FrontierConfig.yaw_rule");
 
-/// Parameters. Defaults: the original STEM values (stem_original.md 3.1) where they exist, else FUEL.
+/// Parameters. Defaults: the original STEM values (stem_original.md 3.1) where they exist, else
+/// FUEL.
 struct FrontierConfig {
-  /// F_min (paper notation): keep clusters with size >= F_min voxels. FUEL keeps size > cluster_min,
-  /// i.e. FUEL's cluster_min = c equals F_min = c + 1; STEM's F_min = 0 (and 1) keep every cluster.
-  /// The size test applies to components before splitting; split pieces may be smaller (FUEL).
+  /// F_min (paper notation): keep clusters with size >= F_min voxels. FUEL keeps size >
+  /// cluster_min, i.e. FUEL's cluster_min = c equals F_min = c + 1; STEM's F_min = 0 (and 1) keep
+  /// every cluster. The size test applies to components before splitting; split pieces may be
+  /// smaller (FUEL).
   int min_cluster_size = 0;
   /// Frontier voxels need centre z >= this [m, world]. FUEL uses 0.4 m, STEM 0.01 m. Default 0.1 m:
   /// in the 1.5 m high earthquake scene 0.4 m would discard a quarter of the height; 0.1 m only
   /// drops the first voxel layer above a ground at z = 0 (ground-hugging noise).
   double min_height_m = 0.1;
-  /// Split a cluster while any coverage cell is horizontally farther than this from its centroid [m]
-  /// (FUEL 2.0, original STEM 1.5).
+  /// Split a cluster while any coverage cell is horizontally farther than this from its centroid
+  /// [m] (FUEL 2.0, original STEM 1.5).
   double split_threshold_m = 1.5;
   /// Down-sampling of the coverage cells: one representative frontier voxel (the member nearest the
-  /// bin centroid) per leaf^3 bin aligned to world multiples of the leaf. FUEL and the original STEM:
-  /// on, 0.3 m; STEM's FUEL-complete baseline: off (every voxel counts).
+  /// bin centroid) per leaf^3 bin aligned to world multiples of the leaf. FUEL and the original
+  /// STEM: on, 0.3 m; STEM's FUEL-complete baseline: off (every voxel counts).
   bool downsample = true;
   double downsample_leaf_m = 0.3;  ///< > 0
   /// Viewpoint rings: radii min, min + d, ..., max with d = (max - min) / radius_steps [m].
@@ -72,8 +75,8 @@ struct FrontierConfig {
   int viewpoint_radius_steps = 3;  ///< >= 0 (0 = one ring at the min radius)
   /// Angular step of the candidates on a ring (-pi, -pi + step, ... < pi) [rad]; FUEL 15 deg.
   double viewpoint_angle_step_rad = 15.0 * kPi / 180.0;
-  /// Candidates need no UNKNOWN (or out-of-map) voxel within floor(clearance / resolution) voxels in
-  /// x and y and 1 voxel in z (FUEL's 5 x 5 x 3 probe for 0.21 m) [m].
+  /// Candidates need no UNKNOWN (or out-of-map) voxel within floor(clearance / resolution) voxels
+  /// in x and y and 1 voxel in z (FUEL's 5 x 5 x 3 probe for 0.21 m) [m].
   double viewpoint_clearance_m = 0.21;
   /// I_min: keep viewpoints covering >= this many coverage cells (FUEL keeps > min_visib_num).
   int min_coverage = 10;
@@ -98,42 +101,44 @@ inline constexpr ClusterId kNoCluster = -1;
 
 /// A viewpoint: body/camera position and yaw, and the coverage cells of its cluster it sees.
 struct Viewpoint {
-  ViewpointId id = -1;       ///< unique over the FrontierMap's lifetime
+  ViewpointId id = -1;  ///< unique over the FrontierMap's lifetime
   Vec3 position_W = Vec3::Zero();
-  double yaw_rad = 0.0;      ///< in (-pi, pi]
-  /// Coverage cells (addresses of frontier voxels of the cluster) visible from this pose, ascending.
+  double yaw_rad = 0.0;  ///< in (-pi, pi]
+  /// Coverage cells (addresses of frontier voxels of the cluster) visible from this pose,
+  /// ascending.
   std::vector<VoxelAddress> covered;
   int coverage() const { return static_cast<int>(covered.size()); }
 };
 
 /// One frontier cluster (a value type; see the file comment for its lifetime).
 struct FrontierCluster {
-  ClusterId id = kNoCluster;        ///< stable, unique, increasing in creation order
+  ClusterId id = kNoCluster;  ///< stable, unique, increasing in creation order
   /// Id of the 26-connected component it was split from (updated when that component is re-grown
   /// into a new component that contains this same piece).
   std::int64_t component = -1;
-  std::vector<VoxelAddress> voxels; ///< member frontier voxels, ascending addresses
-  /// Coverage cells: the down-sampled representatives (a subset of voxels) or all voxels, ascending.
+  std::vector<VoxelAddress> voxels;  ///< member frontier voxels, ascending addresses
+  /// Coverage cells: the down-sampled representatives (a subset of voxels) or all voxels,
+  /// ascending.
   std::vector<VoxelAddress> coverage_cells;
-  Vec3 centroid_W = Vec3::Zero();   ///< mean of the voxel centres [m]
-  IndexBox index_box;               ///< bounding index box of the voxels (half-open)
-  AlignedBox box_W;                 ///< bounding box of the voxels' extents [m]
+  Vec3 centroid_W = Vec3::Zero();     ///< mean of the voxel centres [m]
+  IndexBox index_box;                 ///< bounding index box of the voxels (half-open)
+  AlignedBox box_W;                   ///< bounding box of the voxels' extents [m]
   std::vector<Viewpoint> viewpoints;  ///< coverage >= I_min, sorted best first, at most top-k
   bool dormant() const { return viewpoints.empty(); }
 };
 
 /// Counters of the last update, for benchmarks and diagnostics.
 struct FrontierUpdateStats {
-  std::int64_t scanned_voxels = 0;       ///< voxels of the search region tested for new frontiers
-  std::int64_t grown_voxels = 0;         ///< voxels assigned to re-grown components
+  std::int64_t scanned_voxels = 0;  ///< voxels of the search region tested for new frontiers
+  std::int64_t grown_voxels = 0;    ///< voxels assigned to re-grown components
   int dissolved_components = 0;
   int new_components = 0;
   int clusters_added = 0;
   int clusters_removed = 0;
-  int clusters_kept = 0;                 ///< pieces of re-grown components identical to a cluster
-  int candidates_tested = 0;             ///< viewpoint candidates sampled
-  int candidates_admissible = 0;         ///< ... passing the box / obstacle / clearance tests
-  std::int64_t rays_cast = 0;            ///< visibility rays
+  int clusters_kept = 0;          ///< pieces of re-grown components identical to a cluster
+  int candidates_tested = 0;      ///< viewpoint candidates sampled
+  int candidates_admissible = 0;  ///< ... passing the box / obstacle / clearance tests
+  std::int64_t rays_cast = 0;     ///< visibility rays
 };
 
 /// True when voxel `i` is a frontier voxel of `grid` under the definition above (any index: outside
@@ -142,12 +147,14 @@ bool isFrontierVoxel(const OccupancyGrid& grid, const Index3& i, double min_heig
 
 /// True when voxel `voxel` (an address of `grid`) is visible from a level camera at position_W with
 /// yaw_rad (looking along body +x): its centre is inside the frustum of `camera` (projects into the
-/// image with depth within [min_range_m, max_range_m]) and the segment camera -> voxel centre crosses
-/// only known free, non-inflated voxels (both end voxels included, RayBlocking::kInflatedOrUnknown).
+/// image with depth within [min_range_m, max_range_m]) and the segment camera -> voxel centre
+/// crosses only known free, non-inflated voxels (both end voxels included,
+/// RayBlocking::kInflatedOrUnknown).
 bool isVoxelVisible(const OccupancyGrid& grid, const CameraIntrinsics& camera,
                     const Vec3& position_W, double yaw_rad, VoxelAddress voxel);
-/// Same for many voxels: visible is resized to voxels.size(), visible[k] = 1 iff voxels[k] is visible.
-/// Returns the number of visible voxels. This is the per-voxel visibility the semantic gain weighs.
+/// Same for many voxels: visible is resized to voxels.size(), visible[k] = 1 iff voxels[k] is
+/// visible. Returns the number of visible voxels. This is the per-voxel visibility the semantic
+/// gain weighs.
 int visibleVoxels(const OccupancyGrid& grid, const CameraIntrinsics& camera, const Vec3& position_W,
                   double yaw_rad, std::span<const VoxelAddress> voxels,
                   std::vector<std::uint8_t>& visible);
@@ -218,23 +225,23 @@ class FrontierMap {
   void dissolve(int slot);
   void grow(const OccupancyGrid& grid, VoxelAddress seed);
   void buildClusters(const OccupancyGrid& grid, int slot);
-  void splitInto(const OccupancyGrid& grid, std::vector<VoxelAddress> voxels, std::int64_t component,
-                 std::vector<ClusterId>& ids, int depth);
+  void splitInto(const OccupancyGrid& grid, std::vector<VoxelAddress> voxels,
+                 std::int64_t component, std::vector<ClusterId>& ids, int depth);
   FrontierCluster makeCluster(std::vector<VoxelAddress> voxels) const;
   std::vector<VoxelAddress> downsampled(std::span<const VoxelAddress> voxels) const;
   int allocateSlot();
 
   FrontierConfig config_;
   GridGeometry geometry_;
-  IndexBox frontier_box_;  ///< exploration index box limited to z >= min height
+  IndexBox frontier_box_;            ///< exploration index box limited to z >= min height
   std::vector<std::int32_t> owner_;  ///< per voxel: component slot, -1 = none
   std::vector<Component> components_;
   std::vector<int> free_slots_;
   std::vector<FrontierCluster> clusters_;  ///< ascending id
   std::vector<ClusterId> added_;
   std::vector<ClusterId> removed_;
-  std::vector<VoxelAddress> seeds_;   ///< scratch
-  std::vector<VoxelAddress> queue_;   ///< scratch
+  std::vector<VoxelAddress> seeds_;       ///< scratch
+  std::vector<VoxelAddress> queue_;       ///< scratch
   std::vector<FrontierCluster> retired_;  ///< clusters dissolved in this update (may be revived)
   ClusterId next_cluster_id_ = 0;
   ViewpointId next_viewpoint_id_ = 0;

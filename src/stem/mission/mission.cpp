@@ -102,7 +102,8 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
   result_.scene = scene_.name;
   result_.method = config.method;
   result_.seed = options_.seed;
-  result_.time_limit_s = options_.time_limit_s > 0 ? options_.time_limit_s : options_.time_limit_default_s;
+  result_.time_limit_s =
+      options_.time_limit_s > 0 ? options_.time_limit_s : options_.time_limit_default_s;
 
   sim::EpisodeConfig episode;
   episode.camera_rate_hz = options_.camera_rate_hz;
@@ -119,7 +120,8 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
   episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
   episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
   episode_ = std::make_unique<sim::Episode>(scene_, episode);
-  if (episode_->collisionChecker().sphereCollides(scene_.start.position_W, options_.vehicle_radius_m)) {
+  if (episode_->collisionChecker().sphereCollides(scene_.start.position_W,
+                                                  options_.vehicle_radius_m)) {
     fail("scene '", scene_.name, "': the start pose ", scene_.start.toString(),
          " is inside or closer than ", options_.vehicle_radius_m, " m to an obstacle");
   }
@@ -135,9 +137,8 @@ namespace {
 /// The planner's trajectory as the simulator's reference (smooth Hermite evaluation).
 sim::Trajectory toSimTrajectory(const motion::Trajectory& trajectory) {
   auto shared = std::make_shared<const motion::Trajectory>(trajectory);
-  return sim::Trajectory(
-      [shared](double t) { return shared->at(t); },
-      trajectory.startTime(), trajectory.endTime());
+  return sim::Trajectory([shared](double t) { return shared->at(t); }, trajectory.startTime(),
+                         trajectory.endTime());
 }
 
 }  // namespace
@@ -166,7 +167,8 @@ const MissionResult& Mission::run() {
       progress.t_s = observation.t_s;
       progress.explored_fraction = result_.explored.back().known_fraction;
       progress.clusters = static_cast<int>(planner_->frontiers().clusters().size());
-      progress.nodes = planner_->planningRecords().empty() ? 0 : planner_->planningRecords().back().nodes;
+      progress.nodes =
+          planner_->planningRecords().empty() ? 0 : planner_->planningRecords().back().nodes;
       progress.target_found = planner_->targetFound();
       options_.progress(progress);
     }
@@ -181,15 +183,14 @@ const MissionResult& Mission::run() {
     command.exploration_finished = planner_->finished();
     return command;
   };
-  const sim::EpisodeMetrics metrics = episode_->run(
-      callback, [this](double) { return planner_->occupancy().knownVolumeM3(); });
+  const sim::EpisodeMetrics metrics =
+      episode_->run(callback, [this](double) { return planner_->occupancy().knownVolumeM3(); });
 
   result_.frames = metrics.frames;
   result_.target_found = metrics.target_found;
   if (metrics.target_found) result_.time_to_target_s = metrics.time_to_target_s;
-  result_.exploration_complete =
-      metrics.exploration_finished &&
-      planner_->status() == planner::SearchStatus::kExplorationComplete;
+  result_.exploration_complete = metrics.exploration_finished &&
+                                 planner_->status() == planner::SearchStatus::kExplorationComplete;
   result_.exploration_time_s =
       std::isfinite(metrics.exploration_time_s) ? metrics.exploration_time_s : metrics.sim_time_s;
   result_.path_length_m = metrics.path_length_m;
@@ -215,7 +216,8 @@ const MissionResult& Mission::run() {
           std::max(result_.max_yaw_rate_rad_s, std::abs(wrapAngle(b.yaw_rad - a.yaw_rad)) / dt);
     }
   }
-  result_.explored_fraction = result_.explored.empty() ? 0.0 : result_.explored.back().known_fraction;
+  result_.explored_fraction =
+      result_.explored.empty() ? 0.0 : result_.explored.back().known_fraction;
 
   // Planning latencies per iteration and per stage.
   std::vector<double> planning, iteration, gain, route, motion, map, semantics, frontier;

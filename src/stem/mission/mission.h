@@ -6,7 +6,8 @@
 //
 // Module placement: ARCHITECTURE.md lists the episode runner under sim/. stem keeps sim/ free of
 // planner code (the simulator is the ground truth the planner is tested against and must not
-// depend on it), so the glue lives in this small module: planner <- mission, sim <- mission <- apps.
+// depend on it), so the glue lives in this small module: planner <- mission, sim <- mission <-
+// apps.
 //
 // The simulation itself is sim::Episode: its Vehicle tracks the planner's reference trajectory
 // (100 Hz steps), measures what was flown and records every excess of v_max, a_max or omega_max;
@@ -48,9 +49,9 @@ struct MissionOptions {
   /// Simulated time limit [s]; 0 = the default limit (time_limit_default_s).
   double time_limit_s = 0.0;
   double time_limit_default_s = 600.0;
-  double camera_rate_hz = 10.0;      ///< frames per simulated second
+  double camera_rate_hz = 10.0;                    ///< frames per simulated second
   Vec3 camera_offset_B = Vec3(0.065, 0.0, 0.065);  ///< camera position in the body frame [m]
-  CameraIntrinsics camera;           ///< full-resolution intrinsics (D455 848 x 480)
+  CameraIntrinsics camera;                         ///< full-resolution intrinsics (D455 848 x 480)
   /// Render at 1/render_stride resolution (0 = the map's pixel skip; 1 = full resolution).
   int render_stride = 0;
   /// Radius of the vehicle sphere for ground-truth collision counting [m]. The default equals the
@@ -101,8 +102,8 @@ struct MissionResult {
   double exploration_time_s = 0.0;  ///< when exploration completed, else the end of the mission
   double time_limit_s = 0.0;
   double path_length_m = 0.0;
-  int collisions = 0;         ///< entries of the vehicle sphere into collision geometry
-  int limit_violations = 0;   ///< intervals of flight exceeding v_max, a_max or omega_max
+  int collisions = 0;        ///< entries of the vehicle sphere into collision geometry
+  int limit_violations = 0;  ///< intervals of flight exceeding v_max, a_max or omega_max
   std::vector<sim::LimitViolation> violations;
   std::vector<sim::CollisionEvent> collision_events;
   double max_speed_m_s = 0, max_acceleration_m_s2 = 0, max_yaw_rate_rad_s = 0;
@@ -110,9 +111,10 @@ struct MissionResult {
   int frames = 0;
   int planning_iterations = 0;
   double wall_time_s = 0.0;
-  LatencySummary planning;    ///< per planning iteration (gain + route + motion)
-  LatencySummary iteration;   ///< per planning iteration including that frame's map/frontier update
-  std::vector<std::pair<std::string, LatencySummary>> stages;  ///< per stage, over planning iterations
+  LatencySummary planning;   ///< per planning iteration (gain + route + motion)
+  LatencySummary iteration;  ///< per planning iteration including that frame's map/frontier update
+  std::vector<std::pair<std::string, LatencySummary>>
+      stages;  ///< per stage, over planning iterations
   Pose start;
   std::vector<TrajectoryRow> trajectory;
   std::vector<ExploredRow> explored;
@@ -122,8 +124,8 @@ class Mission {
  public:
   /// Validates the scene (must have a target), the options and the config; throws stem::Error
   /// before anything runs, e.g. for a start pose inside an obstacle.
-  Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
-          PriorityTable priorities, const MissionOptions& options);
+  Mission(const sim::Scene& scene, const planner::PlannerConfig& config, PriorityTable priorities,
+          const MissionOptions& options);
   ~Mission();
 
   /// Runs the whole episode and returns its result (also kept in result()).

@@ -80,9 +80,8 @@ bool isSegmentTraversable(const OccupancyGrid& grid, const Vec3& from_W, const V
   if (!from_W.allFinite() || !to_W.allFinite()) return false;
   return forEachVoxelOnSegment(
       (from_W - grid.geometry().origin()) / grid.geometry().resolution(),
-      (to_W - grid.geometry().origin()) / grid.geometry().resolution(), [&](const Index3& i) {
-        return isTraversable(grid, i, unknown, confine_to_exploration_box);
-      });
+      (to_W - grid.geometry().origin()) / grid.geometry().resolution(),
+      [&](const Index3& i) { return isTraversable(grid, i, unknown, confine_to_exploration_box); });
 }
 
 GridAStar::GridAStar(const AStarConfig& config) : config_(config) {
@@ -186,7 +185,8 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
   const VoxelAddress goal_address = geom.indexToAddress(goal);
   std::int32_t reached = -1;
   while (!open_.empty()) {
-    std::pop_heap(open_.begin(), open_.end(), [](const Open& a, const Open& b) { return heapLess(a, b); });
+    std::pop_heap(open_.begin(), open_.end(),
+                  [](const Open& a, const Open& b) { return heapLess(a, b); });
     const Open top = open_.back();
     open_.pop_back();
     Node& n = nodes_[static_cast<std::size_t>(top.node)];
@@ -234,7 +234,8 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
   for (std::int32_t k = nodes_[static_cast<std::size_t>(reached)].parent; k >= 0;
        k = nodes_[static_cast<std::size_t>(k)].parent) {
     if (nodes_[static_cast<std::size_t>(k)].parent < 0) break;  // the start voxel: use start_W
-    reversed.push_back(geom.indexToPosition(geom.addressToIndex(nodes_[static_cast<std::size_t>(k)].address)));
+    reversed.push_back(
+        geom.indexToPosition(geom.addressToIndex(nodes_[static_cast<std::size_t>(k)].address)));
   }
   reversed.push_back(start_W);
   result.path_W.assign(reversed.rbegin(), reversed.rend());

@@ -59,9 +59,9 @@ struct PathResult {
   /// World-frame polyline: the exact start, the centres of intermediate voxels, the exact goal
   /// (empty unless kSuccess; [start, goal] for the shortcut or when both share a voxel).
   std::vector<Vec3> path_W;
-  double length_m = 0.0;           ///< polyline length of path_W (0 unless kSuccess)
-  double lattice_cost_m = 0.0;     ///< lattice distance start voxel -> goal voxel (search only)
-  bool straight_line = false;      ///< true when the shortcut answered
+  double length_m = 0.0;        ///< polyline length of path_W (0 unless kSuccess)
+  double lattice_cost_m = 0.0;  ///< lattice distance start voxel -> goal voxel (search only)
+  bool straight_line = false;   ///< true when the shortcut answered
   std::int64_t expansions = 0;
   bool ok() const { return status == PathStatus::kSuccess; }
 };

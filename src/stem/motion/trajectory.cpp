@@ -68,8 +68,8 @@ TrajectorySample Trajectory::at(double t_s) const {
   const double d01 = (-6 * x * x + 6 * x) / h, d11 = 3 * x * x - 2 * x;
   TrajectorySample s;
   s.t_s = t_s;
-  s.position_W = h00 * a.position_W + h10 * h * a.velocity_W + h01 * b.position_W +
-                 h11 * h * b.velocity_W;
+  s.position_W =
+      h00 * a.position_W + h10 * h * a.velocity_W + h01 * b.position_W + h11 * h * b.velocity_W;
   s.velocity_W = d00 * a.position_W + d10 * a.velocity_W + d01 * b.position_W + d11 * b.velocity_W;
   const double dyaw = wrapAngle(b.yaw_rad - a.yaw_rad);
   s.yaw_rad = wrapAngle(a.yaw_rad + x * dyaw);
@@ -104,8 +104,8 @@ TrajectoryExtremes measureExtremes(const Trajectory& trajectory) {
     const double dt = s[i].t_s - s[i - 1].t_s;
     out.max_acceleration_m_s2 =
         std::max(out.max_acceleration_m_s2, (s[i].velocity_W - s[i - 1].velocity_W).norm() / dt);
-    out.max_yaw_rate_rad_s = std::max(out.max_yaw_rate_rad_s,
-                                      std::abs(wrapAngle(s[i].yaw_rad - s[i - 1].yaw_rad)) / dt);
+    out.max_yaw_rate_rad_s =
+        std::max(out.max_yaw_rate_rad_s, std::abs(wrapAngle(s[i].yaw_rad - s[i - 1].yaw_rad)) / dt);
   }
   return out;
 }
@@ -244,7 +244,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     // rest there (no blend needed).
     const Vec3 long_prefix = start.position_W + direction * (stopping_m + config.corner_blend_m);
     const Vec3 short_prefix = start.position_W + direction * stopping_m;
-    if (is_free(start.position_W, long_prefix) && (rest.empty() || is_free(long_prefix, rest.front()))) {
+    if (is_free(start.position_W, long_prefix) &&
+        (rest.empty() || is_free(long_prefix, rest.front()))) {
       corners.push_back(long_prefix);
       start_speed = v0;
     } else if (is_free(start.position_W, short_prefix) &&
@@ -274,8 +275,7 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
       }
       const Vec3 a = path.points[k] - path.points[k - 1];
       const Vec3 b = path.points[k + 1] - path.points[k];
-      const double turn =
-          std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+      const double turn = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
       if (turn > 0.5) {
         v_limit[k] = 0.0;
       } else if (turn > 1e-9) {
@@ -288,8 +288,10 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     for (std::size_t k = 1; k < n; ++k) ds[k] = (path.points[k] - path.points[k - 1]).norm();
     std::vector<double> v(v_limit);
     v[0] = start_speed;
-    for (std::size_t k = 1; k < n; ++k) v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2 * a_t * ds[k]));
-    for (std::size_t k = n - 1; k-- > 1;) v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2 * a_t * ds[k + 1]));
+    for (std::size_t k = 1; k < n; ++k)
+      v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2 * a_t * ds[k]));
+    for (std::size_t k = n - 1; k-- > 1;)
+      v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2 * a_t * ds[k + 1]));
     // A start speed the path cannot absorb (only when the braking prefix was blocked) is capped.
     v[0] = std::min(v[0], std::sqrt(v[1] * v[1] + 2 * a_t * ds[1]));
 
@@ -307,7 +309,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     // velocity direction turns smoothly between points instead of jumping at each one. At a
     // corner stop the speed is zero and each side keeps its own segment direction.
     std::vector<Vec3> direction(n);
-    for (std::size_t j = 1; j < n; ++j) direction[j] = (path.points[j] - path.points[j - 1]) / ds[j];
+    for (std::size_t j = 1; j < n; ++j)
+      direction[j] = (path.points[j] - path.points[j - 1]) / ds[j];
     std::vector<Vec3> tangent(n);
     tangent[0] = direction[1];
     tangent[n - 1] = direction[n - 1];
@@ -369,7 +372,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
       const Vec3 heading = (from + (to - from) * (s / ds[k + 1])).normalized();
       TrajectorySample sample;
       sample.t_s = start.t_s + ti;
-      sample.velocity_W = anchors[i] < n ? Vec3(Vec3::Zero()) : Vec3(heading * std::max(0.0, speed));
+      sample.velocity_W =
+          anchors[i] < n ? Vec3(Vec3::Zero()) : Vec3(heading * std::max(0.0, speed));
       // Positions integrate the velocities (trapezoid rule) rather than following the dense
       // polyline, so that every sample pair is consistent and the Hermite interpolation between
       // them has no acceleration spikes. The integrated curve stays within a fraction of a
@@ -403,7 +407,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     if (last_leg.head<2>().norm() > 0.05) {
       const Vec3 final_direction = corners.back() - corners[corners.size() - 2];
       const double final_heading = std::atan2(final_direction.y(), final_direction.x());
-      relax_s = std::max(relax_s, angleDistance(final_heading, goal_yaw_rad) / limits.max_yaw_rate_rad_s);
+      relax_s =
+          std::max(relax_s, angleDistance(final_heading, goal_yaw_rad) / limits.max_yaw_rate_rad_s);
     }
   }
   const double omega = limits.max_yaw_rate_rad_s;
@@ -411,7 +416,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
   double desired = samples.front().yaw_rad;
   for (std::size_t i = 1; i < samples.size(); ++i) {
     const double ti = samples[i].t_s;
-    while (ahead + 1 < samples.size() && samples[ahead + 1].t_s <= ti + config.look_ahead_s) ++ahead;
+    while (ahead + 1 < samples.size() && samples[ahead + 1].t_s <= ti + config.look_ahead_s)
+      ++ahead;
     const Vec3 look = samples[ahead].position_W - samples[i].position_W;
     if (ti >= path_end - relax_s) {
       desired = goal_yaw_rad;
@@ -430,8 +436,8 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     samples.push_back(hold);
   }
   for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
-    samples[i].yaw_rate_rad_s =
-        wrapAngle(samples[i + 1].yaw_rad - samples[i].yaw_rad) / (samples[i + 1].t_s - samples[i].t_s);
+    samples[i].yaw_rate_rad_s = wrapAngle(samples[i + 1].yaw_rad - samples[i].yaw_rad) /
+                                (samples[i + 1].t_s - samples[i].t_s);
   }
   samples.back().yaw_rate_rad_s = 0.0;
   return Trajectory(std::move(samples));

@@ -13,7 +13,8 @@
 
 namespace stem::motion {
 
-/// Dynamic limits shared by every method (paper: v_max 0.5 m/s, a_max 0.5 m/s^2, omega_max 0.7 rad/s).
+/// Dynamic limits shared by every method (paper: v_max 0.5 m/s, a_max 0.5 m/s^2, omega_max 0.7
+/// rad/s).
 struct MotionLimits {
   double max_speed_m_s = 0.5;
   double max_acceleration_m_s2 = 0.5;

@@ -224,7 +224,8 @@ std::string_view toString(OutlierFilter filter) {
 }
 
 OutlierFilter parseOutlierFilter(std::string_view name, std::string_view where) {
-  for (const OutlierFilter f : {OutlierFilter::kNone, OutlierFilter::kStatistical, OutlierFilter::kRadius}) {
+  for (const OutlierFilter f :
+       {OutlierFilter::kNone, OutlierFilter::kStatistical, OutlierFilter::kRadius}) {
     if (toString(f) == name) return f;
   }
   fail(where, ": unknown outlier filter '", name, "' (accepted: none, statistical, radius)");

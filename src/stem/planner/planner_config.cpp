@@ -30,8 +30,8 @@ void LoopConfig::validate() const {
              no_frontier_iterations, "must be >= 1");
   checkField(replan_remaining_s >= 0 && std::isfinite(replan_remaining_s), "LoopConfig",
              "replan_remaining_s", replan_remaining_s, "must be >= 0 s");
-  checkField(replan_period_s > 0 && std::isfinite(replan_period_s), "LoopConfig",
-             "replan_period_s", replan_period_s, "must be > 0 s");
+  checkField(replan_period_s > 0 && std::isfinite(replan_period_s), "LoopConfig", "replan_period_s",
+             replan_period_s, "must be > 0 s");
   checkField(goal_change_min_age_s >= 0 && std::isfinite(goal_change_min_age_s), "LoopConfig",
              "goal_change_min_age_s", goal_change_min_age_s, "must be >= 0 s");
   checkField(start_horizon_s >= 0 && start_horizon_s <= 2.0, "LoopConfig", "start_horizon_s",
@@ -39,8 +39,8 @@ void LoopConfig::validate() const {
   checkField(collision_check_distance_m >= 0 && std::isfinite(collision_check_distance_m),
              "LoopConfig", "collision_check_distance_m", collision_check_distance_m,
              "must be >= 0 m");
-  checkField(observe_turn_rad > 0 && observe_turn_rad <= 2 * kPi, "LoopConfig",
-             "observe_turn_rad", observe_turn_rad, "must be in (0, 2 pi]");
+  checkField(observe_turn_rad > 0 && observe_turn_rad <= 2 * kPi, "LoopConfig", "observe_turn_rad",
+             observe_turn_rad, "must be in (0, 2 pi]");
 }
 
 void PlannerConfig::validate() const {
@@ -94,7 +94,8 @@ void readPriority(ConfigNode& node, PriorityConfig& c) {
 void readPerception(ConfigNode& node, PriorityCloudFilterConfig& c) {
   node.read("voxel_leaf_m", c.voxel_leaf_m);
   std::string filter;
-  if (node.read("outlier_filter", filter)) c.outlier_filter = parseOutlierFilter(filter, node.where("outlier_filter"));
+  if (node.read("outlier_filter", filter))
+    c.outlier_filter = parseOutlierFilter(filter, node.where("outlier_filter"));
   node.read("statistical_k", c.statistical_k);
   node.read("statistical_stddev_multiplier", c.statistical_stddev_multiplier);
   node.read("radius_m", c.radius_m);
@@ -112,14 +113,17 @@ void readFrontier(ConfigNode& node, frontier::FrontierConfig& c) {
   node.read("viewpoint_max_radius_m", c.viewpoint_max_radius_m);
   node.read("viewpoint_radius_steps", c.viewpoint_radius_steps);
   double step_deg = c.viewpoint_angle_step_rad * 180.0 / kPi;
-  if (node.read("viewpoint_angle_step_deg", step_deg)) c.viewpoint_angle_step_rad = step_deg * kPi / 180.0;
+  if (node.read("viewpoint_angle_step_deg", step_deg))
+    c.viewpoint_angle_step_rad = step_deg * kPi / 180.0;
   node.read("viewpoint_clearance_m", c.viewpoint_clearance_m);
   node.read("min_coverage", c.min_coverage);
   node.read("max_viewpoints_per_cluster", c.max_viewpoints_per_cluster);
   std::string yaw_rule;
-  if (node.read("yaw_rule", yaw_rule)) c.yaw_rule = frontier::parseYawRule(yaw_rule, node.where("yaw_rule"));
+  if (node.read("yaw_rule", yaw_rule))
+    c.yaw_rule = frontier::parseYawRule(yaw_rule, node.where("yaw_rule"));
   double yaw_step_deg = c.yaw_search_step_rad * 180.0 / kPi;
-  if (node.read("yaw_search_step_deg", yaw_step_deg)) c.yaw_search_step_rad = yaw_step_deg * kPi / 180.0;
+  if (node.read("yaw_search_step_deg", yaw_step_deg))
+    c.yaw_search_step_rad = yaw_step_deg * kPi / 180.0;
   node.finish();
 }
 

@@ -13,9 +13,12 @@ namespace stem::planner {
 
 const char* toString(SearchStatus status) {
   switch (status) {
-    case SearchStatus::kSearching: return "searching";
-    case SearchStatus::kExplorationComplete: return "exploration-complete";
-    case SearchStatus::kTargetFoundStop: return "target-found-stop";
+    case SearchStatus::kSearching:
+      return "searching";
+    case SearchStatus::kExplorationComplete:
+      return "exploration-complete";
+    case SearchStatus::kTargetFoundStop:
+      return "target-found-stop";
   }
   return "?";
 }
@@ -24,7 +27,11 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
                              const AlignedBox& exploration_box, const CameraIntrinsics& camera,
                              const Transform& T_B_C, PriorityTable priority_table,
                              std::uint64_t seed)
-    : config_(config), camera_(camera), T_B_C_(T_B_C), table_(std::move(priority_table)), seed_(seed) {
+    : config_(config),
+      camera_(camera),
+      T_B_C_(T_B_C),
+      table_(std::move(priority_table)),
+      seed_(seed) {
   config_.validate();
   camera_.validate();
   if (!T_B_C_.matrix().allFinite()) fail("SearchPlanner: camera mount T_B_C is not finite");
@@ -58,11 +65,14 @@ SearchPlanner::~SearchPlanner() = default;
 namespace {
 
 void checkFrame(const SensorFrame& frame, const CameraIntrinsics& camera) {
-  if (frame.depth == nullptr || frame.labels == nullptr) fail("SensorFrame: missing depth or label image");
-  if (frame.depth->empty() || frame.labels->empty()) fail("SensorFrame: empty depth or label image");
+  if (frame.depth == nullptr || frame.labels == nullptr)
+    fail("SensorFrame: missing depth or label image");
+  if (frame.depth->empty() || frame.labels->empty())
+    fail("SensorFrame: empty depth or label image");
   if (!frame.depth->sameShape(*frame.labels)) {
     fail("SensorFrame: depth (", frame.depth->width(), " x ", frame.depth->height(),
-         ") and labels (", frame.labels->width(), " x ", frame.labels->height(), ") differ in size");
+         ") and labels (", frame.labels->width(), " x ", frame.labels->height(),
+         ") differ in size");
   }
   if (!frame.depth->sameShape(camera.width, camera.height)) {
     fail("SensorFrame: images are ", frame.depth->width(), " x ", frame.depth->height(),
@@ -92,10 +102,10 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
 
   watch.restart();
   table_.mask(*frame.labels, mask_);
-  const PriorityCloud cloud = filterPriorityCloud(
-      backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C,
-                              BackProjectionConfig::fromOccupancy(config_.map)),
-      config_.perception);
+  const PriorityCloud cloud =
+      filterPriorityCloud(backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C,
+                                                  BackProjectionConfig::fromOccupancy(config_.map)),
+                          config_.perception);
   priority_grid_->integrate(cloud, *occupancy_);
   const double fraction = targetFraction(*frame.labels, table_.targetValue());
   max_target_fraction_ = std::max(max_target_fraction_, fraction);
@@ -114,7 +124,8 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
 
   if (status_ == SearchStatus::kSearching && config_.loop.stop_on_target && target_found_time_) {
     status_ = SearchStatus::kTargetFoundStop;
-    holdPosition(motion::MotionStart{frame.t_s, frame.body.position_W, Vec3::Zero(), frame.body.yaw_rad});
+    holdPosition(
+        motion::MotionStart{frame.t_s, frame.body.position_W, Vec3::Zero(), frame.body.yaw_rad});
   }
   std::string trigger;
   if (status_ == SearchStatus::kSearching && shouldReplan(frame.t_s, trigger)) {
@@ -181,19 +192,21 @@ void SearchPlanner::adoptTrajectory(const motion::Trajectory& next, double start
   trajectory_start_s_ = start_t_s;
 }
 
-bool SearchPlanner::continuesFrom(const motion::Trajectory& next, const motion::MotionStart& start) {
+bool SearchPlanner::continuesFrom(const motion::Trajectory& next,
+                                  const motion::MotionStart& start) {
   return !next.empty() && (next.samples().front().velocity_W - start.velocity_W).norm() < 1e-6;
 }
 
 void SearchPlanner::holdPosition(const motion::MotionStart& start) {
-  motion::Trajectory hold({motion::TrajectorySample{start.t_s, start.position_W, Vec3::Zero(),
-                                                    start.yaw_rad, 0.0},
-                           motion::TrajectorySample{start.t_s + 1.0, start.position_W, Vec3::Zero(),
-                                                    start.yaw_rad, 0.0}});
+  motion::Trajectory hold(
+      {motion::TrajectorySample{start.t_s, start.position_W, Vec3::Zero(), start.yaw_rad, 0.0},
+       motion::TrajectorySample{start.t_s + 1.0, start.position_W, Vec3::Zero(), start.yaw_rad,
+                                0.0}});
   // A hold must not jump: if the vehicle is moving, brake along the current trajectory instead.
   if (!trajectory_.empty() && start.velocity_W.norm() > 1e-6) {
-    const motion::Trajectory brake = motion::planTrajectory(
-        start, {}, start.yaw_rad, config_.motion, [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); });
+    const motion::Trajectory brake =
+        motion::planTrajectory(start, {}, start.yaw_rad, config_.motion,
+                               [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); });
     if (continuesFrom(brake, start)) adoptTrajectory(brake, start.t_s);
     return;
   }
@@ -219,11 +232,13 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
 
   Stopwatch watch;
   std::vector<gain::PlannerNode> nodes;
-  for (const auto& node : gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
+  for (const auto& node :
+       gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
     if (!unreachable_.count(node.cluster)) nodes.push_back(node);
   }
   // Forget unreachable marks of clusters that no longer exist.
-  std::erase_if(unreachable_, [this](frontier::ClusterId id) { return frontiers_->find(id) == nullptr; });
+  std::erase_if(unreachable_,
+                [this](frontier::ClusterId id) { return frontiers_->find(id) == nullptr; });
   timings.gain_ms = watch.elapsedMs();
   record.clusters = static_cast<int>(frontiers_->clusters().size());
   record.nodes = static_cast<int>(nodes.size());
@@ -232,8 +247,9 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   const auto observe = [&](const char* outcome) {
     // Turn in place to observe the surroundings (from rest at the start position).
     watch.restart();
-    motion::Trajectory turn = motion::planTrajectory(
-        start, {}, wrapAngle(start.yaw_rad + config_.loop.observe_turn_rad), config_.motion, is_free);
+    motion::Trajectory turn =
+        motion::planTrajectory(start, {}, wrapAngle(start.yaw_rad + config_.loop.observe_turn_rad),
+                               config_.motion, is_free);
     // The current trajectory ends at rest: when the new one cannot continue its velocity (its
     // braking prefix is blocked), keep following the current one and decide again later.
     if (continuesFrom(turn, start)) adoptTrajectory(turn, start.t_s);
@@ -264,13 +280,16 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   problem.objective = config_.route.objective;
   std::vector<route::TravelNode> travel_nodes;
   travel_nodes.reserve(nodes.size());
-  for (const auto& node : nodes) travel_nodes.push_back({node.viewpoint, node.position_W, node.yaw_rad});
-  travel_->update(*occupancy_, Pose{start.position_W, start.yaw_rad}, travel_nodes, start.velocity_W);
+  for (const auto& node : nodes)
+    travel_nodes.push_back({node.viewpoint, node.position_W, node.yaw_rad});
+  travel_->update(*occupancy_, Pose{start.position_W, start.yaw_rad}, travel_nodes,
+                  start.velocity_W);
   problem.costs = travel_->costs();
   problem.weights.assign(nodes.size() + 1, 0.0);
   for (std::size_t i = 0; i < nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
   const route::RouteResult result =
-      solver_->solve(problem, config_.route.stop, seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
+      solver_->solve(problem, config_.route.stop,
+                     seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
   timings.route_ms = watch.elapsedMs();
 
   // Motion to the first reachable node of the tour.

@@ -1,6 +1,6 @@
 #pragma once
-// SearchPlanner: the middleware-free search loop of STEM (ARCHITECTURE.md step 6). It owns the maps,
-// the frontier structure, the semantic gain, the route solver and the local motion, and turns
+// SearchPlanner: the middleware-free search loop of STEM (ARCHITECTURE.md step 6). It owns the
+// maps, the frontier structure, the semantic gain, the route solver and the local motion, and turns
 // sensor frames into a trajectory. The same object runs in the simulator (stem::mission), in tests
 // and behind a robot middleware.
 //
@@ -47,12 +47,12 @@ namespace stem::planner {
 
 /// One RGB-D + segmentation frame. Images are borrowed for the call only.
 struct SensorFrame {
-  double t_s = 0.0;                 ///< time of the frame [s]
+  double t_s = 0.0;  ///< time of the frame [s]
   const DepthImage* depth = nullptr;
-  const LabelImage* labels = nullptr;  ///< segmentation values (label index + 1, 0 background)
+  const LabelImage* labels = nullptr;       ///< segmentation values (label index + 1, 0 background)
   Transform T_W_C = Transform::Identity();  ///< camera (optical frame) pose
-  Pose body;                        ///< body pose at the frame time
-  Vec3 velocity_W = Vec3::Zero();   ///< body velocity [m/s]
+  Pose body;                                ///< body pose at the frame time
+  Vec3 velocity_W = Vec3::Zero();           ///< body velocity [m/s]
 };
 
 enum class SearchStatus {
@@ -70,18 +70,21 @@ struct StageTimings {
   double gain_ms = 0;       ///< diffusion + viewpoint gains
   double route_ms = 0;      ///< travel-time matrix + route solver
   double motion_ms = 0;     ///< A*, shortening, trajectory, collision re-check
-  double total_ms() const { return map_ms + semantics_ms + frontier_ms + gain_ms + route_ms + motion_ms; }
+  double total_ms() const {
+    return map_ms + semantics_ms + frontier_ms + gain_ms + route_ms + motion_ms;
+  }
   double planning_ms() const { return gain_ms + route_ms + motion_ms; }
 };
 
 /// Record of one planning iteration.
 struct PlanningRecord {
   double t_s = 0.0;
-  std::string trigger;       ///< why the iteration ran (start, remaining, periodic, goal, collision, idle)
-  StageTimings timings;      ///< includes the map/frontier time of the frame that triggered it
-  int clusters = 0;          ///< frontier clusters (active + dormant)
-  int nodes = 0;             ///< planner nodes after I_min
-  std::string outcome;       ///< planned, observe, no-frontier, unreachable
+  std::string
+      trigger;  ///< why the iteration ran (start, remaining, periodic, goal, collision, idle)
+  StageTimings timings;  ///< includes the map/frontier time of the frame that triggered it
+  int clusters = 0;      ///< frontier clusters (active + dormant)
+  int nodes = 0;         ///< planner nodes after I_min
+  std::string outcome;   ///< planned, observe, no-frontier, unreachable
   frontier::ClusterId goal_cluster = frontier::kNoCluster;
 };
 
@@ -146,11 +149,11 @@ class SearchPlanner {
   std::unique_ptr<motion::GridAStar> astar_;
 
   motion::Trajectory trajectory_;
-  double trajectory_start_s_ = 0.0;      ///< when the current plan took over
+  double trajectory_start_s_ = 0.0;  ///< when the current plan took over
   frontier::ClusterId goal_cluster_ = frontier::kNoCluster;
   std::vector<gain::PlannerNode> tour_;
   std::unordered_set<frontier::ClusterId> unreachable_;
-  IndexBox pending_update_;              ///< map changes not yet given to the frontier map
+  IndexBox pending_update_;  ///< map changes not yet given to the frontier map
   int iterations_without_nodes_ = 0;
   int planning_iteration_ = 0;
   SearchStatus status_ = SearchStatus::kSearching;
@@ -158,7 +161,7 @@ class SearchPlanner {
   double max_target_fraction_ = 0.0;
   std::vector<PlanningRecord> records_;
   std::vector<StageTimings> frame_timings_;
-  PriorityMask mask_;                    ///< scratch
+  PriorityMask mask_;  ///< scratch
 };
 
 }  // namespace stem::planner

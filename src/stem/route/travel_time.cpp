@@ -43,8 +43,10 @@ void TravelTimeMatrix::clearCache() {
 }
 
 void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
-                              std::span<const TravelNode> viewpoints, const Vec3& robot_velocity_W) {
-  if (!robot.isFinite()) fail("TravelTimeMatrix::update: robot pose ", robot.toString(), " is not finite");
+                              std::span<const TravelNode> viewpoints,
+                              const Vec3& robot_velocity_W) {
+  if (!robot.isFinite())
+    fail("TravelTimeMatrix::update: robot pose ", robot.toString(), " is not finite");
   if (!robot_velocity_W.allFinite()) fail("TravelTimeMatrix::update: robot velocity is not finite");
   std::unordered_map<std::int64_t, int> new_index;
   for (std::size_t k = 0; k < viewpoints.size(); ++k) {
@@ -106,7 +108,8 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
     }
   }
   ids_.assign(sn, -1);
-  for (int i = 1; i < n; ++i) ids_[static_cast<std::size_t>(i)] = viewpoints[static_cast<std::size_t>(i - 1)].id;
+  for (int i = 1; i < n; ++i)
+    ids_[static_cast<std::size_t>(i)] = viewpoints[static_cast<std::size_t>(i - 1)].id;
   lengths_ = std::move(lengths);
   ok_ = std::move(ok);
 
@@ -127,7 +130,8 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
           t_pos += config_.direction_weight_s_per_rad * std::acos(c);
         }
       }
-      costs_(i, j) = std::max(t_pos, angleDistance(yawOf(i), yawOf(j)) / config_.max_yaw_rate_rad_s);
+      costs_(i, j) =
+          std::max(t_pos, angleDistance(yawOf(i), yawOf(j)) / config_.max_yaw_rate_rad_s);
     }
   }
 }
@@ -137,7 +141,8 @@ double TravelTimeMatrix::pathLength(int from, int to) const {
   if (from < 0 || to < 0 || from >= n || to >= n) {
     fail("TravelTimeMatrix::pathLength: node (", from, ", ", to, ") outside [0, ", n, ")");
   }
-  return lengths_[static_cast<std::size_t>(from) * static_cast<std::size_t>(n) + static_cast<std::size_t>(to)];
+  return lengths_[static_cast<std::size_t>(from) * static_cast<std::size_t>(n) +
+                  static_cast<std::size_t>(to)];
 }
 
 bool TravelTimeMatrix::reachable(int from, int to) const {
@@ -145,7 +150,8 @@ bool TravelTimeMatrix::reachable(int from, int to) const {
   if (from < 0 || to < 0 || from >= n || to >= n) {
     fail("TravelTimeMatrix::reachable: node (", from, ", ", to, ") outside [0, ", n, ")");
   }
-  return ok_[static_cast<std::size_t>(from) * static_cast<std::size_t>(n) + static_cast<std::size_t>(to)] != 0;
+  return ok_[static_cast<std::size_t>(from) * static_cast<std::size_t>(n) +
+             static_cast<std::size_t>(to)] != 0;
 }
 
 }  // namespace stem::route

@@ -1,8 +1,8 @@
 #pragma once
 // Travel-time matrix over {robot pose} + viewpoints (the paper's cost matrix, FUEL's
-// ViewNode::computeCost, fuel_spec.md 4): C_ij = max(L_ij / v_max, |yaw_i - yaw_j|_wrapped / omega_max)
-// with L_ij the path length on the occupancy grid (straight segment when free, else grid A*).
-// Node 0 is the robot; nodes 1..n are the viewpoints in the order given to update().
+// ViewNode::computeCost, fuel_spec.md 4): C_ij = max(L_ij / v_max, |yaw_i - yaw_j|_wrapped /
+// omega_max) with L_ij the path length on the occupancy grid (straight segment when free, else grid
+// A*). Node 0 is the robot; nodes 1..n are the viewpoints in the order given to update().
 //
 // Incremental: path lengths between viewpoints are cached by viewpoint id; an update computes only
 // the rows / columns of viewpoints not seen before (and the robot row, since the robot moved).
@@ -22,8 +22,8 @@
 namespace stem::route {
 
 struct TravelTimeConfig {
-  double max_speed_m_s = 0.5;         ///< v_max (paper's table), > 0
-  double max_yaw_rate_rad_s = 0.7;    ///< omega_max (paper's table), > 0
+  double max_speed_m_s = 0.5;       ///< v_max (paper's table), > 0
+  double max_yaw_rate_rad_s = 0.7;  ///< omega_max (paper's table), > 0
   /// FUEL's velocity-direction term on edges leaving the robot: + w_dir * angle(v, p_j - p_0) when
   /// |v| > 1e-3 m/s. Off by default (the paper's equation has no such term).
   bool velocity_direction_term = false;
@@ -83,9 +83,9 @@ class TravelTimeMatrix {
 
   TravelTimeConfig config_;
   motion::GridAStar astar_;
-  std::vector<std::int64_t> ids_;   ///< node ids of the last update (index 0 = robot, id -1)
-  std::vector<double> lengths_;     ///< (n + 1)^2 row-major path lengths
-  std::vector<std::uint8_t> ok_;    ///< (n + 1)^2 reachability
+  std::vector<std::int64_t> ids_;  ///< node ids of the last update (index 0 = robot, id -1)
+  std::vector<double> lengths_;    ///< (n + 1)^2 row-major path lengths
+  std::vector<std::uint8_t> ok_;   ///< (n + 1)^2 reachability
   CostMatrix costs_;
   int last_computed_ = 0;
 };

@@ -492,7 +492,22 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
 
   std::vector<int> near;         // indices of points within reach of the candidate
   std::vector<std::int8_t> ray;  // per near point: -1 not cast, 0 blocked, 1 clear
-  std::vector<double> yaws;
+  // Candidate yaws: [0] the mean bearing (per candidate), then the fixed search grid.
+  std::vector<double> yaws(1, 0.0);
+  if (config_.yaw_rule == YawRule::kCoverageSearch) {
+    const int n_yaw = static_cast<int>(std::ceil(2.0 * kPi / config_.yaw_search_step_rad - 1e-9));
+    for (int k = 0; k < n_yaw; ++k) yaws.push_back(-kPi + k * config_.yaw_search_step_rad);
+  }
+  std::vector<double> yaw_cos(yaws.size());
+  std::vector<double> yaw_sin(yaws.size());
+  for (std::size_t y = 1; y < yaws.size(); ++y) {
+    yaw_cos[y] = std::cos(yaws[y]);
+    yaw_sin[y] = std::sin(yaws[y]);
+  }
+  const int num_grid_yaws = static_cast<int>(yaws.size()) - 1;
+  const int yaw_window =
+      static_cast<int>(std::ceil(half_x / config_.yaw_search_step_rad - 1e-9)) + 2;
+  std::vector<int> counts;
 
   const int steps = config_.viewpoint_radius_steps;
   const double dr =
@@ -514,31 +529,44 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
       }
       ray.assign(near.size(), -1);
       const double mean_yaw = meanBearingYaw(q, points);
-      yaws.clear();
-      yaws.push_back(mean_yaw);
-      if (config_.yaw_rule == YawRule::kCoverageSearch) {
-        const int n_yaw =
-            static_cast<int>(std::ceil(2.0 * kPi / config_.yaw_search_step_rad - 1e-9));
-        for (int k = 0; k < n_yaw; ++k) yaws.push_back(-kPi + k * config_.yaw_search_step_rad);
-      }
-      int best = -1;
-      double best_yaw = mean_yaw;
-      for (double yaw : yaws) {
-        const double c = std::cos(yaw);
-        const double sn = std::sin(yaw);
-        int count = 0;
-        for (std::size_t k = 0; k < near.size(); ++k) {
-          const Vec3& p = points[static_cast<std::size_t>(near[k])];
-          if (!inFrustum(cam, p - q, c, sn)) continue;
+      yaws[0] = mean_yaw;
+      yaw_cos[0] = std::cos(mean_yaw);
+      yaw_sin[0] = std::sin(mean_yaw);
+      // Covered-point count per candidate yaw. A point can only be in the frustum of yaws within
+      // half_x of its bearing, so each point is tested against the grid yaws of that window only
+      // (two steps of margin each side, for the rounding of the centre and an uneven last step); the counts equal those of testing every yaw.
+      counts.assign(yaws.size(), 0);
+      for (std::size_t k = 0; k < near.size(); ++k) {
+        const Vec3& p = points[static_cast<std::size_t>(near[k])];
+        const Vec3 d = p - q;
+        auto test = [&](std::size_t y) {
+          if (!inFrustum(cam, d, yaw_cos[y], yaw_sin[y])) return;
           if (ray[k] < 0) {
             ++stats_.rays_cast;
             ray[k] = grid.isSegmentClear(q, p, RayBlocking::kInflatedOrUnknown, true) ? 1 : 0;
           }
-          count += ray[k];
+          counts[y] += ray[k];
+        };
+        test(0);
+        if (num_grid_yaws == 0) continue;
+        if (2 * yaw_window + 1 >= num_grid_yaws) {
+          for (int y = 1; y <= num_grid_yaws; ++y) test(static_cast<std::size_t>(y));
+          continue;
         }
-        if (count > best) {
-          best = count;
-          best_yaw = yaw;
+        const double bearing = std::atan2(d.y(), d.x());
+        const int centre =
+            static_cast<int>(std::lround((bearing + kPi) / config_.yaw_search_step_rad));
+        for (int o = -yaw_window; o <= yaw_window; ++o) {
+          const int g = ((centre + o) % num_grid_yaws + num_grid_yaws) % num_grid_yaws;
+          test(static_cast<std::size_t>(g) + 1);
+        }
+      }
+      int best = -1;
+      double best_yaw = mean_yaw;
+      for (std::size_t y = 0; y < yaws.size(); ++y) {
+        if (counts[y] > best) {
+          best = counts[y];
+          best_yaw = yaws[y];
         }
       }
       if (best < config_.min_coverage) continue;

@@ -28,6 +28,44 @@ std::size_t hashAddress(VoxelAddress key) {
   return static_cast<std::size_t>(x);
 }
 
+/// The 26 moves of a voxel, in the order dx, dy, dz = -1..1 (dz fastest). Cell c of the 3x3x3
+/// neighbourhood has offset ((c / 9) - 1, (c / 3) % 3 - 1, c % 3 - 1); cell 13 is the voxel itself.
+struct NeighbourMove {
+  int cell;                     ///< neighbourhood cell of the target voxel
+  double cost;                  ///< step length in voxels: 1, sqrt 2 or sqrt 3
+  std::uint32_t required_cells; ///< bits of the cells that must be traversable (target included)
+};
+struct NeighbourMoves {
+  Index3 offset[27];
+  std::vector<NeighbourMove> moves;
+};
+
+const NeighbourMoves& neighbourMoves() {
+  static const NeighbourMoves table = [] {
+    NeighbourMoves t;
+    auto cellOf = [](int dx, int dy, int dz) { return (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1); };
+    static constexpr double kStep[4] = {0.0, 1.0, kSqrt2, kSqrt3};
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          t.offset[cellOf(dx, dy, dz)] = Index3(dx, dy, dz);
+          const int moved = (dx != 0) + (dy != 0) + (dz != 0);
+          if (moved == 0) continue;
+          // Every cell of the cube spanned by the move except the start voxel.
+          std::uint32_t required = 0;
+          for (int ex = 0; ex <= (dx != 0); ++ex)
+            for (int ey = 0; ey <= (dy != 0); ++ey)
+              for (int ez = 0; ez <= (dz != 0); ++ez)
+                if (ex + ey + ez > 0) required |= 1u << cellOf(ex * dx, ey * dy, ez * dz);
+          t.moves.push_back({cellOf(dx, dy, dz), kStep[moved], required});
+        }
+      }
+    }
+    return t;
+  }();
+  return table;
+}
+
 bool heapLess(const auto& a, const auto& b) {
   // Min-heap on f; ties broken by node index (deterministic).
   return a.f > b.f || (a.f == b.f && a.node > b.node);
@@ -162,22 +200,7 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
     generation_ = 1;
   }
   const double w = config_.heuristic_weight;
-  static constexpr double kStep[4] = {0.0, 1.0, kSqrt2, kSqrt3};
-  // No corner cutting: a diagonal move needs every voxel of the cube it spans, so the straight
-  // segment between the two voxels stays in traversable voxels.
-  auto cornerFree = [&](const Index3& i, int dx, int dy, int dz) {
-    for (int ex = 0; ex <= (dx != 0); ++ex)
-      for (int ey = 0; ey <= (dy != 0); ++ey)
-        for (int ez = 0; ez <= (dz != 0); ++ez) {
-          const int k = ex + ey + ez;
-          if (k == 0 || k == (dx != 0) + (dy != 0) + (dz != 0)) continue;
-          if (!isTraversable(grid, Index3(i.x() + ex * dx, i.y() + ey * dy, i.z() + ez * dz),
-                             config_.unknown, confine)) {
-            return false;
-          }
-        }
-    return true;
-  };
+  const NeighbourMoves& moves = neighbourMoves();
   bool inserted = false;
   const std::int32_t s = findOrInsert(geom.indexToAddress(start), inserted);
   nodes_[static_cast<std::size_t>(s)].g = 0.0;
@@ -203,25 +226,27 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
     ++result.expansions;
     const double g = n.g;
     const Index3 i = geom.addressToIndex(n.address);
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int moved = (dx != 0) + (dy != 0) + (dz != 0);
-          if (moved == 0) continue;
-          const Index3 j(i.x() + dx, i.y() + dy, i.z() + dz);
-          if (!isTraversable(grid, j, config_.unknown, confine)) continue;
-          if (moved >= 2 && !cornerFree(i, dx, dy, dz)) continue;
-          const double g2 = g + kStep[moved];
-          const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
-          Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
-          if (!inserted && (nm.closed || nm.g <= g2)) continue;
-          nm.g = g2;
-          nm.parent = top.node;
-          open_.push_back(Open{g2 + w * octile(j, goal), m});
-          std::push_heap(open_.begin(), open_.end(),
-                         [](const Open& a, const Open& b) { return heapLess(a, b); });
-        }
+    // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion.
+    std::uint32_t free_cells = 0;
+    for (int c = 0; c < 27; ++c) {
+      if (c != 13 && isTraversable(grid, i + moves.offset[c], config_.unknown, confine)) {
+        free_cells |= 1u << c;
       }
+    }
+    for (const NeighbourMove& move : moves.moves) {
+      // No corner cutting: a diagonal move needs every cell of the cube it spans, so the straight
+      // segment between the two voxel centres stays in traversable voxels.
+      if ((move.required_cells & ~free_cells) != 0) continue;
+      const double g2 = g + move.cost;
+      const Index3 j = i + moves.offset[move.cell];
+      const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
+      Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
+      if (!inserted && (nm.closed || nm.g <= g2)) continue;
+      nm.g = g2;
+      nm.parent = top.node;
+      open_.push_back(Open{g2 + w * octile(j, goal), m});
+      std::push_heap(open_.begin(), open_.end(),
+                     [](const Open& a, const Open& b) { return heapLess(a, b); });
     }
   }
   if (reached < 0) {

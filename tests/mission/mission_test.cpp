@@ -77,19 +77,25 @@ TEST(Mission, SameSeedGivesBitIdenticalEpisodes) {
 
 // The target is reachable only through a 1.0 m gap in a dividing wall. STEM (F_min = 0) keeps the
 // small frontier clusters seen through the gap and finds the target. What fuel-original
-// (F_min = 100, I_min = 20) does is recorded here: it declares exploration complete with the far
-// room unexplored and never sees the target. (With a 0.7 m gap STEM fails too: the inflated gap
-// leaves no admissible viewpoint with enough visible frontier; see the issue notes.)
-TEST(Mission, NarrowGapStemFindsTargetFuelOriginalDoesNot) {
+// (F_min = 100, I_min = 20) does is recorded here: it also passes the gap and finds the target
+// (t* 40.3 s vs STEM's 43.6 s), but completes exploration later (t_f 104.8 s vs 69.2 s). Until
+// the travel-time search got its backward pocket check it declared exploration complete with the
+// far room unexplored: the forward search from the near room exhausted its budget before finding
+// the gap, so the far-room viewpoints were priced as unreachable. That was an artefact of the
+// search budget, not of F_min. (With a 0.7 m gap STEM fails too: the inflated gap leaves no
+// admissible viewpoint with enough visible frontier; see the issue notes.)
+TEST(Mission, NarrowGapStemFindsTargetAndWhatFuelOriginalDoes) {
   const MissionResult stem = runScene("narrow_gap", "stem", 150.0);
   expectSafe(stem);
   EXPECT_TRUE(stem.target_found);
+  EXPECT_TRUE(stem.exploration_complete);
   EXPECT_GT(stem.explored_fraction, 0.9);
   const MissionResult fuel = runScene("narrow_gap", "fuel-original", 150.0);
   expectSafe(fuel);
-  EXPECT_FALSE(fuel.target_found);
+  EXPECT_TRUE(fuel.target_found);
   EXPECT_TRUE(fuel.exploration_complete);
-  EXPECT_LT(fuel.explored_fraction, 0.85);
+  EXPECT_GT(fuel.explored_fraction, 0.9);
+  EXPECT_LT(stem.exploration_time_s, fuel.exploration_time_s);
 }
 
 TEST(Mission, WithoutSemanticCluesStemFallsBackToCoverage) {

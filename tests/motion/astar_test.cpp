@@ -88,9 +88,11 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
     Index3 s(1, 1, 1), t(18, 17, 8);
     grid.setState(s, VoxelState::kFree);
     grid.setState(t, VoxelState::kFree);
-    for (UnknownPolicy policy : {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic}) {
+    for (UnknownPolicy policy : {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic})
+    for (int pocket : {0, 50, 100000}) {  // off; backward search then forward; backward only
       AStarConfig c = config;
       c.unknown = policy;
+      c.goal_pocket_expansions = pocket;
       GridAStar search(c);
       const PathResult r = search.search(grid, centre(grid, s), centre(grid, t));
       const double ref = dijkstra(grid, s, t, policy);
@@ -116,6 +118,44 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
   EXPECT_GT(with_path, 20);
   EXPECT_GT(without, 3);
   (void)astar;
+}
+
+TEST(GridAStar, GoalInAClosedPocketFailsFast) {
+  // Optimistic 2 x 2 x 1 m map, the goal walled into a 3 x 3 x 3 voxel pocket.
+  OccupancyGrid grid = freeGrid();
+  const Index3 g(15, 15, 5);
+  for (int dx = -2; dx <= 2; ++dx)
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dz = -2; dz <= 2; ++dz)
+        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) == 2)
+          grid.setState(Index3(g.x() + dx, g.y() + dy, g.z() + dz), VoxelState::kOccupied);
+  const Vec3 a = centre(grid, Index3(2, 2, 5));
+  AStarConfig config;
+  config.unknown = UnknownPolicy::kOptimistic;
+  config.max_expansions = 3000;
+  const PathResult forward = GridAStar(config).search(grid, a, centre(grid, g));
+  EXPECT_EQ(forward.status, PathStatus::kBudgetExhausted);
+  EXPECT_EQ(forward.expansions, 3000);
+  config.goal_pocket_expansions = 100;
+  const PathResult checked = GridAStar(config).search(grid, a, centre(grid, g));
+  EXPECT_EQ(checked.status, PathStatus::kNoPath);
+  EXPECT_EQ(checked.expansions, 27);  // the pocket's cells, each expanded once
+  // Outside the pocket the backward search answers nearby goals and hands far ones forward.
+  const Vec3 near = centre(grid, Index3(4, 2, 5));
+  grid.setState(Index3(3, 1, 4), VoxelState::kOccupied);
+  for (int y = 0; y < 20; ++y) grid.setState(Index3(3, y, 5), VoxelState::kOccupied);
+  AStarConfig plain = config;
+  plain.goal_pocket_expansions = 0;
+  const PathResult a_plain = GridAStar(plain).search(grid, a, near);
+  const PathResult a_checked = GridAStar(config).search(grid, a, near);
+  ASSERT_TRUE(a_plain.ok());
+  ASSERT_TRUE(a_checked.ok());
+  EXPECT_NEAR(a_checked.lattice_cost_m, a_plain.lattice_cost_m, 1e-12);
+  EXPECT_EQ(a_checked.path_W.front(), a);
+  EXPECT_EQ(a_checked.path_W.back(), near);
+  AStarConfig negative;
+  negative.goal_pocket_expansions = -1;
+  EXPECT_THROW(GridAStar{negative}, Error);
 }
 
 TEST(GridAStar, UnknownBlockedVersusOptimistic) {

@@ -460,6 +460,7 @@ bool FrontierMap::isAdmissibleViewpoint(const OccupancyGrid& grid, const Vec3& p
   if (grid.state(position_W) != VoxelState::kFree) return false;
   if (grid.isInflatedOccupied(position_W)) return false;
   const Index3 c = geometry_.positionToIndex(position_W);
+  if (!grid.clearOfMapBorder(c)) return false;
   const int n =
       static_cast<int>(std::floor(config_.viewpoint_clearance_m / geometry_.resolution() + 1e-9));
   for (int dx = -n; dx <= n; ++dx) {

@@ -110,6 +110,7 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
   l_max_ = config_.logOddsMax();
   l_occ_ = config_.logOddsOccupied();
   inflation_voxels_ = config_.inflationVoxels();
+  border_clear_index_box_ = IndexBox{Index3::Zero(), geometry_.dims()}.inflated(-inflation_voxels_);
 
   const auto n = static_cast<std::size_t>(geometry_.numVoxels());
   log_odds_.assign(n, kUnknownLogOdds);

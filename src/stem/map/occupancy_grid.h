@@ -121,6 +121,10 @@ class OccupancyGrid {
   const AlignedBox& explorationBox() const { return exploration_box_; }
   const IndexBox& explorationIndexBox() const { return exploration_index_box_; }
   bool inExplorationBox(const Index3& i) const { return exploration_index_box_.contains(i); }
+  /// True when voxel i lies in the map and more than inflationVoxels() from its border. Space
+  /// beyond the map is never observed, so a vehicle of the inflation radius keeps this far from it
+  /// (as from an obstacle it cannot see).
+  bool clearOfMapBorder(const Index3& i) const { return border_clear_index_box_.contains(i); }
 
   /// Integrates one depth image taken at camera pose T_W_C (C optical frame) and returns the update
   /// box: the index box of every voxel touched in this frame (possibly empty). Voxels whose
@@ -218,6 +222,7 @@ class OccupancyGrid {
   GridGeometry geometry_;
   AlignedBox exploration_box_;
   IndexBox exploration_index_box_;
+  IndexBox border_clear_index_box_;
   float l_hit_ = 0, l_miss_ = 0, l_min_ = 0, l_max_ = 0, l_occ_ = 0;
   int inflation_voxels_ = 0;
 

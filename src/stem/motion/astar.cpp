@@ -99,14 +99,15 @@ void AStarConfig::validate() const {
   checkField(std::isfinite(heuristic_weight) && heuristic_weight >= 1.0, "AStarConfig",
              "heuristic_weight", heuristic_weight, "must be finite and >= 1");
   checkField(max_expansions >= 1, "AStarConfig", "max_expansions", max_expansions, "must be >= 1");
+  checkField(goal_pocket_expansions >= 0, "AStarConfig", "goal_pocket_expansions",
+             goal_pocket_expansions, "must be >= 0 (0 = off)");
 }
 
 bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
                    bool confine_to_exploration_box) {
-  const GridGeometry& g = grid.geometry();
-  if (!g.contains(i)) return false;
+  if (!grid.clearOfMapBorder(i)) return false;
   if (confine_to_exploration_box && !grid.inExplorationBox(i)) return false;
-  const VoxelAddress a = g.indexToAddress(i);
+  const VoxelAddress a = grid.geometry().indexToAddress(i);
   if (grid.isInflatedOccupiedAt(a)) return false;
   const VoxelState s = grid.stateAt(a);
   if (s == VoxelState::kOccupied) return false;
@@ -191,6 +192,29 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
     return result;
   }
 
+  if (config_.goal_pocket_expansions > 0) {
+    // Search backwards from the goal with a small budget: a goal inside a small closed pocket is
+    // proven unreachable without flooding the (large) component of the start; a goal close to
+    // the start is answered directly (moves are symmetric, so the reversed path is valid).
+    PathResult back = searchLattice(grid, goal_W, start_W, config_.goal_pocket_expansions);
+    if (back.status != PathStatus::kBudgetExhausted) {
+      std::reverse(back.path_W.begin(), back.path_W.end());
+      return back;
+    }
+    PathResult forward = searchLattice(grid, start_W, goal_W, config_.max_expansions);
+    forward.expansions += back.expansions;
+    return forward;
+  }
+  return searchLattice(grid, start_W, goal_W, config_.max_expansions);
+}
+
+PathResult GridAStar::searchLattice(const OccupancyGrid& grid, const Vec3& start_W,
+                                    const Vec3& goal_W, std::int64_t max_expansions) {
+  PathResult result;
+  const GridGeometry& geom = grid.geometry();
+  const bool confine = config_.confine_to_exploration_box;
+  const Index3 start = geom.positionToIndex(start_W);
+  const Index3 goal = geom.positionToIndex(goal_W);
   // Fresh search: invalidate the table by bumping the generation.
   nodes_.clear();
   open_.clear();
@@ -219,7 +243,7 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
       reached = top.node;
       break;
     }
-    if (result.expansions >= config_.max_expansions) {
+    if (result.expansions >= max_expansions) {
       result.status = PathStatus::kBudgetExhausted;
       return result;
     }

@@ -39,6 +39,11 @@ struct AStarConfig {
   bool confine_to_exploration_box = true;
   /// Return the straight segment when it is free under the same rules, without searching.
   bool straight_line_shortcut = true;
+  /// When > 0, first search backwards from the goal with this many expansions: a goal in a small
+  /// closed pocket (e.g. a free cell walled in by inflation) is then reported kNoPath after a few
+  /// expansions instead of exhausting max_expansions, and a goal near the start is answered by the
+  /// reversed path. Only when that budget runs out does the forward search run. 0 = off.
+  std::int64_t goal_pocket_expansions = 0;
 
   /// Throws stem::Error naming AStarConfig.<field>.
   void validate() const;
@@ -66,8 +71,9 @@ struct PathResult {
   bool ok() const { return status == PathStatus::kSuccess; }
 };
 
-/// True when voxel i can be occupied by the vehicle: inside the map (and the exploration box when
-/// confined), not inflated-occupied, and known free unless unknown is optimistic.
+/// True when voxel i can be occupied by the vehicle: inside the map and clear of its border by the
+/// inflation (OccupancyGrid::clearOfMapBorder), inside the exploration box when confined, not
+/// inflated-occupied, and known free unless unknown is optimistic.
 bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
                    bool confine_to_exploration_box);
 /// True when every voxel the segment crosses is traversable (Amanatides-Woo traversal).
@@ -100,6 +106,9 @@ class GridAStar {
     double f;
     std::int32_t node;
   };
+  /// A* over the lattice from start_W to goal_W (both checked traversable by search()).
+  PathResult searchLattice(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
+                           std::int64_t max_expansions);
   std::int32_t findOrInsert(VoxelAddress key, bool& inserted);
   void rehash(std::size_t capacity);
 

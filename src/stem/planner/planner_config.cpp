@@ -21,6 +21,8 @@ void PathSearchConfig::validate() const {
              "must be >= 100");
   checkField(travel_time_max_expansions >= 100, "PathSearchConfig", "travel_time_max_expansions",
              travel_time_max_expansions, "must be >= 100");
+  checkField(pocket_check_expansions >= 0, "PathSearchConfig", "pocket_check_expansions",
+             pocket_check_expansions, "must be >= 0 (0 = off)");
 }
 
 void LoopConfig::validate() const {
@@ -158,6 +160,7 @@ void readPath(ConfigNode& node, PathSearchConfig& c) {
   node.read("max_plan_length_m", c.max_plan_length_m);
   node.read("max_expansions", c.max_expansions);
   node.read("travel_time_max_expansions", c.travel_time_max_expansions);
+  node.read("pocket_check_expansions", c.pocket_check_expansions);
   node.read("optimistic_costs", c.optimistic_costs);
   node.finish();
 }

@@ -52,6 +52,9 @@ struct PathSearchConfig {
   /// Expansion budget of one travel-time A* search; a pair beyond it counts as unreachable
   /// (1000 m), as FUEL's 1 ms budget does. Bounds the route stage in large maps.
   int travel_time_max_expansions = 10000;
+  /// Both searches first search backwards from the goal with this budget, so a goal walled in a
+  /// small pocket fails fast instead of exhausting the budget (motion::AStarConfig); 0 = off.
+  int pocket_check_expansions = 1000;
   /// Travel-time estimates treat unknown space as free (FUEL's optimistic cost search).
   bool optimistic_costs = true;
   void validate() const;

@@ -53,10 +53,12 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   travel.astar.unknown = config_.path.optimistic_costs ? motion::UnknownPolicy::kOptimistic
                                                        : motion::UnknownPolicy::kBlocked;
   travel.astar.max_expansions = config_.path.travel_time_max_expansions;
+  travel.astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
   travel_ = std::make_unique<route::TravelTimeMatrix>(travel);
   motion::AStarConfig astar;
   astar.unknown = motion::UnknownPolicy::kBlocked;
   astar.max_expansions = config_.path.max_expansions;
+  astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
   astar_ = std::make_unique<motion::GridAStar>(astar);
 }
 

@@ -104,6 +104,55 @@ TEST(TravelTimeMatrix, IncrementalRowsAndColumnsEqualFullRecomputation) {
   EXPECT_EQ(incremental.lastComputedPaths(), n);  // nothing new: robot row only
 }
 
+TEST(TravelTimeMatrix, FailedSearchesAreRememberedNearWhereTheyRan) {
+  const OccupancyGrid grid = wallGrid();
+  TravelTimeConfig config;
+  config.astar.max_expansions = 50;  // far too few for the detour around the wall
+  config.astar.goal_pocket_expansions = 0;
+  TravelTimeMatrix m(config);
+  const std::vector<TravelNode> behind_wall{{1, Vec3(3.5, 0.5, 0.5), 0.0}};
+  m.update(grid, Pose{Vec3(0.5, 0.5, 0.5), 0.0}, behind_wall);
+  EXPECT_EQ(m.lastComputedPaths(), 1);
+  EXPECT_FALSE(m.reachable(0, 1));
+  m.update(grid, Pose{Vec3(0.5, 1.2, 0.5), 0.0}, behind_wall);  // moved 0.7 m: not searched
+  EXPECT_EQ(m.lastComputedPaths(), 0);
+  EXPECT_FALSE(m.reachable(0, 1));
+  EXPECT_EQ(m.pathLength(0, 1), config.unreachable_length_m);
+  m.update(grid, Pose{Vec3(0.5, 1.6, 0.5), 0.0}, behind_wall);  // 1.1 m from the failure
+  EXPECT_EQ(m.lastComputedPaths(), 1);
+  // Pairs: a new viewpoint near one that failed to reach viewpoint 1 is not searched against it.
+  m.clearCache();
+  const Pose near_wall{Vec3(3.5, 1.0, 0.5), 0.0};  // behind the wall, next to viewpoint 1
+  std::vector<TravelNode> pair{behind_wall[0], {2, Vec3(0.5, 0.5, 0.5), 0.0}};
+  m.update(grid, near_wall, pair);
+  // Robot row: 1 reached, 2 fails. Pair (1, 2): viewpoint 1 lies 0.5 m from where the search to
+  // 2 failed, so it is priced unreachable without a search.
+  EXPECT_EQ(m.lastComputedPaths(), 2);
+  EXPECT_FALSE(m.reachable(0, 2));
+  EXPECT_FALSE(m.reachable(1, 2));
+  pair.push_back({3, Vec3(0.5, 0.9, 0.5), 0.0});  // 0.4 m from viewpoint 2
+  m.update(grid, near_wall, pair);
+  // Robot row: 1 and 3 searched (3 fails), 2 remembered; pairs: (1, 2) cached, (1, 3) remembered
+  // (viewpoint 1 is near the robot's failed search to 3), (2, 3) searched.
+  EXPECT_EQ(m.lastComputedPaths(), 3);
+  EXPECT_FALSE(m.reachable(1, 3));
+  EXPECT_TRUE(m.reachable(2, 3));
+  // A blocked start (inside the wall's inflation) is not remembered as a failure of the viewpoint.
+  m.clearCache();
+  m.update(grid, Pose{Vec3(1.95, 0.5, 0.5), 0.0}, behind_wall);
+  EXPECT_EQ(m.lastComputedPaths(), 1);
+  m.update(grid, Pose{Vec3(1.5, 0.5, 0.5), 0.0}, behind_wall);
+  EXPECT_EQ(m.lastComputedPaths(), 1);
+  // retry_unreachable_after_m = 0 searches on every update; a negative value is rejected.
+  config.retry_unreachable_after_m = 0.0;
+  TravelTimeMatrix always(config);
+  always.update(grid, Pose{Vec3(0.5, 0.5, 0.5), 0.0}, behind_wall);
+  always.update(grid, Pose{Vec3(0.5, 0.5, 0.5), 0.0}, behind_wall);
+  EXPECT_EQ(always.lastComputedPaths(), 1);
+  config.retry_unreachable_after_m = -1.0;
+  EXPECT_THROW(TravelTimeMatrix{config}, Error);
+}
+
 TEST(TravelTimeMatrix, VelocityTermUnreachableAndBadInput) {
   OccupancyGrid grid = wallGrid();
   TravelTimeConfig config;

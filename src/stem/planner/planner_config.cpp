@@ -21,6 +21,9 @@ void PathSearchConfig::validate() const {
              "must be >= 100");
   checkField(travel_time_max_expansions >= 100, "PathSearchConfig", "travel_time_max_expansions",
              travel_time_max_expansions, "must be >= 100");
+  checkField(std::isfinite(travel_time_retry_after_m) && travel_time_retry_after_m >= 0,
+             "PathSearchConfig", "travel_time_retry_after_m", travel_time_retry_after_m,
+             "must be finite and >= 0 m");
   checkField(pocket_check_expansions >= 0, "PathSearchConfig", "pocket_check_expansions",
              pocket_check_expansions, "must be >= 0 (0 = off)");
 }
@@ -161,6 +164,7 @@ void readPath(ConfigNode& node, PathSearchConfig& c) {
   node.read("max_expansions", c.max_expansions);
   node.read("travel_time_max_expansions", c.travel_time_max_expansions);
   node.read("pocket_check_expansions", c.pocket_check_expansions);
+  node.read("travel_time_retry_after_m", c.travel_time_retry_after_m);
   node.read("optimistic_costs", c.optimistic_costs);
   node.finish();
 }

@@ -54,6 +54,7 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
                                                        : motion::UnknownPolicy::kBlocked;
   travel.astar.max_expansions = config_.path.travel_time_max_expansions;
   travel.astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
+  travel.retry_unreachable_after_m = config_.path.travel_time_retry_after_m;
   travel_ = std::make_unique<route::TravelTimeMatrix>(travel);
   motion::AStarConfig astar;
   astar.unknown = motion::UnknownPolicy::kBlocked;

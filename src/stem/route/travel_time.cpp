@@ -17,6 +17,9 @@ void TravelTimeConfig::validate() const {
              "direction_weight_s_per_rad", direction_weight_s_per_rad, "must be finite and >= 0");
   checkField(std::isfinite(unreachable_length_m) && unreachable_length_m > 0, kOwner,
              "unreachable_length_m", unreachable_length_m, "must be finite and > 0 m");
+  checkField(std::isfinite(retry_unreachable_after_m) && retry_unreachable_after_m >= 0, kOwner,
+             "retry_unreachable_after_m", retry_unreachable_after_m,
+             "must be finite and >= 0 m (0 = search every update)");
   astar.validate();
 }
 
@@ -29,15 +32,50 @@ double TravelTimeMatrix::travelTime(double length_m, double yaw_from_rad, double
 }
 
 double TravelTimeMatrix::computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b,
-                                       bool& ok) {
+                                       bool& ok, motion::PathStatus* status) {
   ++last_computed_;
   const motion::PathResult r = astar_.search(grid, a, b);
   ok = r.ok();
+  if (status != nullptr) *status = r.status;
   return ok ? r.length_m : config_.unreachable_length_m;
+}
+
+bool TravelTimeMatrix::failedNear(std::int64_t id, const Vec3& p_W) const {
+  auto it = failures_.find(id);
+  if (it == failures_.end()) return false;
+  return std::any_of(it->second.begin(), it->second.end(), [&](const Vec3& q) {
+    return (q - p_W).norm() < config_.retry_unreachable_after_m;
+  });
+}
+
+void TravelTimeMatrix::rememberFailure(std::int64_t id, const Vec3& p_W) {
+  constexpr std::size_t kMaxFailuresPerViewpoint = 16;
+  std::vector<Vec3>& list = failures_[id];
+  if (list.size() == kMaxFailuresPerViewpoint) list.erase(list.begin());  // forget the oldest
+  list.push_back(p_W);
+}
+
+double TravelTimeMatrix::lengthOrRememberedFailure(const OccupancyGrid& grid, const Vec3& from_W,
+                                                   std::int64_t from_id, const TravelNode& to,
+                                                   bool& ok) {
+  if (config_.retry_unreachable_after_m > 0 &&
+      (failedNear(to.id, from_W) || (from_id >= 0 && failedNear(from_id, to.position_W)))) {
+    ok = false;
+    return config_.unreachable_length_m;
+  }
+  motion::PathStatus status = motion::PathStatus::kSuccess;
+  const double l = computeLength(grid, from_W, to.position_W, ok, &status);
+  // Only failures of the search itself are remembered: a blocked start says nothing about `to`.
+  if (status == motion::PathStatus::kBudgetExhausted || status == motion::PathStatus::kNoPath) {
+    rememberFailure(to.id, from_W);
+    if (from_id >= 0) rememberFailure(from_id, to.position_W);
+  }
+  return l;
 }
 
 void TravelTimeMatrix::clearCache() {
   ids_.clear();
+  failures_.clear();
   lengths_.clear();
   ok_.clear();
 }
@@ -72,11 +110,12 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
     if (it != old_index.end()) old_of[static_cast<std::size_t>(i)] = it->second;
   }
   last_computed_ = 0;
-  // Robot row (and mirrored column), always recomputed.
+  // Robot row (and mirrored column), always recomputed (except remembered failures).
+  std::erase_if(failures_, [&](const auto& entry) { return !new_index.contains(entry.first); });
   for (int j = 1; j < n; ++j) {
     bool reached = false;
-    const double l = computeLength(grid, robot.position_W,
-                                   viewpoints[static_cast<std::size_t>(j - 1)].position_W, reached);
+    const double l = lengthOrRememberedFailure(
+        grid, robot.position_W, -1, viewpoints[static_cast<std::size_t>(j - 1)], reached);
     lengths[static_cast<std::size_t>(j)] = lengths[sn * static_cast<std::size_t>(j)] = l;
     ok[static_cast<std::size_t>(j)] = ok[sn * static_cast<std::size_t>(j)] = reached;
   }
@@ -97,8 +136,8 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
         const TravelNode& a = viewpoints[static_cast<std::size_t>(i - 1)];
         const TravelNode& b = viewpoints[static_cast<std::size_t>(j - 1)];
         bool r = false;
-        l = a.id < b.id ? computeLength(grid, a.position_W, b.position_W, r)
-                        : computeLength(grid, b.position_W, a.position_W, r);
+        l = a.id < b.id ? lengthOrRememberedFailure(grid, a.position_W, a.id, b, r)
+                        : lengthOrRememberedFailure(grid, b.position_W, b.id, a, r);
         reached = r;
       }
       const std::size_t ij = static_cast<std::size_t>(i) * sn + static_cast<std::size_t>(j);

@@ -30,6 +30,12 @@ struct TravelTimeConfig {
   double direction_weight_s_per_rad = 1.5;  ///< w_dir, >= 0
   /// Length assigned to pairs without a path (FUEL: 1000 m), > 0.
   double unreachable_length_m = 1000.0;
+  /// A search between a viewpoint and a point p that failed (no path within the budget) is not
+  /// repeated for the same viewpoint and any point within this distance of p [m]: the pair is
+  /// priced unreachable directly. >= 0 (0 = always search). Bounds the cost of viewpoints beyond
+  /// the search budget, which would otherwise exhaust it for the robot on every planning
+  /// iteration and for every newly sampled viewpoint.
+  double retry_unreachable_after_m = 1.0;
   /// Path search for lengths: unknown space optimistic, as FUEL's tour costs; weighted A*
   /// (heuristic weight 2: lengths at most 2x the lattice optimum, in practice within a few percent;
   /// bench_frontier: 16x faster than weight 1 in the earthquake scene). FUEL uses weight 10000.
@@ -79,10 +85,20 @@ class TravelTimeMatrix {
   int lastComputedPaths() const { return last_computed_; }
 
  private:
-  double computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b, bool& ok);
+  double computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b, bool& ok,
+                       motion::PathStatus* status = nullptr);
 
   TravelTimeConfig config_;
   motion::GridAStar astar_;
+  /// Length between a (robot or viewpoint) position and viewpoint `to`, skipping the search
+  /// when a failure of `to` from near `from_W` is remembered; `from_id` < 0 for the robot.
+  double lengthOrRememberedFailure(const OccupancyGrid& grid, const Vec3& from_W,
+                                   std::int64_t from_id, const TravelNode& to, bool& ok);
+  bool failedNear(std::int64_t id, const Vec3& p_W) const;
+  void rememberFailure(std::int64_t id, const Vec3& p_W);
+
+  /// Viewpoint id -> positions from which a search to or from it failed (at most a few each).
+  std::unordered_map<std::int64_t, std::vector<Vec3>> failures_;
   std::vector<std::int64_t> ids_;  ///< node ids of the last update (index 0 = robot, id -1)
   std::vector<double> lengths_;    ///< (n + 1)^2 row-major path lengths
   std::vector<std::uint8_t> ok_;   ///< (n + 1)^2 reachability

@@ -627,6 +627,18 @@ void FrontierMap::resampleViewpoints(const OccupancyGrid& grid, std::span<const 
   std::sort(removed_.begin(), removed_.end());
 }
 
+bool FrontierMap::isInvalidated(const OccupancyGrid& grid, ClusterId id,
+                                const IndexBox& update_box) const {
+  const FrontierCluster* k = find(id);
+  if (k == nullptr) return true;
+  if (k->index_box.intersected(update_box).empty()) return false;
+  for (VoxelAddress a : k->voxels) {
+    const Index3 i = geometry_.addressToIndex(a);
+    if (update_box.contains(i) && !frontierAt(grid, a, i)) return true;
+  }
+  return false;
+}
+
 const FrontierCluster* FrontierMap::find(ClusterId id) const {
   auto it = std::lower_bound(clusters_.begin(), clusters_.end(), id,
                              [](const FrontierCluster& k, ClusterId x) { return k.id < x; });

@@ -189,6 +189,10 @@ class FrontierMap {
   const std::vector<FrontierCluster>& clusters() const { return clusters_; }
   /// Cluster by id, nullptr when it does not exist (any more).
   const FrontierCluster* find(ClusterId id) const;
+  /// True when cluster `id` does not exist, or when the map changed since the last update so that
+  /// one of its voxels inside `update_box` is no longer a frontier voxel (the next update() will
+  /// remove it). Cheap: reads only that cluster's voxels (FUEL's "frontier covered" test).
+  bool isInvalidated(const OccupancyGrid& grid, ClusterId id, const IndexBox& update_box) const;
   /// Clusters created / removed by the last update (or resampleViewpoints), ascending ids.
   const std::vector<ClusterId>& addedClusters() const { return added_; }
   const std::vector<ClusterId>& removedClusters() const { return removed_; }

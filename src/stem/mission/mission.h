@@ -111,7 +111,7 @@ struct MissionResult {
   int frames = 0;
   int planning_iterations = 0;
   double wall_time_s = 0.0;
-  LatencySummary planning;   ///< per planning iteration (gain + route + motion)
+  LatencySummary planning;   ///< per planning iteration (frontier update + gain + route + motion)
   LatencySummary iteration;  ///< per planning iteration including that frame's map/frontier update
   std::vector<std::pair<std::string, LatencySummary>>
       stages;  ///< per stage, over planning iterations

@@ -117,13 +117,9 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
   }
   timings.semantics_ms = watch.elapsedMs();
 
-  watch.restart();
+  // The frontier structure is updated at the start of each planning iteration, as FUEL's
+  // searchFrontiers (fuel_spec.md 2.3); between iterations the map changes accumulate here.
   pending_update_ = pending_update_.merged(update);
-  if (!pending_update_.empty()) {
-    frontiers_->update(*occupancy_, pending_update_);
-    pending_update_ = IndexBox{};
-  }
-  timings.frontier_ms = watch.elapsedMs();
 
   if (status_ == SearchStatus::kSearching && config_.loop.stop_on_target && target_found_time_) {
     status_ = SearchStatus::kTargetFoundStop;
@@ -135,6 +131,15 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
     plan(frame.t_s, frame.body, frame.velocity_W, trigger, timings);
   }
   frame_timings_.push_back(timings);
+}
+
+void SearchPlanner::updateFrontiers(StageTimings& timings) {
+  Stopwatch watch;
+  if (!pending_update_.empty()) {
+    frontiers_->update(*occupancy_, pending_update_);
+    pending_update_ = IndexBox{};
+  }
+  timings.frontier_ms = watch.elapsedMs();
 }
 
 bool SearchPlanner::shouldReplan(double t_s, std::string& trigger) const {
@@ -149,7 +154,7 @@ bool SearchPlanner::shouldReplan(double t_s, std::string& trigger) const {
   } else if (age > loop.replan_period_s) {
     trigger = "periodic";
   } else if (goal_cluster_ != frontier::kNoCluster && age > loop.goal_change_min_age_s &&
-             frontiers_->find(goal_cluster_) == nullptr) {
+             frontiers_->isInvalidated(*occupancy_, goal_cluster_, pending_update_)) {
     trigger = "goal";
   } else if (trajectoryCollides(t_s)) {
     trigger = "collision";
@@ -222,6 +227,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   PlanningRecord record;
   record.t_s = t_s;
   record.trigger = std::move(trigger);
+  updateFrontiers(timings);
 
   // Start state: the current trajectory a short horizon ahead, or the vehicle itself.
   motion::MotionStart start;

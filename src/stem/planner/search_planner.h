@@ -66,14 +66,14 @@ const char* toString(SearchStatus status);
 struct StageTimings {
   double map_ms = 0;        ///< occupancy integration
   double semantics_ms = 0;  ///< priority mask, 4D cloud, filters, priority grid
-  double frontier_ms = 0;   ///< frontier update
+  double frontier_ms = 0;   ///< frontier update (planning iterations only, as FUEL)
   double gain_ms = 0;       ///< diffusion + viewpoint gains
   double route_ms = 0;      ///< travel-time matrix + route solver
   double motion_ms = 0;     ///< A*, shortening, trajectory, collision re-check
   double total_ms() const {
     return map_ms + semantics_ms + frontier_ms + gain_ms + route_ms + motion_ms;
   }
-  double planning_ms() const { return gain_ms + route_ms + motion_ms; }
+  double planning_ms() const { return frontier_ms + gain_ms + route_ms + motion_ms; }
 };
 
 /// Record of one planning iteration.
@@ -120,12 +120,15 @@ class SearchPlanner {
   const PlannerConfig& config() const { return config_; }
   const OccupancyGrid& occupancy() const { return *occupancy_; }
   const PriorityGrid& priorities() const { return *priority_grid_; }
+  /// Frontier clusters as of the last planning iteration (map changes since then are pending).
   const frontier::FrontierMap& frontiers() const { return *frontiers_; }
   const gain::SemanticGain& gain() const { return *gain_; }
   const PriorityTable& priorityTable() const { return table_; }
 
  private:
   bool shouldReplan(double t_s, std::string& trigger) const;
+  /// Gives the pending map changes to the frontier map (start of a planning iteration).
+  void updateFrontiers(StageTimings& timings);
   void plan(double t_s, const Pose& body, const Vec3& velocity_W, std::string trigger,
             StageTimings& timings);
   bool trajectoryCollides(double t_s) const;

@@ -65,6 +65,9 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, s] : r.stages) stages[name] = latencyJson(s);
   j["stage_ms"] = stages;
+  nlohmann::json seen = nlohmann::json::object();
+  for (const auto& [label, t] : r.first_seen_s) seen[label] = t;
+  j["first_seen_s"] = seen;
   j["wall_time_s"] = r.wall_time_s;
   j["real_time_factor"] = r.wall_time_s > 0 ? r.exploration_time_s / r.wall_time_s : 0.0;
   j["start"] = {r.start.position_W.x(), r.start.position_W.y(), r.start.position_W.z(),

@@ -317,6 +317,49 @@ rules:
   unsetenv("GAZEBO_MODEL_PATH");
 }
 
+TEST_F(Loaders, SdfPosesRelativeToOtherFrames) {
+  const std::string world = write("relative.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.8">
+  <world name="relative">
+    <frame name="corner"><pose>10 0 0 0 0 0</pose></frame>
+    <model name="rack">
+      <static>true</static>
+      <pose relative_to="corner">0 2 0 0 0 1.5707963267948966</pose>
+      <link name="base"><pose>1 0 0 0 0 0</pose>
+        <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual>
+      </link>
+      <link name="shelf"><pose relative_to="base">0 0 1 0 0 0</pose>
+        <visual name="v"><pose relative_to="base">0.5 0 0 0 0 0</pose>
+          <geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual>
+      </link>
+    </model>
+  </world>
+</sdf>)");
+  const Scene s = loadSdf(world, SceneLoadOptions{});
+  auto centre = [&](const std::string& name) {
+    const ObjectId id = s.findObject(name);
+    EXPECT_NE(id, kNoObject) << name;
+    Vec3 sum = Vec3::Zero();
+    int n = 0;
+    for (std::size_t i = 0; i < s.numTriangles(); ++i) {
+      if (s.tags()[i].object != id) continue;
+      for (int k = 0; k < 3; ++k, ++n) sum += s.corner(i, k);
+    }
+    return Vec3(sum / std::max(n, 1));
+  };
+  // rack = corner (10, 0, 0) * (0, 2, 0, yaw 90 deg); base 1 m along the rack's x = world +y.
+  EXPECT_LT((centre("rack::base") - Vec3(10, 3, 0)).norm(), 1e-6);
+  // shelf 1 m above base; its visual 0.5 m along base's x (world +y) at the base's height.
+  EXPECT_LT((centre("rack::shelf") - Vec3(10, 3.5, 0)).norm(), 1e-6);
+  // An unknown frame is an error naming the file and the element.
+  const std::string bad = write("bad_relative.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.8"><world name="w"><model name="m"><static>true</static>
+  <link name="l"><pose relative_to="nowhere">0 0 0 0 0 0</pose>
+    <visual name="v"><geometry><box><size>1 1 1</size></box></geometry></visual></link>
+</model></world></sdf>)");
+  expectError([&] { loadSdf(bad, SceneLoadOptions{}); }, {"bad_relative.sdf"});
+}
+
 TEST_F(Loaders, SdfErrors) {
   expectError([&] { loadSdf((dir_ / "none.sdf").string()); }, {"none.sdf", "not found"});
   expectError(

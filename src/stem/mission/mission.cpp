@@ -148,6 +148,8 @@ const MissionResult& Mission::run() {
   const double box_volume = scene_.exploration_box.size().prod();
   std::size_t last_records = 0;
   bool sent_any = false;
+  const double clue_range_m = planner_->config().map.max_ray_length_m;
+  std::vector<double> first_seen(scene_.labels().size() + 1, -1.0);  // by segmentation value
 
   const sim::PlannerCallback callback = [&](const sim::Observation& observation) {
     planner::SensorFrame sensor;
@@ -158,6 +160,14 @@ const MissionResult& Mission::run() {
     sensor.body = observation.pose;
     sensor.velocity_W = observation.state.velocity_W;
     planner_->processFrame(sensor);
+    const LabelImage& labels = observation.frame->labels;
+    const DepthImage& depth = observation.frame->depth;
+    for (std::size_t k = 0; k < labels.size(); ++k) {
+      const std::uint16_t value = labels.data()[k];
+      if (value == kBackground || value >= first_seen.size() || first_seen[value] >= 0) continue;
+      const float d = depth.data()[k];
+      if (d > 0 && d <= clue_range_m) first_seen[value] = observation.t_s;
+    }
     result_.trajectory.push_back({observation.t_s, observation.state.position_W,
                                   observation.state.yaw_rad, observation.state.velocity_W});
     const double known = planner_->occupancy().knownVolumeM3();
@@ -186,6 +196,10 @@ const MissionResult& Mission::run() {
   const sim::EpisodeMetrics metrics =
       episode_->run(callback, [this](double) { return planner_->occupancy().knownVolumeM3(); });
 
+  for (std::size_t value = 1; value < first_seen.size(); ++value) {
+    if (first_seen[value] >= 0)
+      result_.first_seen_s.emplace_back(scene_.labels().name(value - 1), first_seen[value]);
+  }
   result_.frames = metrics.frames;
   result_.target_found = metrics.target_found;
   if (metrics.target_found) result_.time_to_target_s = metrics.time_to_target_s;

@@ -115,6 +115,10 @@ struct MissionResult {
   LatencySummary iteration;  ///< per planning iteration including that frame's map/frontier update
   std::vector<std::pair<std::string, LatencySummary>>
       stages;  ///< per stage, over planning iterations
+  /// Per scene label seen during the mission: the first time [s] one of its pixels had a valid
+  /// depth within the map's ray range (where the planner turns it into priorities), ascending
+  /// label order. Shows when each semantic clue could first influence the plan.
+  std::vector<std::pair<std::string, double>> first_seen_s;
   Pose start;
   std::vector<TrajectoryRow> trajectory;
   std::vector<ExploredRow> explored;

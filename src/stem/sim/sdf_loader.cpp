@@ -126,6 +126,21 @@ struct SdfBuilder {
     if (report) report->warnings.push_back(message);
   }
 
+  /// Pose of a model, link, visual or collision in its parent's frame, honouring `relative_to`
+  /// (any frame of the same scope) through sdformat's pose graph. A pose that cannot be resolved
+  /// is an error naming the element.
+  template <typename Element>
+  Transform poseInParent(const Element* element, const std::string& where) {
+    if (element->PoseRelativeTo().empty()) return toTransform(element->RawPose());
+    ignition::math::Pose3d pose;
+    const sdf::Errors errors = element->SemanticPose().Resolve(pose);
+    if (!errors.empty()) {
+      fail(source, ": ", where, ": pose relative_to '", element->PoseRelativeTo(),
+           "' cannot be resolved: ", errors.front().Message());
+    }
+    return toTransform(pose);
+  }
+
   /// Resolves a mesh URI; empty when not found.
   std::string resolveUri(const std::string& uri, const std::string& sdf_file) const {
     std::error_code ec;
@@ -232,12 +247,12 @@ struct SdfBuilder {
   }
 
   void addModel(const sdf::Model* model, const Transform& T_W_parent, const std::string& prefix) {
-    const Transform T_W_M = T_W_parent * toTransform(model->RawPose());
     const std::string model_name = prefix + model->Name();
+    const Transform T_W_M = T_W_parent * poseInParent(model, "model '" + model_name + "'");
     for (uint64_t l = 0; l < model->LinkCount(); ++l) {
       const sdf::Link* link = model->LinkByIndex(l);
-      const Transform T_W_L = T_W_M * toTransform(link->RawPose());
       const std::string scoped = model_name + "::" + link->Name();
+      const Transform T_W_L = T_W_M * poseInParent(link, "link '" + scoped + "'");
       const auto [label, mode] = labelOf(model->Name(), link->Name(), scoped);
       const bool has_collisions = link->CollisionCount() > 0;
       if (link->VisualCount() > 0) {
@@ -246,8 +261,8 @@ struct SdfBuilder {
         const ObjectId id = scene.addObject(obj);
         for (uint64_t v = 0; v < link->VisualCount(); ++v) {
           const sdf::Visual* visual = link->VisualByIndex(v);
-          addGeometry(id, visual->Geom(), T_W_L * toTransform(visual->RawPose()),
-                      scoped + " visual '" + visual->Name() + "'");
+          const std::string where = scoped + " visual '" + visual->Name() + "'";
+          addGeometry(id, visual->Geom(), T_W_L * poseInParent(visual, where), where);
         }
       }
       if (has_collisions) {
@@ -256,8 +271,8 @@ struct SdfBuilder {
         const ObjectId id = scene.addObject(obj);
         for (uint64_t c = 0; c < link->CollisionCount(); ++c) {
           const sdf::Collision* collision = link->CollisionByIndex(c);
-          addGeometry(id, collision->Geom(), T_W_L * toTransform(collision->RawPose()),
-                      scoped + " collision '" + collision->Name() + "'");
+          const std::string where = scoped + " collision '" + collision->Name() + "'";
+          addGeometry(id, collision->Geom(), T_W_L * poseInParent(collision, where), where);
         }
       }
     }

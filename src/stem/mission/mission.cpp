@@ -238,6 +238,7 @@ const MissionResult& Mission::run() {
   for (const auto& record : planner_->planningRecords()) {
     planning.push_back(record.timings.planning_ms());
     iteration.push_back(record.timings.total_ms());
+    frontier.push_back(record.timings.frontier_ms);  // updated in planning iterations only
     gain.push_back(record.timings.gain_ms);
     route.push_back(record.timings.route_ms);
     motion.push_back(record.timings.motion_ms);
@@ -245,7 +246,6 @@ const MissionResult& Mission::run() {
   for (const auto& timings : planner_->frameTimings()) {
     map.push_back(timings.map_ms);
     semantics.push_back(timings.semantics_ms);
-    frontier.push_back(timings.frontier_ms);
   }
   result_.planning_iterations = static_cast<int>(planning.size());
   result_.planning = summarise(planning);

@@ -25,12 +25,16 @@ OccupancyGrid freeGrid(double inflation_m = 0.0) {
   return grid;
 }
 
-Vec3 centre(const OccupancyGrid& grid, const Index3& i) { return grid.geometry().indexToPosition(i); }
+Vec3 centre(const OccupancyGrid& grid, const Index3& i) {
+  return grid.geometry().indexToPosition(i);
+}
 
 /// Exhaustive Dijkstra over the same 26-connected lattice [m].
-double dijkstra(const OccupancyGrid& grid, const Index3& s, const Index3& t, UnknownPolicy unknown) {
+double dijkstra(const OccupancyGrid& grid, const Index3& s, const Index3& t,
+                UnknownPolicy unknown) {
   const GridGeometry& g = grid.geometry();
-  std::vector<double> dist(static_cast<std::size_t>(g.numVoxels()), std::numeric_limits<double>::infinity());
+  std::vector<double> dist(static_cast<std::size_t>(g.numVoxels()),
+                           std::numeric_limits<double>::infinity());
   using Item = std::pair<double, VoxelAddress>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
   dist[static_cast<std::size_t>(g.indexToAddress(s))] = 0;
@@ -75,7 +79,8 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
     OccupancyGrid grid = freeGrid();
     const Index3 d = grid.geometry().dims();
     for (int k = 0; k < 900; ++k) {
-      const Index3 i(static_cast<int>(rng.uniformInt(0, d.x() - 1)), static_cast<int>(rng.uniformInt(0, d.y() - 1)),
+      const Index3 i(static_cast<int>(rng.uniformInt(0, d.x() - 1)),
+                     static_cast<int>(rng.uniformInt(0, d.y() - 1)),
                      static_cast<int>(rng.uniformInt(0, d.z() - 1)));
       grid.setState(i, rng.bernoulli(0.7) ? VoxelState::kOccupied : VoxelState::kUnknown);
     }
@@ -83,37 +88,38 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
     if (trial % 2 == 0) {
       for (int y = 0; y < d.y(); ++y)
         for (int z = 0; z < d.z(); ++z)
-          if (!(y == 3 && z == 2 && trial % 4 == 0)) grid.setState(Index3(10, y, z), VoxelState::kOccupied);
+          if (!(y == 3 && z == 2 && trial % 4 == 0))
+            grid.setState(Index3(10, y, z), VoxelState::kOccupied);
     }
     Index3 s(1, 1, 1), t(18, 17, 8);
     grid.setState(s, VoxelState::kFree);
     grid.setState(t, VoxelState::kFree);
     for (UnknownPolicy policy : {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic})
-    for (int pocket : {0, 50, 100000}) {  // off; backward search then forward; backward only
-      AStarConfig c = config;
-      c.unknown = policy;
-      c.goal_pocket_expansions = pocket;
-      GridAStar search(c);
-      const PathResult r = search.search(grid, centre(grid, s), centre(grid, t));
-      const double ref = dijkstra(grid, s, t, policy);
-      if (std::isinf(ref)) {
-        EXPECT_EQ(r.status, PathStatus::kNoPath) << trial;
-        ++without;
-        continue;
-      }
-      ++with_path;
-      ASSERT_TRUE(r.ok()) << toString(r.status);
-      EXPECT_NEAR(r.lattice_cost_m, ref, 1e-9) << trial;
-      EXPECT_NEAR(r.length_m, ref, 1e-9);  // start and goal are voxel centres here
-      for (std::size_t k = 0; k < r.path_W.size(); ++k) {
-        const Index3 i = grid.geometry().positionToIndex(r.path_W[k]);
-        EXPECT_TRUE(isTraversable(grid, i, policy, true));
-        if (k > 0) {
-          const Index3 prev = grid.geometry().positionToIndex(r.path_W[k - 1]);
-          EXPECT_LE((i - prev).cwiseAbs().maxCoeff(), 1);
+      for (int pocket : {0, 50, 100000}) {  // off; backward search then forward; backward only
+        AStarConfig c = config;
+        c.unknown = policy;
+        c.goal_pocket_expansions = pocket;
+        GridAStar search(c);
+        const PathResult r = search.search(grid, centre(grid, s), centre(grid, t));
+        const double ref = dijkstra(grid, s, t, policy);
+        if (std::isinf(ref)) {
+          EXPECT_EQ(r.status, PathStatus::kNoPath) << trial;
+          ++without;
+          continue;
+        }
+        ++with_path;
+        ASSERT_TRUE(r.ok()) << toString(r.status);
+        EXPECT_NEAR(r.lattice_cost_m, ref, 1e-9) << trial;
+        EXPECT_NEAR(r.length_m, ref, 1e-9);  // start and goal are voxel centres here
+        for (std::size_t k = 0; k < r.path_W.size(); ++k) {
+          const Index3 i = grid.geometry().positionToIndex(r.path_W[k]);
+          EXPECT_TRUE(isTraversable(grid, i, policy, true));
+          if (k > 0) {
+            const Index3 prev = grid.geometry().positionToIndex(r.path_W[k - 1]);
+            EXPECT_LE((i - prev).cwiseAbs().maxCoeff(), 1);
+          }
         }
       }
-    }
   }
   EXPECT_GT(with_path, 20);
   EXPECT_GT(without, 3);
@@ -198,7 +204,8 @@ TEST(GridAStar, ShortcutDetourAndBudget) {
   EXPECT_EQ(shortened.front(), a);
   EXPECT_EQ(shortened.back(), b);
   for (std::size_t k = 1; k < shortened.size(); ++k) {
-    EXPECT_TRUE(isSegmentTraversable(grid, shortened[k - 1], shortened[k], UnknownPolicy::kBlocked, true));
+    EXPECT_TRUE(
+        isSegmentTraversable(grid, shortened[k - 1], shortened[k], UnknownPolicy::kBlocked, true));
     EXPECT_LE((shortened[k] - shortened[k - 1]).norm(), 3.0 + 0.2);
   }
   // Budget: too few expansions for the detour.
@@ -215,7 +222,8 @@ TEST(GridAStar, BadStartAndGoal) {
   grid.setState(Index3(5, 5, 5), VoxelState::kOccupied);
   GridAStar astar;
   const Vec3 ok(1.55, 1.55, 0.55);
-  EXPECT_EQ(astar.search(grid, centre(grid, Index3(5, 5, 5)), ok).status, PathStatus::kStartBlocked);
+  EXPECT_EQ(astar.search(grid, centre(grid, Index3(5, 5, 5)), ok).status,
+            PathStatus::kStartBlocked);
   EXPECT_EQ(astar.search(grid, centre(grid, Index3(6, 5, 5)), ok).status,
             PathStatus::kStartBlocked);  // inflated
   EXPECT_EQ(astar.search(grid, ok, centre(grid, Index3(5, 5, 5))).status, PathStatus::kGoalBlocked);
@@ -225,8 +233,10 @@ TEST(GridAStar, BadStartAndGoal) {
   ASSERT_TRUE(same.ok());
   EXPECT_EQ(same.path_W.size(), 2u);
   // An all-unknown map: blocked start.
-  OccupancyGrid empty(OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(1, 1, 1)}, {Vec3(0, 0, 0), Vec3(1, 1, 1)});
-  EXPECT_EQ(astar.search(empty, Vec3(0.2, 0.2, 0.2), Vec3(0.8, 0.8, 0.8)).status, PathStatus::kStartBlocked);
+  OccupancyGrid empty(OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(1, 1, 1)},
+                      {Vec3(0, 0, 0), Vec3(1, 1, 1)});
+  EXPECT_EQ(astar.search(empty, Vec3(0.2, 0.2, 0.2), Vec3(0.8, 0.8, 0.8)).status,
+            PathStatus::kStartBlocked);
   AStarConfig bad;
   bad.heuristic_weight = 0.5;
   EXPECT_THROW(GridAStar{bad}, Error);
@@ -252,7 +262,8 @@ TEST(PathShortening, FuelRules) {
   c.max_segment_m = 0.5;
   const std::vector<Vec3> s2 = shortenPath(grid, line, c);
   EXPECT_GT(s2.size(), 3u);
-  for (std::size_t k = 1; k + 1 < s2.size(); ++k) EXPECT_LE((s2[k] - s2[k - 1]).norm(), 0.5 + 0.18 + 1e-9);
+  for (std::size_t k = 1; k + 1 < s2.size(); ++k)
+    EXPECT_LE((s2[k] - s2[k - 1]).norm(), 0.5 + 0.18 + 1e-9);
   EXPECT_TRUE(shortenPath(grid, std::vector<Vec3>{}).empty());
   EXPECT_EQ(shortenPath(grid, std::vector<Vec3>{line[0]}).size(), 1u);
 }

@@ -19,7 +19,8 @@ OccupancyGrid wallGrid() {
   for (int x = 0; x < d.x(); ++x)
     for (int y = 0; y < d.y(); ++y)
       for (int z = 0; z < d.z(); ++z)
-        grid.setState(Index3(x, y, z), x == 20 && y < 30 ? VoxelState::kOccupied : VoxelState::kFree);
+        grid.setState(Index3(x, y, z),
+                      x == 20 && y < 30 ? VoxelState::kOccupied : VoxelState::kFree);
   return grid;
 }
 
@@ -35,8 +36,8 @@ std::vector<TravelNode> randomNodes(Random& rng, int n, std::int64_t first_id) {
 
 TEST(TravelTimeMatrix, CostIsMaxOfTranslationAndWrappedYaw) {
   TravelTimeMatrix m;
-  EXPECT_DOUBLE_EQ(m.travelTime(1.0, 0.0, 0.0), 2.0);           // 1 m / 0.5 m/s
-  EXPECT_DOUBLE_EQ(m.travelTime(0.1, 0.0, 1.4), 2.0);           // 1.4 rad / 0.7 rad/s
+  EXPECT_DOUBLE_EQ(m.travelTime(1.0, 0.0, 0.0), 2.0);  // 1 m / 0.5 m/s
+  EXPECT_DOUBLE_EQ(m.travelTime(0.1, 0.0, 1.4), 2.0);  // 1.4 rad / 0.7 rad/s
   // Wrap-around: 3.0 and -3.0 rad are 2 pi - 6 = 0.283 rad apart, not 6 rad.
   EXPECT_NEAR(m.travelTime(0.0, 3.0, -3.0), (2 * kPi - 6.0) / 0.7, 1e-12);
   EXPECT_NEAR(m.travelTime(0.0, -kPi + 0.1, kPi - 0.1), 0.2 / 0.7, 1e-12);
@@ -161,9 +162,9 @@ TEST(TravelTimeMatrix, VelocityTermUnreachableAndBadInput) {
   const Pose robot{Vec3(0.5, 0.5, 0.5), 0.0};
   std::vector<TravelNode> nodes{{1, Vec3(1.5, 0.5, 0.5), 0.0}, {2, Vec3(0.5, 1.5, 0.5), 0.0}};
   m.update(grid, robot, nodes, Vec3(1.0, 0.0, 0.0));
-  EXPECT_NEAR(m.costs()(0, 1), 2.0, 1e-9);                    // along the velocity
-  EXPECT_NEAR(m.costs()(0, 2), 2.0 + 1.5 * kPi / 2, 1e-9);    // 90 deg off the velocity
-  EXPECT_NEAR(m.costs()(2, 0), 2.0, 1e-9);                    // no term towards the robot
+  EXPECT_NEAR(m.costs()(0, 1), 2.0, 1e-9);                  // along the velocity
+  EXPECT_NEAR(m.costs()(0, 2), 2.0 + 1.5 * kPi / 2, 1e-9);  // 90 deg off the velocity
+  EXPECT_NEAR(m.costs()(2, 0), 2.0, 1e-9);                  // no term towards the robot
   // A viewpoint inside the wall is unreachable.
   nodes.push_back({3, Vec3(2.05, 1.0, 0.5), 0.0});
   m.update(grid, robot, nodes);

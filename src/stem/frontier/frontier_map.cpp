@@ -535,7 +535,8 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
       yaw_sin[0] = std::sin(mean_yaw);
       // Covered-point count per candidate yaw. A point can only be in the frustum of yaws within
       // half_x of its bearing, so each point is tested against the grid yaws of that window only
-      // (two steps of margin each side, for the rounding of the centre and an uneven last step); the counts equal those of testing every yaw.
+      // (two steps of margin each side, for the rounding of the centre and an uneven last step);
+      // the counts equal those of testing every yaw.
       counts.assign(yaws.size(), 0);
       for (std::size_t k = 0; k < near.size(); ++k) {
         const Vec3& p = points[static_cast<std::size_t>(near[k])];

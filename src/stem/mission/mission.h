@@ -114,7 +114,8 @@ struct MissionResult {
   LatencySummary planning;   ///< per planning iteration (frontier update + gain + route + motion)
   LatencySummary iteration;  ///< per planning iteration including that frame's map/frontier update
   std::vector<std::pair<std::string, LatencySummary>>
-      stages;  ///< per stage: map, semantics over every frame; frontier, gain, route, motion over planning iterations
+      stages;  ///< per stage: map, semantics over every frame; frontier, gain, route, motion over
+               ///< planning iterations
   /// Per scene label seen during the mission: the first time [s] one of its pixels had a valid
   /// depth within the map's ray range (where the planner turns it into priorities), ascending
   /// label order. Shows when each semantic clue could first influence the plan.

@@ -31,9 +31,9 @@ std::size_t hashAddress(VoxelAddress key) {
 /// The 26 moves of a voxel, in the order dx, dy, dz = -1..1 (dz fastest). Cell c of the 3x3x3
 /// neighbourhood has offset ((c / 9) - 1, (c / 3) % 3 - 1, c % 3 - 1); cell 13 is the voxel itself.
 struct NeighbourMove {
-  int cell;                     ///< neighbourhood cell of the target voxel
-  double cost;                  ///< step length in voxels: 1, sqrt 2 or sqrt 3
-  std::uint32_t required_cells; ///< bits of the cells that must be traversable (target included)
+  int cell;                      ///< neighbourhood cell of the target voxel
+  double cost;                   ///< step length in voxels: 1, sqrt 2 or sqrt 3
+  std::uint32_t required_cells;  ///< bits of the cells that must be traversable (target included)
 };
 struct NeighbourMoves {
   Index3 offset[27];

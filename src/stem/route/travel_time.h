@@ -7,6 +7,9 @@
 // Incremental: path lengths between viewpoints are cached by viewpoint id; an update computes only
 // the rows / columns of viewpoints not seen before (and the robot row, since the robot moved).
 // Viewpoint-viewpoint lengths are computed once per pair and mirrored, so L is exactly symmetric.
+// A search that failed (budget or no path) is remembered with the viewpoint and the other end's
+// position, and not repeated from within retry_unreachable_after_m of it; the pair is priced
+// unreachable instead. Results therefore depend on the update history (deterministically).
 // Thread-safety: none.
 
 #include <cstdint>

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <string>
 
 #include "stem/core/error.h"
@@ -58,6 +59,20 @@ TEST(Mission, StemFindsTheTargetAndCompletesExploration) {
   ASSERT_TRUE(r.time_to_target_s.has_value());
   EXPECT_GT(*r.time_to_target_s, 0.0);
   EXPECT_TRUE(r.exploration_complete);
+  // First-seen times: unique labels of the scene, within the episode. The target (0.5 x 1.2 x 0.3
+  // m) covers under 1% of the image from farther than the 3 m map range, so it was in view within
+  // that range no later than it was found.
+  ASSERT_FALSE(r.first_seen_s.empty());
+  std::optional<double> human_seen;
+  for (std::size_t k = 0; k < r.first_seen_s.size(); ++k) {
+    const auto& [label, t] = r.first_seen_s[k];
+    EXPECT_GE(t, 0.0) << label;
+    EXPECT_LE(t, r.exploration_time_s) << label;
+    for (std::size_t j = 0; j < k; ++j) EXPECT_NE(r.first_seen_s[j].first, label);
+    if (label == "human") human_seen = t;
+  }
+  ASSERT_TRUE(human_seen.has_value());
+  EXPECT_LE(*human_seen, *r.time_to_target_s);
   EXPECT_LE(*r.time_to_target_s, r.exploration_time_s);
   EXPECT_GT(r.explored_fraction, 0.95);
 }

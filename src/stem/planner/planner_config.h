@@ -55,8 +55,8 @@ struct PathSearchConfig {
   /// Both searches first search backwards from the goal with this budget, so a goal walled in a
   /// small pocket fails fast instead of exhausting the budget (motion::AStarConfig); 0 = off.
   int pocket_check_expansions = 1000;
-  /// A viewpoint the robot's travel-time search could not reach is not searched again until the
-  /// robot has moved this far [m] (route::TravelTimeConfig::retry_unreachable_after_m).
+  /// A failed travel-time search (robot or viewpoint to viewpoint) is not repeated from within
+  /// this distance of its start [m] (route::TravelTimeConfig::retry_unreachable_after_m).
   double travel_time_retry_after_m = 1.0;
   /// Travel-time estimates treat unknown space as free (FUEL's optimistic cost search).
   bool optimistic_costs = true;

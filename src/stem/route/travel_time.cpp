@@ -31,15 +31,6 @@ double TravelTimeMatrix::travelTime(double length_m, double yaw_from_rad, double
                   angleDistance(yaw_from_rad, yaw_to_rad) / config_.max_yaw_rate_rad_s);
 }
 
-double TravelTimeMatrix::computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b,
-                                       bool& ok, motion::PathStatus* status) {
-  ++last_computed_;
-  const motion::PathResult r = astar_.search(grid, a, b);
-  ok = r.ok();
-  if (status != nullptr) *status = r.status;
-  return ok ? r.length_m : config_.unreachable_length_m;
-}
-
 bool TravelTimeMatrix::failedNear(std::int64_t id, const Vec3& p_W) const {
   auto it = failures_.find(id);
   if (it == failures_.end()) return false;
@@ -63,14 +54,15 @@ double TravelTimeMatrix::lengthOrRememberedFailure(const OccupancyGrid& grid, co
     ok = false;
     return config_.unreachable_length_m;
   }
-  motion::PathStatus status = motion::PathStatus::kSuccess;
-  const double l = computeLength(grid, from_W, to.position_W, ok, &status);
+  ++last_computed_;
+  const motion::PathResult r = astar_.search(grid, from_W, to.position_W);
+  ok = r.ok();
   // Only failures of the search itself are remembered: a blocked start says nothing about `to`.
-  if (status == motion::PathStatus::kBudgetExhausted || status == motion::PathStatus::kNoPath) {
+  if (r.status == motion::PathStatus::kBudgetExhausted || r.status == motion::PathStatus::kNoPath) {
     rememberFailure(to.id, from_W);
     if (from_id >= 0) rememberFailure(from_id, to.position_W);
   }
-  return l;
+  return ok ? r.length_m : config_.unreachable_length_m;
 }
 
 void TravelTimeMatrix::clearCache() {

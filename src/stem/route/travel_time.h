@@ -88,13 +88,11 @@ class TravelTimeMatrix {
   int lastComputedPaths() const { return last_computed_; }
 
  private:
-  double computeLength(const OccupancyGrid& grid, const Vec3& a, const Vec3& b, bool& ok,
-                       motion::PathStatus* status = nullptr);
-
   TravelTimeConfig config_;
   motion::GridAStar astar_;
-  /// Length between a (robot or viewpoint) position and viewpoint `to`, skipping the search
-  /// when a failure of `to` from near `from_W` is remembered; `from_id` < 0 for the robot.
+  /// Path length from a (robot or viewpoint) position to viewpoint `to` (unreachable_length_m and
+  /// ok = false without a path), skipping the search when a failure of the pair from nearby is
+  /// remembered; `from_id` < 0 for the robot.
   double lengthOrRememberedFailure(const OccupancyGrid& grid, const Vec3& from_W,
                                    std::int64_t from_id, const TravelNode& to, bool& ok);
   bool failedNear(std::int64_t id, const Vec3& p_W) const;

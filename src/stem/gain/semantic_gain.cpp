@@ -13,10 +13,21 @@ bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
 
 }  // namespace
 
+std::string_view toString(GainWeighting weighting) {
+  return weighting == GainWeighting::kBelief ? "belief" : "diffusion";
+}
+
+GainWeighting parseGainWeighting(std::string_view name, std::string_view where) {
+  if (name == "diffusion") return GainWeighting::kDiffusion;
+  if (name == "belief") return GainWeighting::kBelief;
+  fail(where, " = '", name, "': accepted values are diffusion, belief");
+}
+
 void GainConfig::validate() const {
   try {
     diffusion.validate();
     evaluator.validate();
+    belief.validate();
   } catch (const Error& e) {
     fail("GainConfig: ", e.what());
   }
@@ -26,7 +37,41 @@ SemanticGain::SemanticGain(const GainConfig& config, const GridGeometry& geometr
     : config_((config.validate(), config)),
       geometry_(geometry),
       diffusion_(config.diffusion, geometry),
-      evaluator_(config.evaluator) {}
+      evaluator_(config.evaluator),
+      clues_(config.belief, geometry, config.diffusion.p_max) {
+  if (config_.weighting == GainWeighting::kBelief) {
+    belief_memo_.assign(static_cast<std::size_t>(clues_.numCells()), 0.0f);
+    belief_memo_version_.assign(static_cast<std::size_t>(clues_.numCells()), 0);
+  }
+}
+
+void SemanticGain::updateClues(const PriorityGrid& priorities, const IndexBox& changed) {
+  if (config_.weighting == GainWeighting::kBelief) clues_.update(priorities, changed);
+}
+
+double SemanticGain::beliefWeight(VoxelAddress a) {
+  const auto cell = static_cast<std::size_t>(clues_.cellOf(a));
+  const std::uint64_t stamp = clues_.version() + 1;
+  if (belief_memo_version_[cell] != stamp) {
+    belief_memo_[cell] = static_cast<float>(clues_.weight(clues_.cellCenter(clues_.cellOf(a))));
+    belief_memo_version_[cell] = stamp;
+  }
+  return belief_memo_[cell];
+}
+
+std::vector<PlannerNode> SemanticGain::nodesWithoutMinGain(
+    const frontier::FrontierMap& frontiers) const {
+  std::vector<PlannerNode> out;
+  for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
+    const ClusterGains* g = clusterGains(cluster.id);
+    if (g == nullptr || g->best_any < 0) continue;
+    const auto best = static_cast<std::size_t>(g->best_any);
+    const frontier::Viewpoint& vp = cluster.viewpoints[best];
+    out.push_back(PlannerNode{cluster.id, vp.id, vp.position_W, vp.yaw_rad, g->gains[best],
+                              g->visible[best]});
+  }
+  return out;
+}
 
 const ClusterGains* SemanticGain::clusterGains(frontier::ClusterId id) const {
   const auto it = cache_.find(id);
@@ -39,6 +84,7 @@ void SemanticGain::evaluate(const OccupancyGrid& occupancy, const frontier::Fron
   out.gains.assign(cluster.viewpoints.size(), 0.0);
   out.visible.assign(cluster.viewpoints.size(), 0);
   out.best = -1;
+  out.best_any = -1;
   out.evaluated_iteration = iteration_;
   for (std::size_t k = 0; k < cluster.viewpoints.size(); ++k) {
     const frontier::Viewpoint& vp = cluster.viewpoints[k];
@@ -52,12 +98,22 @@ void SemanticGain::evaluate(const OccupancyGrid& occupancy, const frontier::Fron
       }
       visible = visible_cells_;
     }
-    out.gains[k] = evaluator_.gain(visible, diffusion_);
+    if (config_.weighting == GainWeighting::kBelief) {
+      double sum = 0.0;
+      for (const VoxelAddress a : visible) sum += beliefWeight(a);
+      out.gains[k] = sum;
+    } else {
+      out.gains[k] = evaluator_.gain(visible, diffusion_);
+    }
     out.visible[k] = static_cast<int>(visible.size());
     ++stats_.viewpoints_evaluated;
     if (evaluator_.keeps(out.gains[k]) &&
         (out.best < 0 || out.gains[k] > out.gains[static_cast<std::size_t>(out.best)])) {
       out.best = static_cast<int>(k);
+    }
+    if (out.gains[k] > 0 &&
+        (out.best_any < 0 || out.gains[k] > out.gains[static_cast<std::size_t>(out.best_any)])) {
+      out.best_any = static_cast<int>(k);
     }
   }
 }
@@ -100,10 +156,18 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
     }
   }
   std::size_t index = 0;
+  const bool belief = config_.weighting == GainWeighting::kBelief;
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
     Entry& entry = cache_.at(cluster.id);
     bool reevaluate = false;
-    if (is_new_[index++] != 0) {
+    if (belief) {
+      // No diffusion: the weights come from the clue field, which changes only with its version.
+      const bool is_new = is_new_[index++] != 0;
+      stats_.clusters_new += is_new ? 1 : 0;
+      reevaluate = is_new || (config_.rescore && (entry.clue_version != clues_.version() ||
+                                                  config_.recast_visibility));
+      entry.clue_version = clues_.version();
+    } else if (is_new_[index++] != 0) {
       ++stats_.clusters_new;
       if (original) entry.voxels = cluster.voxels;
       diffusion_.diffuse(priorities, cluster.voxels);
@@ -120,7 +184,7 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
       diffusion_.diffuse(priorities, region_voxels_, &changed_);
       stats_.voxels_diffused += diffusion_.lastStats().voxels_processed;
       stats_.voxels_changed += diffusion_.lastStats().voxels_changed;
-      reevaluate = !changed_.empty() || config_.recast_visibility;
+      reevaluate = config_.rescore && (!changed_.empty() || config_.recast_visibility);
     }
     if (reevaluate) {
       ++stats_.clusters_reevaluated;

@@ -48,12 +48,14 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
 #include "stem/core/grid.h"
 #include "stem/core/types.h"
 #include "stem/frontier/frontier_map.h"
+#include "stem/gain/clue_field.h"
 #include "stem/gain/frontier_diffusion.h"
 #include "stem/gain/viewpoint_evaluator.h"
 #include "stem/map/occupancy_grid.h"
@@ -61,10 +63,26 @@
 
 namespace stem::gain {
 
+/// How a frontier voxel is weighted in I(nu).
+enum class GainWeighting : std::uint8_t {
+  kDiffusion,  ///< the paper: Phi(f) = max(exp(gamma (D(f) - 1)), 1) of the frontier diffusion
+  kBelief,     ///< b(f) = 1 + kappa s(f) of the ClueField (clue_field.h); D is not computed
+};
+std::string_view toString(GainWeighting weighting);
+/// "diffusion" / "belief"; throws stem::Error naming `where` otherwise.
+GainWeighting parseGainWeighting(std::string_view name,
+                                 std::string_view where = "GainConfig.weighting");
+
 /// All parameters of the semantic gain. Defaults: the paper's table.
 struct GainConfig {
   DiffusionConfig diffusion;
   ViewpointEvaluatorConfig evaluator;
+  GainWeighting weighting = GainWeighting::kDiffusion;
+  BeliefConfig belief;  ///< used with GainWeighting::kBelief
+  /// True: gains of existing clusters are recomputed when their weights change (D changed in the
+  /// local region, or the clue field changed). False: a cluster keeps the gains of its creation
+  /// (FUEL and the original STEM code, stem_original.md 2.3).
+  bool rescore = true;
   /// False: F_nu = Viewpoint::covered as computed by the frontier map at cluster creation (FUEL).
   /// True: F_nu = the cluster's coverage cells visible on the current occupancy grid, re-cast with
   /// frontier::visibleVoxels (camera of the FrontierMap's config) whenever a gain is recomputed.
@@ -90,6 +108,7 @@ struct ClusterGains {
   std::vector<double> gains;  ///< I(nu) per viewpoint
   std::vector<int> visible;   ///< |F_nu| per viewpoint
   int best = -1;              ///< index of the node viewpoint; -1 when none passes I_min
+  int best_any = -1;          ///< index of the highest-gain viewpoint with a gain > 0 (no I_min)
   std::int64_t evaluated_iteration = -1;  ///< update() call that last computed the gains
 };
 
@@ -123,6 +142,14 @@ class SemanticGain {
 
   /// Nodes of the last update().
   const std::vector<PlannerNode>& nodes() const { return nodes_; }
+  /// Like nodes(), without the I_min filter: per cluster its highest-gain viewpoint with a gain
+  /// > 0 (the planner's search-aware termination falls back to these, LoopConfig).
+  std::vector<PlannerNode> nodesWithoutMinGain(const frontier::FrontierMap& frontiers) const;
+
+  /// Gives the clue field the voxels of the priority grid that changed (the box returned by
+  /// PriorityGrid::integrate); call after every integration. No-op unless weighting is kBelief.
+  void updateClues(const PriorityGrid& priorities, const IndexBox& changed);
+  const ClueField& clues() const { return clues_; }
   /// Gains of every viewpoint of a cluster as of the last update(); nullptr for unknown clusters.
   const ClusterGains* clusterGains(frontier::ClusterId id) const;
   /// The diffusion D(f) (read access for visualisation, tests and other planners).
@@ -135,7 +162,11 @@ class SemanticGain {
     ClusterGains gains;
     std::int64_t seen = -1;            ///< last update() in which the cluster existed
     std::vector<VoxelAddress> voxels;  ///< copy of the cluster's voxels (kStemOriginal only)
+    std::uint64_t clue_version = 0;    ///< ClueField::version() when last evaluated (kBelief)
   };
+
+  /// b(f) of a frontier voxel (kBelief), memoised per clue cell and clue-field version.
+  double beliefWeight(VoxelAddress a);
 
   void evaluate(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
                 const frontier::FrontierCluster& cluster, ClusterGains& out);
@@ -144,6 +175,9 @@ class SemanticGain {
   GridGeometry geometry_;
   FrontierDiffusion diffusion_;
   ViewpointEvaluator evaluator_;
+  ClueField clues_;
+  std::vector<float> belief_memo_;                  ///< per clue cell (kBelief)
+  std::vector<std::uint64_t> belief_memo_version_;  ///< clue version of belief_memo_ + 1
   std::unordered_map<frontier::ClusterId, Entry> cache_;
   std::vector<PlannerNode> nodes_;
   std::int64_t iteration_ = 0;

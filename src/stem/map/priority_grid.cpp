@@ -54,7 +54,8 @@ void PriorityGrid::update(VoxelAddress a, float p_w) {
   if (p == kNoPriority) p = std::numeric_limits<float>::min();
 }
 
-IndexBox PriorityGrid::integrate(const PriorityCloud& cloud, const OccupancyGrid& occupancy) {
+IndexBox PriorityGrid::integrate(const PriorityCloud& cloud, const OccupancyGrid& occupancy,
+                                 OccupancyRule rule) {
   const GridGeometry& og = occupancy.geometry();
   if (og.dims() != geometry_.dims() || og.origin() != geometry_.origin() ||
       og.resolution() != geometry_.resolution()) {
@@ -78,7 +79,7 @@ IndexBox PriorityGrid::integrate(const PriorityCloud& cloud, const OccupancyGrid
       continue;
     }
     const VoxelAddress a = geometry_.indexToAddress(i);
-    if (config_.only_occupied && !occupancy.isOccupiedAt(a)) {
+    if (rule == OccupancyRule::kFromConfig && config_.only_occupied && !occupancy.isOccupiedAt(a)) {
       ++stats_.points_not_occupied;
       continue;
     }

@@ -45,6 +45,14 @@ struct PriorityConfig {
   static PriorityConfig stemOriginal();
 };
 
+/// Whether PriorityGrid::integrate applies PriorityConfig::only_occupied to a cloud.
+enum class OccupancyRule : std::uint8_t {
+  kFromConfig,  ///< as PriorityConfig::only_occupied says
+  /// Every voxel is updated: for points beyond the occupancy map's range (a semantic range longer
+  /// than max_ray_length_m), whose surfaces the occupancy grid has not integrated.
+  kIgnore,
+};
+
 /// Counters of the last PriorityGrid::integrate call.
 struct PriorityUpdateStats {
   std::int64_t points = 0;               ///< points in the cloud
@@ -80,7 +88,8 @@ class PriorityGrid {
   /// points (non-finite position, priority NaN or < 1) and points outside the map are ignored;
   /// priorities above p_max are clamped. Returns the index box of the updated voxels. Work is
   /// O(n log n) in the cloud size, independent of the map size.
-  IndexBox integrate(const PriorityCloud& cloud, const OccupancyGrid& occupancy);
+  IndexBox integrate(const PriorityCloud& cloud, const OccupancyGrid& occupancy,
+                     OccupancyRule rule = OccupancyRule::kFromConfig);
   const PriorityUpdateStats& lastUpdateStats() const { return stats_; }
 
   /// Priority of a voxel, kNoPriority when never observed (or outside the map).

@@ -46,6 +46,14 @@ void LoopConfig::validate() const {
              "must be >= 0 m");
   checkField(observe_turn_rad > 0 && observe_turn_rad <= 2 * kPi, "LoopConfig", "observe_turn_rad",
              observe_turn_rad, "must be in (0, 2 pi]");
+  checkField(std::isfinite(unreachable_retry_s) && unreachable_retry_s > 0, "LoopConfig",
+             "unreachable_retry_s", unreachable_retry_s, "must be > 0 s");
+}
+
+void SearchConfig::validate() const {
+  checkField(std::isfinite(semantic_range_m) && semantic_range_m >= 0 && semantic_range_m <= 50,
+             "SearchConfig", "semantic_range_m", semantic_range_m,
+             "must be in [0, 50] m (0 = the map's max_ray_length_m)");
 }
 
 void PlannerConfig::validate() const {
@@ -58,6 +66,7 @@ void PlannerConfig::validate() const {
   path.validate();
   motion.validate();
   loop.validate();
+  search.validate();
   checkField(gain.diffusion.p_max == priority.p_max, "PlannerConfig", "gain.p_max",
              gain.diffusion.p_max, "must equal priority.p_max");
   checkField(frontier.min_coverage <= gain.evaluator.min_gain || gain.evaluator.gamma == 0,
@@ -141,6 +150,20 @@ void readGain(ConfigNode& node, gain::GainConfig& c) {
   node.read("gamma", c.evaluator.gamma);
   node.read("min_gain", c.evaluator.min_gain);
   node.read("recast_visibility", c.recast_visibility);
+  node.read("rescore", c.rescore);
+  std::string weighting;
+  if (node.read("weighting", weighting))
+    c.weighting = gain::parseGainWeighting(weighting, node.where("weighting"));
+  if (auto belief = node.child("belief")) {
+    belief->read("cell_m", c.belief.cell_m);
+    belief->read("kernel_sigma_m", c.belief.kernel_sigma_m);
+    belief->read("kernel_radius_m", c.belief.kernel_radius_m);
+    belief->read("clue_weight", c.belief.clue_weight);
+    belief->finish();
+  }
+  std::string mode;
+  if (node.read("diffusion_mode", mode))
+    c.diffusion.mode = gain::parseDiffusionMode(mode, node.where("diffusion_mode"));
   node.finish();
 }
 
@@ -190,6 +213,13 @@ void readLoop(ConfigNode& node, LoopConfig& c) {
   node.read("start_horizon_s", c.start_horizon_s);
   node.read("collision_check_distance_m", c.collision_check_distance_m);
   node.read("observe_turn_rad", c.observe_turn_rad);
+  node.read("unreachable_retry_s", c.unreachable_retry_s);
+  node.finish();
+}
+
+void readSearch(ConfigNode& node, SearchConfig& c) {
+  node.read("semantic_range_m", c.semantic_range_m);
+  node.read("fallback_to_any_gain", c.fallback_to_any_gain);
   node.finish();
 }
 
@@ -209,6 +239,7 @@ void applySections(PlannerConfig& config, ConfigNode& root) {
   section(root, "path", readPath, config.path);
   section(root, "motion", readMotion, config.motion);
   section(root, "loop", readLoop, config.loop);
+  section(root, "search", readSearch, config.search);
 }
 
 }  // namespace
@@ -235,14 +266,54 @@ void applyOverrides(PlannerConfig& config, ConfigNode& root, const std::string& 
   config.gain.diffusion.p_max = config.priority.p_max;
 }
 
-void applyOverridesFile(PlannerConfig& config, const std::string& path,
-                        const std::string& scene_name) {
+namespace {
+
+/// Resolves a method name (config/<name>.yaml) or a file path; throws naming the accepted names.
+std::string methodPath(const std::string& name_or_file) {
+  const auto names = methodNames();
+  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
+    return configDirectory() + "/" + name_or_file + ".yaml";
+  }
+  if (!std::filesystem::exists(name_or_file)) {
+    std::string accepted;
+    for (const auto& n : names) accepted += (accepted.empty() ? "" : ", ") + n;
+    fail("unknown method '", name_or_file, "' (built-in methods: ", accepted,
+         "; or the path of a method YAML file)");
+  }
+  return name_or_file;
+}
+
+void applyFile(PlannerConfig& config, const std::string& path, const std::string& scene_name,
+               int depth) {
   ConfigNode root = ConfigNode::loadFile(path);
+  std::string base;
+  if (root.read("base", base)) {
+    // `base: NAME|FILE` starts from another method (relative paths: from this file's directory).
+    if (depth >= 8) fail(root.where("base"), ": more than 8 nested base methods (a cycle?)");
+    std::string base_path = base;
+    const auto names = methodNames();
+    if (std::find(names.begin(), names.end(), base) == names.end() &&
+        std::filesystem::path(base).is_relative()) {
+      base_path = (std::filesystem::path(path).parent_path() / base).string();
+    }
+    try {
+      applyFile(config, methodPath(base_path), scene_name, depth + 1);
+    } catch (const Error& e) {
+      fail(root.where("base"), ": ", e.what());
+    }
+  }
   applyOverrides(config, root, scene_name);
 }
 
+}  // namespace
+
+void applyOverridesFile(PlannerConfig& config, const std::string& path,
+                        const std::string& scene_name) {
+  applyFile(config, path, scene_name, 0);
+}
+
 std::vector<std::string> methodNames() {
-  return {"stem", "fuel-original", "fuel-complete", "greedy", "tsp"};
+  return {"stem", "stem-paper", "stem-original", "fuel-original", "fuel-complete", "greedy", "tsp"};
 }
 
 std::string configDirectory() {
@@ -251,16 +322,7 @@ std::string configDirectory() {
 }
 
 PlannerConfig loadMethod(const std::string& name_or_file, const std::string& scene_name) {
-  std::string path = name_or_file;
-  const auto names = methodNames();
-  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
-    path = configDirectory() + "/" + name_or_file + ".yaml";
-  } else if (!std::filesystem::exists(name_or_file)) {
-    std::string accepted;
-    for (const auto& n : names) accepted += (accepted.empty() ? "" : ", ") + n;
-    fail("unknown method '", name_or_file, "' (built-in methods: ", accepted,
-         "; or the path of a method YAML file)");
-  }
+  const std::string path = methodPath(name_or_file);
   PlannerConfig config;
   applyOverridesFile(config, path, scene_name);
   config.validate();

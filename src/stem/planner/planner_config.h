@@ -5,6 +5,7 @@
 //
 // YAML layout (every key optional; unknown keys are errors naming the file and key):
 //
+//   base: stem                    # optional: start from another method (name or relative file)
 //   method: stem                  # name reported in summaries
 //   route: {solver: lns, objective: wmlp, max_rounds: 100}
 //   map: {resolution_m: 0.1, inflation_radius_m: 0.2, ...}         # OccupancyConfig
@@ -14,6 +15,7 @@
 //   gain: {sigma_voxels: 2, window: 5, gamma: 4, min_gain: 10}     # GainConfig
 //   motion: {max_speed_m_s: 0.5, max_acceleration_m_s2: 0.5, max_yaw_rate_rad_s: 0.7}
 //   loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10, ...}  # LoopConfig
+//   search: {semantic_range_m: 6, fallback_to_any_gain: true}               # SearchConfig
 //   per_scene: {cave: {gain: {min_gain: 0}}}   # overrides applied when running that scene
 //
 // docs/parameters.md lists every key with its unit, default and accepted range.
@@ -83,6 +85,21 @@ struct LoopConfig {
   double collision_check_distance_m = 6.0;
   /// When there is no reachable node, the vehicle turns in place by this angle to observe [rad].
   double observe_turn_rad = 1.5707963267948966;
+  /// A cluster whose viewpoint could not be reached is skipped for this long, then retried (the
+  /// map around it has usually changed by then) [s]; > 0.
+  double unreachable_retry_s = 10.0;
+  void validate() const;
+};
+
+/// Search strategy switches of issue 13 (docs/results.md); every one is off in `stem-paper`.
+struct SearchConfig {
+  /// Semantic range [m]: labelled pixels up to this depth update the priority map, beyond the
+  /// occupancy map's max_ray_length_m (those far points are written without the occupied-voxel
+  /// rule: their surfaces are not in the occupancy map yet). 0 = the map's range.
+  double semantic_range_m = 0.0;
+  /// Search-aware termination: when no viewpoint passes I_min, plan over the best viewpoint of
+  /// every cluster with any gain (I_min 0) before counting towards exploration complete.
+  bool fallback_to_any_gain = false;
   void validate() const;
 };
 
@@ -97,6 +114,7 @@ struct PlannerConfig {
   PathSearchConfig path;
   motion::TrajectoryConfig motion;
   LoopConfig loop;
+  SearchConfig search;
 
   /// Validates every part; also the cross-field rules (p_max of priority and diffusion agree,
   /// the frontier's coverage filter does not exceed I_min, the sensor ranges agree).

@@ -105,11 +105,29 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
 
   watch.restart();
   table_.mask(*frame.labels, mask_);
-  const PriorityCloud cloud =
-      filterPriorityCloud(backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C,
-                                                  BackProjectionConfig::fromOccupancy(config_.map)),
-                          config_.perception);
-  priority_grid_->integrate(cloud, *occupancy_);
+  BackProjectionConfig projection = BackProjectionConfig::fromOccupancy(config_.map);
+  const double map_range_m = projection.max_ray_length_m;
+  projection.max_ray_length_m = std::max(map_range_m, config_.search.semantic_range_m);
+  const PriorityCloud cloud = filterPriorityCloud(
+      backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C, projection),
+      config_.perception);
+  IndexBox semantic_update;
+  if (projection.max_ray_length_m > map_range_m) {
+    // Points beyond the occupancy range carry their priority into voxels the occupancy map has
+    // not integrated, so the occupied-voxel rule cannot apply to them.
+    near_cloud_.clear();
+    far_cloud_.clear();
+    const Vec3 camera_W = frame.T_W_C.translation();
+    for (const PriorityPoint& point : cloud) {
+      ((point.p_W - camera_W).norm() <= map_range_m ? near_cloud_ : far_cloud_).push_back(point);
+    }
+    semantic_update = priority_grid_->integrate(near_cloud_, *occupancy_);
+    semantic_update = semantic_update.merged(
+        priority_grid_->integrate(far_cloud_, *occupancy_, OccupancyRule::kIgnore));
+  } else {
+    semantic_update = priority_grid_->integrate(cloud, *occupancy_);
+  }
+  gain_->updateClues(*priority_grid_, semantic_update);
   const double fraction = targetFraction(*frame.labels, table_.targetValue());
   max_target_fraction_ = std::max(max_target_fraction_, fraction);
   if (!target_found_time_ && fraction >= config_.loop.target_pixel_fraction) {
@@ -240,14 +258,22 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   }
 
   Stopwatch watch;
+  // Forget unreachable marks of clusters that no longer exist or whose retry time has come.
+  std::erase_if(unreachable_, [&](const auto& mark) {
+    return frontiers_->find(mark.first) == nullptr ||
+           t_s - mark.second >= config_.loop.unreachable_retry_s;
+  });
   std::vector<gain::PlannerNode> nodes;
   for (const auto& node :
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
     if (!unreachable_.count(node.cluster)) nodes.push_back(node);
   }
-  // Forget unreachable marks of clusters that no longer exist.
-  std::erase_if(unreachable_,
-                [this](frontier::ClusterId id) { return frontiers_->find(id) == nullptr; });
+  if (nodes.empty() && config_.search.fallback_to_any_gain) {
+    // Search-aware termination: every remaining frontier is worth a visit before giving up.
+    for (const auto& node : gain_->nodesWithoutMinGain(*frontiers_)) {
+      if (!unreachable_.count(node.cluster)) nodes.push_back(node);
+    }
+  }
   timings.gain_ms = watch.elapsedMs();
   record.clusters = static_cast<int>(frontiers_->clusters().size());
   record.nodes = static_cast<int>(nodes.size());
@@ -310,7 +336,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     const std::optional<std::vector<Vec3>> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
     if (!path) {
-      unreachable_.insert(goal.cluster);
+      unreachable_.emplace(goal.cluster, t_s);
       continue;
     }
     const motion::Trajectory next =
@@ -322,7 +348,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
                                          RayBlocking::kInflated);
     }
     if (!clear) {
-      unreachable_.insert(goal.cluster);
+      unreachable_.emplace(goal.cluster, t_s);
       continue;
     }
     adoptTrajectory(next, start.t_s);

@@ -16,9 +16,10 @@
 // left, periodic, the goal's cluster vanished, a predicted collision; plans start from the current
 // trajectory start_horizon_s ahead so velocity stays continuous.
 //
-// Failure handling: a node whose viewpoint cannot be reached is skipped for the life of its
-// cluster; with no reachable node the vehicle turns in place to observe; the planner never
-// commands a trajectory through occupied, inflated or unknown space (it hovers instead).
+// Failure handling: a node whose viewpoint cannot be reached is skipped for
+// LoopConfig::unreachable_retry_s (or the life of its cluster, if shorter); with no reachable node
+// the vehicle turns in place to observe; the planner never commands a trajectory through occupied,
+// inflated or unknown space (it hovers instead).
 //
 // Thread-safety: none; one thread drives one planner. Deterministic for a given seed.
 
@@ -26,7 +27,7 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 #include "stem/core/camera.h"
@@ -155,7 +156,9 @@ class SearchPlanner {
   double trajectory_start_s_ = 0.0;  ///< when the current plan took over
   frontier::ClusterId goal_cluster_ = frontier::kNoCluster;
   std::vector<gain::PlannerNode> tour_;
-  std::unordered_set<frontier::ClusterId> unreachable_;
+  /// Clusters whose viewpoint could not be reached, with the time of the failure [s]; retried
+  /// after LoopConfig::unreachable_retry_s.
+  std::unordered_map<frontier::ClusterId, double> unreachable_;
   IndexBox pending_update_;  ///< map changes not yet given to the frontier map
   int iterations_without_nodes_ = 0;
   int planning_iteration_ = 0;
@@ -164,7 +167,8 @@ class SearchPlanner {
   double max_target_fraction_ = 0.0;
   std::vector<PlanningRecord> records_;
   std::vector<StageTimings> frame_timings_;
-  PriorityMask mask_;  ///< scratch
+  PriorityMask mask_;                     ///< scratch
+  PriorityCloud near_cloud_, far_cloud_;  ///< scratch: semantic points within / beyond map range
 };
 
 }  // namespace stem::planner

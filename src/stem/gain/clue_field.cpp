@@ -1,0 +1,99 @@
+#include "stem/gain/clue_field.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stem/core/error.h"
+
+namespace stem::gain {
+
+void BeliefConfig::validate() const {
+  constexpr const char* kOwner = "BeliefConfig";
+  checkField(std::isfinite(cell_m) && cell_m > 0.0, kOwner, "cell_m", cell_m, "must be > 0 m");
+  checkField(std::isfinite(kernel_sigma_m) && kernel_sigma_m > 0.0, kOwner, "kernel_sigma_m",
+             kernel_sigma_m, "must be > 0 m");
+  checkField(std::isfinite(kernel_radius_m) && kernel_radius_m > 0.0, kOwner, "kernel_radius_m",
+             kernel_radius_m, "must be > 0 m");
+  checkField(std::isfinite(clue_weight) && clue_weight >= 0.0, kOwner, "clue_weight", clue_weight,
+             "must be finite and >= 0");
+}
+
+ClueField::ClueField(const BeliefConfig& config, const GridGeometry& geometry, double p_max)
+    : config_((config.validate(), config)), geometry_(geometry), p_max_(p_max) {
+  checkField(std::isfinite(p_max) && p_max >= 1.0, "ClueField", "p_max", p_max, "must be >= 1");
+  voxels_per_cell_ =
+      std::max(1, static_cast<int>(std::lround(config_.cell_m / geometry_.resolution())));
+  const Index3& dims = geometry_.dims();
+  for (int k = 0; k < 3; ++k) {
+    cell_dims_[k] = (dims[k] + voxels_per_cell_ - 1) / voxels_per_cell_;
+  }
+  cell_count_ = static_cast<std::int64_t>(cell_dims_.x()) * cell_dims_.y() * cell_dims_.z();
+}
+
+Index3 ClueField::cellIndex(const Index3& voxel) const { return voxel / voxels_per_cell_; }
+
+std::int64_t ClueField::cellOf(VoxelAddress a) const {
+  const Index3 c = cellIndex(geometry_.addressToIndex(a));
+  return (static_cast<std::int64_t>(c.x()) * cell_dims_.y() + c.y()) * cell_dims_.z() + c.z();
+}
+
+Vec3 ClueField::cellCenter(std::int64_t cell) const {
+  const int z = static_cast<int>(cell % cell_dims_.z());
+  cell /= cell_dims_.z();
+  const int y = static_cast<int>(cell % cell_dims_.y());
+  const int x = static_cast<int>(cell / cell_dims_.y());
+  const Vec3 lo = geometry_.origin() +
+                  Index3(x, y, z).cast<double>() * voxels_per_cell_ * geometry_.resolution();
+  return lo + Vec3::Constant(0.5 * voxels_per_cell_ * geometry_.resolution());
+}
+
+void ClueField::update(const PriorityGrid& priorities, const IndexBox& changed) {
+  const GridGeometry& g = priorities.geometry();
+  if (g.dims() != geometry_.dims() || g.origin() != geometry_.origin() ||
+      g.resolution() != geometry_.resolution()) {
+    fail("ClueField::update: the priority grid's geometry differs from the clue field's");
+  }
+  const IndexBox box = changed.intersected(geometry_.indexBounds());
+  if (box.empty()) return;
+  const Index3 c_min = cellIndex(box.min);
+  const Index3 c_max = cellIndex(box.max - Index3::Ones());
+  for (int cx = c_min.x(); cx <= c_max.x(); ++cx) {
+    for (int cy = c_min.y(); cy <= c_max.y(); ++cy) {
+      for (int cz = c_min.z(); cz <= c_max.z(); ++cz) {
+        const Index3 lo = Index3(cx, cy, cz) * voxels_per_cell_;
+        const IndexBox cell_box{lo, lo + Index3::Constant(voxels_per_cell_)};
+        float best = 0.0f;
+        priorities.forEachObserved(cell_box,
+                                   [&](const Index3&, float p) { best = std::max(best, p); });
+        const std::int64_t id =
+            (static_cast<std::int64_t>(cx) * cell_dims_.y() + cy) * cell_dims_.z() + cz;
+        const double rel = p_max_ > 1.0 ? std::clamp((best - 1.0) / (p_max_ - 1.0), 0.0, 1.0) : 0.0;
+        const auto it = clues_.find(id);
+        if (rel <= 0.0) {
+          if (it != clues_.end()) {
+            clues_.erase(it);
+            ++version_;
+          }
+          continue;
+        }
+        if (it != clues_.end() && it->second.priority == best) continue;
+        clues_[id] = Clue{cellCenter(id), best, rel};
+        ++version_;
+      }
+    }
+  }
+}
+
+double ClueField::relatedness(const Vec3& p_W) const {
+  const double r2 = config_.kernel_radius_m * config_.kernel_radius_m;
+  const double inv_two_sigma2 = 1.0 / (2.0 * config_.kernel_sigma_m * config_.kernel_sigma_m);
+  double best = 0.0;
+  for (const auto& [id, clue] : clues_) {
+    const double d2 = (clue.center_W - p_W).squaredNorm();
+    if (d2 > r2 || clue.relatedness <= best) continue;
+    best = std::max(best, clue.relatedness * std::exp(-d2 * inv_two_sigma2));
+  }
+  return best;
+}
+
+}  // namespace stem::gain

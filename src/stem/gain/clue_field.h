@@ -1,0 +1,93 @@
+#pragma once
+// ClueField: a bounded target belief built from the semantic clues of the priority map (issue 13,
+// candidate 6, "expected-time objective"). The paper weights a frontier voxel by
+// Phi = exp(gamma (D - 1)), so one voxel next to a priority-5 clue outweighs e^16 ~ 9e6 coverage
+// voxels and the route chases any mid-priority clue. Here the weight of a frontier voxel f is
+// proportional to a target density over unknown space:
+//
+//   b(f) = 1 + kappa * s(f),   s(f) = max_c rel(p_c) exp(-|f - c|^2 / (2 sigma^2)),   |f - c| <= R,
+//   rel(p) = (p - 1) / (p_max - 1) in [0, 1],
+//
+// i.e. a uniform prior (1) plus, for each mapped clue c of priority p_c, evidence spread over a
+// few metres (sigma: the distance at which clues co-occur with the target). kappa is the density
+// ratio next to a clue of the highest priority against space without clues; the default 9 means
+// "the target is ten times as likely next to blood as anywhere else". b is bounded in
+// [1, 1 + kappa], so the semantic reweighting can reorder the route but never makes coverage
+// worthless. A viewpoint's weight sum_{f in F_nu} b(f) is then (up to one normalising constant
+// shared by all viewpoints) the target probability mass it would reveal, and the weighted minimum
+// latency route minimises the expected time to find the target. The max over clues (not a sum)
+// keeps a large clue (a rubble pile of many voxels) from counting more than a small one.
+//
+// Clues live on a coarse grid (cell_m): a cell's priority is the largest priority of the observed
+// voxels inside it; only cells with rel > 0 are clues. update() re-reads the cells meeting a
+// changed box of the priority grid, so the work per frame is bounded by that box.
+//
+// Thread-safety: none; owned by SemanticGain.
+
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "stem/core/grid.h"
+#include "stem/core/types.h"
+#include "stem/map/priority_grid.h"
+
+namespace stem::gain {
+
+/// Parameters of the belief weighting (GainConfig::belief). Defaults: see the file comment.
+struct BeliefConfig {
+  double cell_m = 0.5;           ///< edge of a clue cell [m], > 0
+  double kernel_sigma_m = 1.5;   ///< spread of a clue's evidence [m], > 0
+  double kernel_radius_m = 4.5;  ///< clues farther than this do not contribute [m], > 0
+  double clue_weight = 9.0;      ///< kappa: b next to a p_max clue is 1 + kappa; finite, >= 0
+  /// Throws stem::Error naming BeliefConfig.<field>, its value and the accepted range.
+  void validate() const;
+};
+
+/// One clue cell.
+struct Clue {
+  Vec3 center_W = Vec3::Zero();  ///< centre of the clue cell [m, world]
+  float priority = 0.0f;         ///< largest observed priority in the cell, in (1, p_max]
+  double relatedness = 0.0;      ///< rel(priority) in (0, 1]
+};
+
+class ClueField {
+ public:
+  /// `geometry` is the priority grid's; p_max its largest priority (>= 1). Validates the config.
+  ClueField(const BeliefConfig& config, const GridGeometry& geometry, double p_max);
+
+  const BeliefConfig& config() const { return config_; }
+
+  /// Re-reads every clue cell that meets `changed` (an index box of `priorities`, e.g. the
+  /// return value of PriorityGrid::integrate). Throws stem::Error when the geometry differs.
+  void update(const PriorityGrid& priorities, const IndexBox& changed);
+
+  /// s(p_W) in [0, 1] (see the file comment); 0 without clues within kernel_radius_m.
+  double relatedness(const Vec3& p_W) const;
+  /// b(p_W) = 1 + kappa s(p_W), in [1, 1 + kappa].
+  double weight(const Vec3& p_W) const { return 1.0 + config_.clue_weight * relatedness(p_W); }
+
+  /// Index of the clue cell containing a voxel address of the grid (for memoisation).
+  std::int64_t cellOf(VoxelAddress a) const;
+  std::int64_t numCells() const { return cell_count_; }
+  /// Centre of a clue cell [m, world].
+  Vec3 cellCenter(std::int64_t cell) const;
+  /// Clue cells by cell index (deterministic order).
+  const std::map<std::int64_t, Clue>& clues() const { return clues_; }
+  /// Incremented whenever a clue appears, disappears or changes its priority.
+  std::uint64_t version() const { return version_; }
+
+ private:
+  Index3 cellIndex(const Index3& voxel) const;
+
+  BeliefConfig config_;
+  GridGeometry geometry_;
+  double p_max_;
+  int voxels_per_cell_;  ///< cell edge in voxels (>= 1)
+  Index3 cell_dims_;     ///< clue cells per axis
+  std::int64_t cell_count_ = 0;
+  std::map<std::int64_t, Clue> clues_;
+  std::uint64_t version_ = 0;
+};
+
+}  // namespace stem::gain

@@ -1,0 +1,220 @@
+#include "stem/gain/clue_field.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "stem/core/error.h"
+#include "stem/frontier/frontier_map.h"
+#include "stem/gain/semantic_gain.h"
+#include "stem/map/occupancy_grid.h"
+#include "stem/map/priority_grid.h"
+
+namespace stem::gain {
+namespace {
+
+template <typename F>
+void expectErrorNaming(F&& f, const std::string& text) {
+  try {
+    f();
+    ADD_FAILURE() << "no stem::Error mentioning " << text;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
+
+const GridGeometry kGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(10, 10, 2)}, 0.1);
+
+TEST(BeliefConfig, BadValuesNameTheField) {
+  EXPECT_NO_THROW(BeliefConfig{}.validate());
+  BeliefConfig c;
+  c.kernel_sigma_m = 0.0;
+  expectErrorNaming([&] { c.validate(); }, "BeliefConfig.kernel_sigma_m");
+  c = {};
+  c.clue_weight = -1.0;
+  expectErrorNaming([&] { c.validate(); }, "BeliefConfig.clue_weight");
+  c = {};
+  c.cell_m = std::numeric_limits<double>::quiet_NaN();
+  expectErrorNaming([&] { ClueField f(c, kGeometry, 8.0); }, "BeliefConfig.cell_m");
+  expectErrorNaming([&] { ClueField f({}, kGeometry, 0.5); }, "ClueField.p_max");
+}
+
+TEST(ClueField, WeightIsOneWithoutCluesAndBoundedByOnePlusKappa) {
+  PriorityGrid priorities({}, kGeometry);
+  ClueField field({}, kGeometry, 8.0);
+  field.update(priorities, kGeometry.indexBounds());
+  EXPECT_TRUE(field.clues().empty());
+  EXPECT_DOUBLE_EQ(field.weight(Vec3(5, 5, 1)), 1.0);
+
+  // A priority-8 voxel: the weight next to it approaches 1 + kappa and decays with distance.
+  const Index3 hot = kGeometry.positionToIndex(Vec3(5.05, 5.05, 0.55));
+  priorities.setPriority(hot, 8.0f);
+  field.update(priorities, IndexBox{hot, hot + Index3::Ones()});
+  ASSERT_EQ(field.clues().size(), 1u);
+  const Clue& clue = field.clues().begin()->second;
+  EXPECT_DOUBLE_EQ(clue.relatedness, 1.0);
+  const double kappa = field.config().clue_weight;
+  EXPECT_NEAR(field.weight(clue.center_W), 1.0 + kappa, 1e-12);
+  const double sigma = field.config().kernel_sigma_m;
+  EXPECT_NEAR(field.weight(clue.center_W + Vec3(sigma, 0, 0)), 1.0 + kappa * std::exp(-0.5), 1e-12);
+  EXPECT_DOUBLE_EQ(field.weight(clue.center_W + Vec3(field.config().kernel_radius_m + 0.1, 0, 0)),
+                   1.0);
+  double previous = field.weight(clue.center_W);
+  for (double d = 0.2; d < 4.0; d += 0.2) {
+    const double w = field.weight(clue.center_W + Vec3(0, d, 0));
+    EXPECT_LT(w, previous);
+    EXPECT_GE(w, 1.0);
+    previous = w;
+  }
+}
+
+TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
+  PriorityGrid priorities({}, kGeometry);
+  ClueField field({}, kGeometry, 8.0);
+  // A large clue of priority 5 (many voxels) and an unrelated label of priority 1.
+  for (int x = 20; x < 40; ++x)
+    for (int y = 20; y < 40; ++y) priorities.setPriority(Index3(x, y, 3), 5.0f);
+  priorities.setPriority(Index3(80, 80, 3), 1.0f);
+  field.update(priorities, kGeometry.indexBounds());
+  for (const auto& [id, clue] : field.clues()) EXPECT_FLOAT_EQ(clue.priority, 5.0f);
+  const double rel5 = 4.0 / 7.0;
+  // Inside the pile the relatedness never exceeds that of one priority-5 clue.
+  EXPECT_LE(field.relatedness(Vec3(3.0, 3.0, 0.35)), rel5 + 1e-12);
+  EXPECT_GT(field.relatedness(Vec3(3.0, 3.0, 0.35)), 0.9 * rel5);
+  EXPECT_DOUBLE_EQ(field.relatedness(Vec3(8.05, 8.05, 0.35)), 0.0);
+
+  // The pile is re-observed as unrelated: its clues disappear, the version moves on.
+  const auto version = field.version();
+  for (int x = 20; x < 40; ++x)
+    for (int y = 20; y < 40; ++y) priorities.setPriority(Index3(x, y, 3), 1.0f);
+  field.update(priorities, IndexBox{Index3(20, 20, 3), Index3(40, 40, 4)});
+  EXPECT_TRUE(field.clues().empty());
+  EXPECT_GT(field.version(), version);
+}
+
+TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
+  PriorityGrid priorities({}, kGeometry);
+  ClueField incremental({}, kGeometry, 8.0);
+  const Index3 cells[] = {{3, 4, 5}, {50, 51, 6}, {51, 51, 6}, {90, 10, 12}, {7, 77, 1}};
+  const float values[] = {8.0f, 3.0f, 6.0f, 2.5f, 1.0f};
+  for (int k = 0; k < 5; ++k) {
+    priorities.setPriority(cells[k], values[k]);
+    incremental.update(priorities, IndexBox{cells[k], cells[k] + Index3::Ones()});
+  }
+  ClueField full({}, kGeometry, 8.0);
+  full.update(priorities, kGeometry.indexBounds());
+  ASSERT_EQ(incremental.clues().size(), full.clues().size());
+  for (const auto& [id, clue] : full.clues()) {
+    ASSERT_TRUE(incremental.clues().count(id));
+    EXPECT_EQ(incremental.clues().at(id).priority, clue.priority);
+  }
+  const GridGeometry other(AlignedBox{Vec3(0, 0, 0), Vec3(5, 5, 2)}, 0.1);
+  PriorityGrid wrong({}, other);
+  expectErrorNaming([&] { full.update(wrong, other.indexBounds()); }, "ClueField::update");
+}
+
+// ---------------------------------------------------------------------------------------------
+// SemanticGain with belief weighting: a known free slab x < 2 m, unknown beyond (frontier plane at
+// x = 2 m split into clusters along y), one clue in front of the frontier at y = 1 m.
+
+void fillFree(OccupancyGrid& grid, int x_end) {
+  const Index3& d = grid.geometry().dims();
+  for (int x = 0; x < x_end; ++x)
+    for (int y = 0; y < d.y(); ++y)
+      for (int z = 0; z < d.z(); ++z) grid.setState(Index3(x, y, z), VoxelState::kFree);
+}
+
+struct Slab {
+  AlignedBox map{Vec3(0, 0, 0), Vec3(4, 8, 1.2)};
+  OccupancyGrid grid{OccupancyConfig{}, map, map};
+  const GridGeometry& g = grid.geometry();
+  PriorityGrid priorities{PriorityConfig{}, g};
+  frontier::FrontierConfig fc = [] {
+    frontier::FrontierConfig c;
+    c.min_coverage = 1;
+    c.min_height_m = 0.0;
+    return c;
+  }();
+  frontier::FrontierMap frontiers{fc, grid};
+  Slab() {
+    fillFree(grid, 20);
+    frontiers.updateAll(grid);
+  }
+};
+
+const PlannerNode* nodeNear(const std::vector<PlannerNode>& nodes, double y) {
+  const PlannerNode* best = nullptr;
+  for (const auto& n : nodes)
+    if (best == nullptr || std::abs(n.position_W.y() - y) < std::abs(best->position_W.y() - y))
+      best = &n;
+  return best;
+}
+
+TEST(SemanticGain, BeliefWeightingIsBoundedAndFollowsTheClues) {
+  Slab s;
+  GainConfig c;
+  c.weighting = GainWeighting::kBelief;
+  c.evaluator.min_gain = 0.0;
+  SemanticGain gain(c, s.g);
+  const Vec3 robot(1.0, 4.0, 0.6);
+  const std::vector<PlannerNode> before = gain.update(s.priorities, s.grid, s.frontiers, robot);
+  ASSERT_GE(before.size(), 3u);
+  for (const auto& n : before) EXPECT_DOUBLE_EQ(n.gain, n.visible);  // no clue: coverage counts
+
+  const Index3 clue = s.g.positionToIndex(Vec3(1.75, 1.0, 0.55));
+  s.priorities.setPriority(clue, 8.0f);
+  gain.updateClues(s.priorities, IndexBox{clue, clue + Index3::Ones()});
+  const std::vector<PlannerNode> after = gain.update(s.priorities, s.grid, s.frontiers, robot);
+  ASSERT_EQ(after.size(), before.size());
+  const double kappa = c.belief.clue_weight;
+  for (std::size_t k = 0; k < after.size(); ++k) {
+    EXPECT_GE(after[k].gain, after[k].visible);
+    EXPECT_LE(after[k].gain, (1.0 + kappa) * after[k].visible);
+  }
+  const PlannerNode* near = nodeNear(after, 1.0);
+  const PlannerNode* far = nodeNear(after, 7.0);
+  EXPECT_GT(near->gain / near->visible, 3.0);
+  EXPECT_LT(far->gain / far->visible, near->gain / near->visible);
+}
+
+TEST(SemanticGain, WithoutRescoreClustersKeepTheirBirthGains) {
+  for (const bool rescore : {true, false}) {
+    Slab s;
+    GainConfig c;
+    c.weighting = GainWeighting::kBelief;
+    c.evaluator.min_gain = 0.0;
+    c.rescore = rescore;
+    SemanticGain gain(c, s.g);
+    const Vec3 robot(1.0, 4.0, 0.6);
+    const std::vector<PlannerNode> before = gain.update(s.priorities, s.grid, s.frontiers, robot);
+    const Index3 clue = s.g.positionToIndex(Vec3(1.75, 1.0, 0.55));
+    s.priorities.setPriority(clue, 8.0f);
+    gain.updateClues(s.priorities, IndexBox{clue, clue + Index3::Ones()});
+    const std::vector<PlannerNode> after = gain.update(s.priorities, s.grid, s.frontiers, robot);
+    bool changed = false;
+    for (std::size_t k = 0; k < after.size(); ++k) changed |= after[k].gain != before[k].gain;
+    EXPECT_EQ(changed, rescore) << "rescore = " << rescore;
+  }
+}
+
+TEST(SemanticGain, NodesWithoutMinGainKeepClustersBelowIMin) {
+  Slab s;
+  GainConfig c;
+  c.evaluator.min_gain = 1e9;  // nothing passes I_min
+  SemanticGain gain(c, s.g);
+  EXPECT_TRUE(gain.update(s.priorities, s.grid, s.frontiers, Vec3(1, 4, 0.6)).empty());
+  const std::vector<PlannerNode> fallback = gain.nodesWithoutMinGain(s.frontiers);
+  ASSERT_FALSE(fallback.empty());
+  for (const auto& n : fallback) {
+    EXPECT_GT(n.gain, 0.0);
+    EXPECT_LT(n.gain, 1e9);
+    const ClusterGains* g = gain.clusterGains(n.cluster);
+    ASSERT_NE(g, nullptr);
+    for (const double other : g->gains) EXPECT_LE(other, n.gain);
+  }
+}
+
+}  // namespace
+}  // namespace stem::gain

@@ -50,6 +50,11 @@ void OccupancyConfig::validate() const {
                  inflation_radius_m <= 19 * resolution_m,
              kOwner, "inflation_radius_m", inflation_radius_m,
              "must be in [0, 19 * resolution_m] m");
+  checkField(inflation_margin_voxels >= 0 && inflation_margin_voxels <= 5, kOwner,
+             "inflation_margin_voxels", inflation_margin_voxels, "must be in [0, 5]");
+  checkField(!std::isfinite(inflation_radius_m) || inflationVoxels() <= 19, kOwner,
+             "inflation_radius_m", inflation_radius_m,
+             "gives more than 19 inflation voxels with inflation_margin_voxels");
   checkField(pixel_skip >= 1 && pixel_skip <= 1024, kOwner, "pixel_skip", pixel_skip,
              "must be in [1, 1024]");
   checkField(border_margin_px >= 0 && border_margin_px <= 4096, kOwner, "border_margin_px",
@@ -80,7 +85,8 @@ float OccupancyConfig::logOddsMin() const { return logit(p_min); }
 float OccupancyConfig::logOddsMax() const { return logit(p_max); }
 float OccupancyConfig::logOddsOccupied() const { return logit(p_occ); }
 int OccupancyConfig::inflationVoxels() const {
-  return static_cast<int>(std::ceil(inflation_radius_m / resolution_m - 1e-9));
+  return static_cast<int>(std::ceil(inflation_radius_m / resolution_m - 1e-9)) +
+         inflation_margin_voxels;
 }
 
 OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& map_bounds,
@@ -111,6 +117,10 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
   l_occ_ = config_.logOddsOccupied();
   inflation_voxels_ = config_.inflationVoxels();
   border_clear_index_box_ = IndexBox{Index3::Zero(), geometry_.dims()}.inflated(-inflation_voxels_);
+  if (config_.floor_is_solid) {
+    border_clear_index_box_.min.z() = std::max(border_clear_index_box_.min.z(),
+                                               exploration_index_box_.min.z() + inflation_voxels_);
+  }
 
   const auto n = static_cast<std::size_t>(geometry_.numVoxels());
   log_odds_.assign(n, kUnknownLogOdds);

@@ -36,7 +36,15 @@ struct OccupancyConfig {
   /// of 0, so a single hit makes a voxel occupied and a single miss makes it free. False = start at
   /// 0.
   bool first_update_from_occupancy_threshold = true;
-  double inflation_radius_m = 0.2;  ///< obstacle inflation: a cube of ceil(r / resolution) voxels
+  double inflation_radius_m = 0.2;  ///< vehicle radius the obstacle inflation keeps clear [m]
+  /// Voxels added to ceil(inflation_radius_m / resolution_m): a mapped surface may lie anywhere
+  /// inside its voxel and the vehicle anywhere inside its own, so a clearance of one radius from
+  /// the true surface needs one voxel more than the radius (issue 14). In [0, 5].
+  int inflation_margin_voxels = 1;
+  /// The exploration box's floor is ground: traversable voxels keep inflationVoxels() above it
+  /// (a ground surface in the lower part of a voxel can be mapped free by grazing rays, with the
+  /// layer below unknown, so no occupied voxel would hold the vehicle off it; docs/results.md).
+  bool floor_is_solid = true;
   int pixel_skip = 4;               ///< use every n-th row and column, >= 1
   int border_margin_px = 2;         ///< pixels skipped on each image border, >= 0
   double min_depth_m = 0.2;         ///< depths (z along the optical axis) below are skipped
@@ -66,7 +74,8 @@ struct OccupancyConfig {
   float logOddsMin() const;
   float logOddsMax() const;
   float logOddsOccupied() const;
-  /// Inflation half-width in voxels: ceil(inflation_radius_m / resolution_m - 1e-9).
+  /// Inflation half-width in voxels: ceil(inflation_radius_m / resolution_m - 1e-9) +
+  /// inflation_margin_voxels.
   int inflationVoxels() const;
 };
 
@@ -121,7 +130,8 @@ class OccupancyGrid {
   const AlignedBox& explorationBox() const { return exploration_box_; }
   const IndexBox& explorationIndexBox() const { return exploration_index_box_; }
   bool inExplorationBox(const Index3& i) const { return exploration_index_box_.contains(i); }
-  /// True when voxel i lies in the map and more than inflationVoxels() from its border. Space
+  /// True when voxel i lies in the map, more than inflationVoxels() from its border and (with
+  /// floor_is_solid) at least inflationVoxels() above the exploration box's floor. Space
   /// beyond the map is never observed, so a vehicle of the inflation radius keeps this far from it
   /// (as from an obstacle it cannot see).
   bool clearOfMapBorder(const Index3& i) const { return border_clear_index_box_.contains(i); }

@@ -86,6 +86,8 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("p_occ", c.p_occ);
   node.read("first_update_from_occupancy_threshold", c.first_update_from_occupancy_threshold);
   node.read("inflation_radius_m", c.inflation_radius_m);
+  node.read("inflation_margin_voxels", c.inflation_margin_voxels);
+  node.read("floor_is_solid", c.floor_is_solid);
   node.read("pixel_skip", c.pixel_skip);
   node.read("border_margin_px", c.border_margin_px);
   node.read("min_depth_m", c.min_depth_m);

@@ -1,1 +1,1 @@
-stem_add_test(motion)
+stem_add_test(motion DEPS stem::sim)

@@ -30,6 +30,10 @@ void TrajectoryConfig::validate() const {
              look_ahead_s, "must be >= 0");
   checkField(relax_time_s >= 0 && std::isfinite(relax_time_s), "TrajectoryConfig", "relax_time_s",
              relax_time_s, "must be >= 0");
+  checkField(pass_tolerance_m > 0 && pass_tolerance_m <= 1.0, "TrajectoryConfig",
+             "pass_tolerance_m", pass_tolerance_m, "must be in (0, 1] m");
+  checkField(normal_share > 0 && normal_share < 1.0, "TrajectoryConfig", "normal_share",
+             normal_share, "must be in (0, 1)");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -75,6 +79,21 @@ TrajectorySample Trajectory::at(double t_s) const {
   s.yaw_rad = wrapAngle(a.yaw_rad + x * dyaw);
   s.yaw_rate_rad_s = dyaw / h;
   return s;
+}
+
+Vec3 Trajectory::accelerationAt(double t_s) const {
+  STEM_ASSERT(!samples_.empty(), "Trajectory::accelerationAt on an empty trajectory");
+  if (t_s < samples_.front().t_s || t_s >= samples_.back().t_s) return Vec3::Zero();
+  const auto next = std::upper_bound(samples_.begin(), samples_.end(), t_s,
+                                     [](double t, const TrajectorySample& s) { return t < s.t_s; });
+  const TrajectorySample& b = *next;
+  const TrajectorySample& a = *(next - 1);
+  const double h = b.t_s - a.t_s;
+  const double x = (t_s - a.t_s) / h;
+  // Second derivative of the cubic Hermite used by at().
+  const double e00 = (12 * x - 6) / (h * h), e10 = (6 * x - 4) / h;
+  const double e01 = (6 - 12 * x) / (h * h), e11 = (6 * x - 2) / h;
+  return e00 * a.position_W + e10 * a.velocity_W + e01 * b.position_W + e11 * b.velocity_W;
 }
 
 double Trajectory::length() const {

@@ -32,6 +32,14 @@ struct TrajectoryConfig {
   double acceleration_share = 0.6;
   double look_ahead_s = 2.0;  ///< the camera looks at the point this far ahead along the path
   double relax_time_s = 1.0;  ///< the last part of the trajectory where yaw turns to the goal yaw
+  /// Fly-through mode (motion/fly_through.h): planMotion flies through every leg's end at speed
+  /// instead of planning to the first leg's end only. Off keeps planTrajectory's behaviour.
+  bool fly_through = false;
+  /// Fly-through: largest distance [m] between a viewpoint and the blended curve passing it.
+  double pass_tolerance_m = 0.1;
+  /// Fly-through: fraction of a_max available to the normal (turning) acceleration; the
+  /// tangential acceleration uses what the normal part leaves of a_max.
+  double normal_share = 0.8;
   void validate() const;
 };
 
@@ -51,6 +59,8 @@ class Trajectory {
   double duration() const { return endTime() - startTime(); }
   /// State at time t_s (clamped to the trajectory; requires !empty()).
   TrajectorySample at(double t_s) const;
+  /// Acceleration [m/s^2, W] of the interpolated position at t_s (zero outside the trajectory).
+  Vec3 accelerationAt(double t_s) const;
   /// Path length [m] from the samples.
   double length() const;
   const std::vector<TrajectorySample>& samples() const { return samples_; }
@@ -70,6 +80,9 @@ struct MotionStart {
   Vec3 position_W = Vec3::Zero();
   Vec3 velocity_W = Vec3::Zero();
   double yaw_rad = 0.0;
+  /// Acceleration [m/s^2, W] at t_s (e.g. Trajectory::accelerationAt of the current trajectory).
+  /// planTrajectory ignores it; planFlyThrough checks it is finite (see fly_through.h).
+  Vec3 acceleration_W = Vec3::Zero();
 };
 
 /// Builds a trajectory from start.position_W through `waypoints` (the first waypoint may equal the

@@ -19,4 +19,4 @@ gain:
   belief: {kernel_sigma_m: 1.5, kernel_radius_m: 4.5, clue_weight: 9.0}
 route: {solver: lns, objective: wmlp, max_rounds: 100}
 loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10}
-search: {semantic_range_m: 6.0, fallback_to_any_gain: true}
+search: {semantic_range_m: 6.0, fallback_to_any_gain: true, coverage_after_target: true}

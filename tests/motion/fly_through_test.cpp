@@ -330,7 +330,8 @@ TEST(FlyThrough, NoMotionBrakesAndTurnsInPlace) {
 }
 
 TEST(FlyThrough, OffModeIsTodaysPlanner) {
-  TrajectoryConfig config;  // fly_through = false
+  TrajectoryConfig config;
+  config.fly_through = false;
   const MotionStart start{1.0, Vec3(0, 0, 1), Vec3(0.2, 0.1, 0), 0.3};
   const std::vector<MotionLeg> legs = threeViewpointCourse();
   const Trajectory a = planMotion(start, legs, config, kAlwaysFree);

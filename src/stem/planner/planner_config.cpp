@@ -202,6 +202,9 @@ void readMotion(ConfigNode& node, motion::TrajectoryConfig& c) {
   node.read("corner_blend_m", c.corner_blend_m);
   node.read("look_ahead_s", c.look_ahead_s);
   node.read("relax_time_s", c.relax_time_s);
+  node.read("fly_through", c.fly_through);
+  node.read("pass_tolerance_m", c.pass_tolerance_m);
+  node.read("normal_share", c.normal_share);
   node.finish();
 }
 
@@ -222,6 +225,7 @@ void readLoop(ConfigNode& node, LoopConfig& c) {
 void readSearch(ConfigNode& node, SearchConfig& c) {
   node.read("semantic_range_m", c.semantic_range_m);
   node.read("fallback_to_any_gain", c.fallback_to_any_gain);
+  node.read("coverage_after_target", c.coverage_after_target);
   node.finish();
 }
 

@@ -97,9 +97,13 @@ struct SearchConfig {
   /// occupancy map's max_ray_length_m (those far points are written without the occupied-voxel
   /// rule: their surfaces are not in the occupancy map yet). 0 = the map's range.
   double semantic_range_m = 0.0;
-  /// Search-aware termination: when no viewpoint passes I_min, plan over the best viewpoint of
-  /// every cluster with any gain (I_min 0) before counting towards exploration complete.
+  /// Search-aware termination: while the target is not found and no viewpoint passes I_min, plan
+  /// over the best viewpoint of every cluster with any gain (I_min 0) before counting towards
+  /// exploration complete.
   bool fallback_to_any_gain = false;
+  /// Once the target is found there is nothing left to search: the route switches to the
+  /// coverage objective (shortest open path, route::Objective::kTspOpen) to finish exploring.
+  bool coverage_after_target = false;
   void validate() const;
 };
 

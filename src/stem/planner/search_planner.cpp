@@ -5,6 +5,7 @@
 
 #include "stem/core/error.h"
 #include "stem/core/timer.h"
+#include "stem/motion/fly_through.h"
 #include "stem/perception/priority_cloud.h"
 #include "stem/planner/path_planning.h"
 #include "stem/route/problem.h"
@@ -47,6 +48,9 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   frontiers_ = std::make_unique<frontier::FrontierMap>(config_.frontier, *occupancy_);
   gain_ = std::make_unique<gain::SemanticGain>(config_.gain, occupancy_->geometry());
   solver_ = route::makeRouteSolver(config_.route.solver, config_.route.solvers);
+  if (config_.search.coverage_after_target) {
+    coverage_solver_ = route::makeRouteSolver(route::SolverType::kTsp, config_.route.solvers);
+  }
   route::TravelTimeConfig travel;
   travel.max_speed_m_s = config_.motion.limits.max_speed_m_s;
   travel.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
@@ -268,8 +272,9 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
     if (!unreachable_.count(node.cluster)) nodes.push_back(node);
   }
-  if (nodes.empty() && config_.search.fallback_to_any_gain) {
-    // Search-aware termination: every remaining frontier is worth a visit before giving up.
+  if (nodes.empty() && config_.search.fallback_to_any_gain && !target_found_time_) {
+    // Search-aware termination: while the target is missing, every remaining frontier is worth
+    // a visit before giving up.
     for (const auto& node : gain_->nodesWithoutMinGain(*frontiers_)) {
       if (!unreachable_.count(node.cluster)) nodes.push_back(node);
     }
@@ -312,7 +317,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   // Route over {start} + nodes.
   watch.restart();
   route::RouteProblem problem;
-  problem.objective = config_.route.objective;
+  const bool coverage = coverage_solver_ && target_found_time_.has_value();
+  problem.objective = coverage ? route::Objective::kTspOpen : config_.route.objective;
   std::vector<route::TravelNode> travel_nodes;
   travel_nodes.reserve(nodes.size());
   for (const auto& node : nodes)
@@ -323,7 +329,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   problem.weights.assign(nodes.size() + 1, 0.0);
   for (std::size_t i = 0; i < nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
   const route::RouteResult result =
-      solver_->solve(problem, config_.route.stop,
+      (coverage ? *coverage_solver_ : *solver_)
+          .solve(problem, config_.route.stop,
                      seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
   timings.route_ms = watch.elapsedMs();
 
@@ -339,8 +346,18 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
       unreachable_.emplace(goal.cluster, t_s);
       continue;
     }
-    const motion::Trajectory next =
-        motion::planTrajectory(start, *path, goal.yaw_rad, config_.motion, is_free);
+    std::vector<motion::MotionLeg> legs{{*path, goal.yaw_rad}};
+    if (config_.motion.fly_through && k + 1 < result.order.size() && !path->empty() &&
+        (path->back() - goal.position_W).norm() < 1e-6) {
+      // Fly through the goal towards the next node of the tour instead of stopping there; the
+      // second leg is optional (the plan simply ends at the goal when it has no path).
+      const gain::PlannerNode& after = nodes[static_cast<std::size_t>(result.order[k + 1] - 1)];
+      if (auto onward = executablePath(*occupancy_, *astar_, goal.position_W, after.position_W,
+                                       config_.path)) {
+        legs.push_back({std::move(*onward), after.yaw_rad});
+      }
+    }
+    const motion::Trajectory next = motion::planMotion(start, legs, config_.motion, is_free);
     bool clear = continuesFrom(next, start);
     const auto& samples = next.samples();
     for (std::size_t i = 1; i < samples.size() && clear; ++i) {

@@ -149,6 +149,8 @@ class SearchPlanner {
   std::unique_ptr<frontier::FrontierMap> frontiers_;
   std::unique_ptr<gain::SemanticGain> gain_;
   std::unique_ptr<route::RouteSolver> solver_;
+  /// Coverage route once the target is found (SearchConfig::coverage_after_target), else null.
+  std::unique_ptr<route::RouteSolver> coverage_solver_;
   std::unique_ptr<route::TravelTimeMatrix> travel_;
   std::unique_ptr<motion::GridAStar> astar_;
 

@@ -411,25 +411,50 @@ double BenchConfig::timeLimitFor(const std::string& scene) const {
 double defaultTimeLimit(const std::string& /*scene*/) { return 300.0; }
 
 std::vector<std::string> presetNames() {
-  return {"paper-comparison", "paper-ablation", "paper", "generalisation"};
+  return {"paper-comparison", "paper-ablation", "paper", "generalisation", "semantic-ablation"};
 }
+
+namespace {
+
+/// The five methods of the semantic study (issue 13): two baselines and three STEM variants.
+std::vector<std::string> studyMethods() {
+  return {"fuel-original", "fuel-complete", "stem-paper", "stem-original", "stem"};
+}
+
+/// Generated scenes family:0 ... family:(count - 1).
+void addGenerated(std::vector<std::string>& scenes, const std::string& family, int count) {
+  for (int s = 0; s < count; ++s) scenes.push_back(family + ":" + std::to_string(s));
+}
+
+}  // namespace
 
 BenchConfig presetConfig(const std::string& name) {
   BenchConfig c;
   c.preset = name;
   if (name == "paper-comparison") {
     c.scenes = {"earthquake", "cave"};
-    c.methods = {"fuel-original", "fuel-complete", "stem"};
+    c.methods = studyMethods();
   } else if (name == "paper-ablation") {
     c.scenes = {"earthquake", "cave"};
-    c.methods = {"greedy", "tsp", "stem"};
+    c.methods = {"greedy", "tsp", "stem-paper"};
   } else if (name == "paper") {
     c.scenes = {"earthquake", "cave"};
-    c.methods = {"fuel-original", "fuel-complete", "greedy", "tsp", "stem"};
+    c.methods = studyMethods();
+    c.methods.insert(c.methods.end(), {"greedy", "tsp"});
+  } else if (name == "semantic-ablation") {
+    // stem with each switch off, stem-paper with each switch on (config/ablation/), 10 trials of
+    // the paper scenes (the generated families: docs/results.md gives the command).
+    c.scenes = {"earthquake", "cave"};
+    c.methods = {"stem", "stem-paper"};
+    for (const char* variant : {"stem-no-belief", "stem-no-range", "stem-no-fallback",
+                                "stem-paper+belief", "stem-paper+range", "stem-paper+fallback"}) {
+      c.methods.push_back(planner::configDirectory() + "/ablation/" + variant + ".yaml");
+    }
+    c.trials = 10;
   } else if (name == "generalisation") {
-    for (int s = 0; s < 10; ++s) c.scenes.push_back("earthquake-gen:" + std::to_string(s));
-    for (int s = 0; s < 10; ++s) c.scenes.push_back("cave-gen:" + std::to_string(s));
-    c.methods = {"fuel-original", "fuel-complete", "stem"};
+    addGenerated(c.scenes, "earthquake-gen", 20);
+    addGenerated(c.scenes, "cave-gen", 20);
+    c.methods = studyMethods();
     c.trials = 1;
     // The scene seed is what varies; every method starts from the scene's own start pose.
     c.start_disc_radius_m = 0.0;

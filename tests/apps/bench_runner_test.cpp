@@ -328,14 +328,14 @@ TEST(BenchInput, ShardParsingAndSlices) {
   }
   BenchConfig c = presetConfig("paper");
   const auto all = episodeList(c);
-  EXPECT_EQ(all.size(), 2u * 5u * 20u);
+  EXPECT_EQ(all.size(), 2u * 7u * 20u);  // five study methods + greedy + tsp
   std::map<std::string, int> seen;
   for (int i = 1; i <= 7; ++i) {
     for (const auto& e : shardOf(all, Shard{i, 7})) ++seen[e.id()];
   }
   EXPECT_EQ(seen.size(), all.size());
   for (const auto& [id, n] : seen) EXPECT_EQ(n, 1) << id;
-  EXPECT_EQ(presetConfig("generalisation").scenes.size(), 20u);
+  EXPECT_EQ(presetConfig("generalisation").scenes.size(), 40u);
   EXPECT_EQ(presetConfig("generalisation").trials, 1);
 }
 

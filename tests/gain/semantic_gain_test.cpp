@@ -150,6 +150,7 @@ TEST(ViewpointEvaluator, RaisingDOfOneVisibleVoxelNeverLowersTheGain) {
 TEST(SemanticGain, WallDoesNotStopDiffusionButHidesTheFrontier) {
   OccupancyConfig oc;
   oc.inflation_radius_m = 0.0;  // frontier voxels next to the wall must be visible at all
+  oc.inflation_margin_voxels = 0;
   const AlignedBox map{Vec3(0, 0, 0), Vec3(4, 4, 0.6)};
   OccupancyGrid grid(oc, map, map);
   const GridGeometry& g = grid.geometry();

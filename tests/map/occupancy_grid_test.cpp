@@ -14,7 +14,15 @@ namespace {
 
 AlignedBox box(const Vec3& lo, const Vec3& hi) { return AlignedBox{lo, hi}; }
 
-OccupancyGrid makeGrid(OccupancyConfig config = {}) {
+/// The tests below check the map's own geometry rules: inflation by the radius alone, no floor.
+OccupancyConfig exactInflation() {
+  OccupancyConfig c;
+  c.inflation_margin_voxels = 0;
+  c.floor_is_solid = false;
+  return c;
+}
+
+OccupancyGrid makeGrid(OccupancyConfig config = exactInflation()) {
   return OccupancyGrid(config, box(Vec3(-5, -5, -1), Vec3(5, 5, 3)),
                        box(Vec3(-4, -4, 0), Vec3(4, 4, 2)));
 }
@@ -31,7 +39,9 @@ TEST(OccupancyConfig, DefaultsAndPresetValidate) {
   EXPECT_NEAR(OccupancyConfig{}.logOddsMin(), -1.9924, 1e-4);
   EXPECT_NEAR(OccupancyConfig{}.logOddsMax(), 2.1972, 1e-4);
   EXPECT_NEAR(OccupancyConfig{}.logOddsOccupied(), 1.3863, 1e-4);
-  EXPECT_EQ(OccupancyConfig{}.inflationVoxels(), 2);
+  // 0.2 m radius = 2 voxels, plus one voxel for a surface anywhere inside its voxel.
+  EXPECT_EQ(OccupancyConfig{}.inflationVoxels(), 3);
+  EXPECT_EQ(exactInflation().inflationVoxels(), 2);
 }
 
 TEST(OccupancyConfig, RejectsBadValuesNamingTheField) {

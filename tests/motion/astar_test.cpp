@@ -17,6 +17,8 @@ namespace {
 OccupancyGrid freeGrid(double inflation_m = 0.0) {
   OccupancyConfig c;
   c.inflation_radius_m = inflation_m;
+  c.inflation_margin_voxels = 0;  // these tests place obstacles voxel by voxel
+  c.floor_is_solid = false;
   OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(2, 2, 1)}, {Vec3(0, 0, 0), Vec3(2, 2, 1)});
   const Index3 d = grid.geometry().dims();
   for (int x = 0; x < d.x(); ++x)
@@ -266,6 +268,50 @@ TEST(PathShortening, FuelRules) {
     EXPECT_LE((s2[k] - s2[k - 1]).norm(), 0.5 + 0.18 + 1e-9);
   EXPECT_TRUE(shortenPath(grid, std::vector<Vec3>{}).empty());
   EXPECT_EQ(shortenPath(grid, std::vector<Vec3>{line[0]}).size(), 1u);
+}
+
+}  // namespace
+}  // namespace stem::motion
+
+namespace stem::motion {
+namespace {
+
+// Issue 14, the ground-contact mechanism of docs/results.md: the ground's top lies in the lower
+// part of the voxel layer [0, 0.1) m; grazing rays pass above it through that voxel and end beyond,
+// so the layer is mapped FREE and the layer below stays UNKNOWN. No occupied voxel inflates, so
+// without a floor prior the planner may fly at z = 0.2-0.3 m with a 0.2 m vehicle radius, within
+// 0.2 m of a ground at z = 0.026 m. With the floor prior (and the one-voxel margin) it keeps
+// inflationVoxels() = 3 layers, z >= 0.3 m, above the box floor.
+TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
+  for (const bool floor_is_solid : {false, true}) {
+    OccupancyConfig c;
+    c.floor_is_solid = floor_is_solid;
+    // Map from z = -0.2 m (as the scenes), exploration box from the ground z = 0.
+    OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 1.6)}, {Vec3(-1, -1, 0), Vec3(1, 1, 1.5)});
+    const GridGeometry& g = grid.geometry();
+    for (int x = 0; x < g.dims().x(); ++x)
+      for (int y = 0; y < g.dims().y(); ++y)
+        for (int z = 0; z < g.dims().z(); ++z) {
+          const double zc = g.indexToPosition(Index3(x, y, z)).z();
+          // Below the ground unknown; the grazed ground layer and everything above free.
+          grid.setState(Index3(x, y, z), zc < 0 ? VoxelState::kUnknown : VoxelState::kFree);
+        }
+    const Vec3 low(0.05, 0.05, 0.225);   // the contacts' height in the 200-episode bench
+    const Vec3 safe(0.05, 0.05, 0.35);
+    EXPECT_EQ(isTraversable(grid, g.positionToIndex(low), UnknownPolicy::kBlocked, true),
+              !floor_is_solid)
+        << "floor_is_solid = " << floor_is_solid;
+    EXPECT_TRUE(isTraversable(grid, g.positionToIndex(safe), UnknownPolicy::kBlocked, true));
+    if (floor_is_solid) {
+      // The lowest traversable voxel centre keeps more than the radius from any ground surface
+      // inside the layer [0, 0.1): 0.35 - 0.1 > 0.2.
+      int lowest = -1;
+      for (int z = 0; z < g.dims().z() && lowest < 0; ++z)
+        if (isTraversable(grid, Index3(10, 10, z), UnknownPolicy::kBlocked, true)) lowest = z;
+      ASSERT_GE(lowest, 0);
+      EXPECT_GT(g.indexToPosition(Index3(10, 10, lowest)).z() - 0.1, c.inflation_radius_m);
+    }
+  }
 }
 
 }  // namespace

@@ -287,7 +287,8 @@ TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
     OccupancyConfig c;
     c.floor_is_solid = floor_is_solid;
     // Map from z = -0.2 m (as the scenes), exploration box from the ground z = 0.
-    OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 1.6)}, {Vec3(-1, -1, 0), Vec3(1, 1, 1.5)});
+    OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 1.6)},
+                       {Vec3(-1, -1, 0), Vec3(1, 1, 1.5)});
     const GridGeometry& g = grid.geometry();
     for (int x = 0; x < g.dims().x(); ++x)
       for (int y = 0; y < g.dims().y(); ++y)
@@ -296,7 +297,7 @@ TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
           // Below the ground unknown; the grazed ground layer and everything above free.
           grid.setState(Index3(x, y, z), zc < 0 ? VoxelState::kUnknown : VoxelState::kFree);
         }
-    const Vec3 low(0.05, 0.05, 0.225);   // the contacts' height in the 200-episode bench
+    const Vec3 low(0.05, 0.05, 0.225);  // the contacts' height in the 200-episode bench
     const Vec3 safe(0.05, 0.05, 0.35);
     EXPECT_EQ(isTraversable(grid, g.positionToIndex(low), UnknownPolicy::kBlocked, true),
               !floor_is_solid)

@@ -45,9 +45,9 @@ struct OccupancyConfig {
   /// (a ground surface in the lower part of a voxel can be mapped free by grazing rays, with the
   /// layer below unknown, so no occupied voxel would hold the vehicle off it; docs/results.md).
   bool floor_is_solid = true;
-  int pixel_skip = 4;               ///< use every n-th row and column, >= 1
-  int border_margin_px = 2;         ///< pixels skipped on each image border, >= 0
-  double min_depth_m = 0.2;         ///< depths (z along the optical axis) below are skipped
+  int pixel_skip = 4;             ///< use every n-th row and column, >= 1
+  int border_margin_px = 2;       ///< pixels skipped on each image border, >= 0
+  double min_depth_m = 0.2;       ///< depths (z along the optical axis) below are skipped
   double max_ray_length_m = 3.0;  ///< rays are truncated to this length; the truncated end is free
   /// Pixels without a return (+inf; and 0 when zero_depth_is_no_return) clear space along their
   /// ray up to max_ray_length_m.

@@ -331,7 +331,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   const route::RouteResult result =
       (coverage ? *coverage_solver_ : *solver_)
           .solve(problem, config_.route.stop,
-                     seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
+                 seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
   timings.route_ms = watch.elapsedMs();
 
   // Motion to the first reachable node of the tour.

@@ -1,0 +1,125 @@
+// Scenario tests of the search switches of issue 13 on the SearchPlanner itself, with hand-made
+// sensor frames (no simulator): each switch changes what the planner does, and is off in
+// stem-paper.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stem/core/error.h"
+#include "stem/planner/planner_config.h"
+#include "stem/planner/search_planner.h"
+
+namespace stem::planner {
+namespace {
+
+/// Camera mount: optical frame (z forward, x right, y down) on a body that is x forward, z up.
+Transform mount() {
+  Transform T = Transform::Identity();
+  Mat3 R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T.linear() = R;
+  return T;
+}
+
+CameraIntrinsics smallCamera() {
+  CameraIntrinsics c;  // D455 intrinsics scaled to 106 x 60 (1/8), one ray per pixel
+  c.fx /= 8;
+  c.fy /= 8;
+  c.cx /= 8;
+  c.cy /= 8;
+  c.width = 106;
+  c.height = 60;
+  return c;
+}
+
+PlannerConfig smallConfig(const char* method) {
+  PlannerConfig config = loadMethod(method);
+  config.map.pixel_skip = 1;
+  config.map.border_margin_px = 0;
+  return config;
+}
+
+/// A wall of `label` at `depth_m` filling the whole image, seen from (0, 0, 1) looking along +x.
+struct WallFrame {
+  DepthImage depth;
+  LabelImage labels;
+  SensorFrame frame;
+  WallFrame(const CameraIntrinsics& camera, float depth_m, std::uint16_t label, double t_s)
+      : depth(camera.width, camera.height, depth_m), labels(camera.width, camera.height, label) {
+    frame.t_s = t_s;
+    frame.depth = &depth;
+    frame.labels = &labels;
+    frame.body = Pose{Vec3(0, 0, 1), 0.0};
+    frame.T_W_C = Transform(Eigen::Translation3d(frame.body.position_W)) * mount();
+  }
+};
+
+const AlignedBox kMap{Vec3(-2, -4, -0.2), Vec3(10, 4, 2.0)};
+const AlignedBox kBox{Vec3(-2, -4, 0), Vec3(10, 4, 1.8)};
+
+TEST(SearchSwitches, SemanticRangeMapsCluesBeyondTheOccupancyRange) {
+  const PriorityTable table = PriorityTable::earthquake();
+  const std::uint16_t blood = table.labels().value("blood").value();
+  for (const double range : {0.0, 6.0}) {
+    PlannerConfig config = smallConfig("stem-paper");
+    config.search.semantic_range_m = range;
+    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), table, 1);
+    // Blood at 5 m: beyond the 3 m occupancy range, within the 6 m semantic range.
+    WallFrame wall(smallCamera(), 5.0f, blood, 0.0);
+    planner.processFrame(wall.frame);
+    EXPECT_EQ(planner.occupancy().state(Vec3(5.05, 0.0, 1.0)), VoxelState::kUnknown);
+    const float p = planner.priorities().priority(Vec3(5.0 + 0.02, 0.0, 1.0));
+    if (range == 0.0) {
+      EXPECT_EQ(planner.priorities().numObserved(), 0) << "labels beyond 3 m must be ignored";
+    } else {
+      EXPECT_GT(planner.priorities().numObserved(), 0);
+      EXPECT_NEAR(p, 8.0f, 1e-3) << "the blood voxel at 5 m carries its priority";
+    }
+  }
+}
+
+TEST(SearchSwitches, SemanticRangeRejectsImpossibleValues) {
+  PlannerConfig config = smallConfig("stem");
+  config.search.semantic_range_m = -1.0;
+  EXPECT_THROW(config.validate(), Error);
+  config.search.semantic_range_m = std::nan("");
+  try {
+    config.validate();
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("SearchConfig.semantic_range_m"), std::string::npos);
+  }
+}
+
+// A free corridor with a small frontier patch whose only viewpoints see fewer than I_min cells:
+// stem-paper (I_min 10) has no node and counts towards "exploration complete"; with the
+// search-aware fallback the planner still plans to the patch while the target is missing.
+TEST(SearchSwitches, FallbackPlansToFrontiersBelowIMinWhileTheTargetIsMissing) {
+  for (const bool fallback : {false, true}) {
+    PlannerConfig config = smallConfig("stem-paper");
+    config.gain.evaluator.min_gain = 1e6;  // no viewpoint can pass: every patch is "too small"
+    config.search.fallback_to_any_gain = fallback;
+    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), PriorityTable::earthquake(),
+                          1);
+    // Open space ahead (no return: free up to 3 m) with nothing labelled.
+    WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
+    for (int k = 0; k < 3; ++k) {
+      open.frame.t_s = 0.1 * k;
+      planner.processFrame(open.frame);
+    }
+    ASSERT_FALSE(planner.planningRecords().empty());
+    const PlanningRecord& first = planner.planningRecords().front();
+    EXPECT_GT(first.clusters, 0);
+    if (fallback) {
+      EXPECT_GT(first.nodes, 0);
+      EXPECT_EQ(first.outcome, "planned");
+    } else {
+      EXPECT_EQ(first.nodes, 0);
+      EXPECT_NE(first.outcome, "planned");
+    }
+  }
+}
+
+}  // namespace
+}  // namespace stem::planner

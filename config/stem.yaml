@@ -1,7 +1,7 @@
 # stem: our best method (the default of `stem run`). The paper's STEM (config/stem-paper.yaml) plus
 # the switches of issue 13 that measured as helping (docs/results.md, "Semantic study"):
-#   gain.weighting belief         expected-time objective: a frontier voxel weighs 1 + kappa s(f),
-#                                 a bounded target belief from the mapped clues (gain/clue_field.h)
+#   gain.weighting belief         expected-time objective: gains are the normalised target belief
+#                                 a viewpoint reveals (uniform prior + clues, gain/clue_field.h)
 #   search.semantic_range_m 6     labelled pixels up to 6 m update the priority map (map: 3 m)
 #   search.fallback_to_any_gain   when no viewpoint reaches I_min, visit every remaining frontier
 method: stem
@@ -16,7 +16,7 @@ gain:
   gamma: 4.0
   min_gain: 10.0          # I_min = 10
   weighting: belief
-  belief: {kernel_sigma_m: 1.5, kernel_radius_m: 4.5, clue_weight: 9.0}
+  belief: {kernel_sigma_m: 1.5, kernel_radius_m: 4.5, clue_mass: 0.5}
 route: {solver: lns, objective: wmlp, max_rounds: 100}
 loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10}
 search: {semantic_range_m: 6.0, fallback_to_any_gain: true, coverage_after_target: true}

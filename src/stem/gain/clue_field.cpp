@@ -14,8 +14,8 @@ void BeliefConfig::validate() const {
              kernel_sigma_m, "must be > 0 m");
   checkField(std::isfinite(kernel_radius_m) && kernel_radius_m > 0.0, kOwner, "kernel_radius_m",
              kernel_radius_m, "must be > 0 m");
-  checkField(std::isfinite(clue_weight) && clue_weight >= 0.0, kOwner, "clue_weight", clue_weight,
-             "must be finite and >= 0");
+  checkField(std::isfinite(clue_mass) && clue_mass >= 0.0 && clue_mass < 1.0, kOwner, "clue_mass",
+             clue_mass, "must be in [0, 1)");
 }
 
 ClueField::ClueField(const BeliefConfig& config, const GridGeometry& geometry, double p_max)
@@ -67,31 +67,55 @@ void ClueField::update(const PriorityGrid& priorities, const IndexBox& changed) 
                                    [&](const Index3&, float p) { best = std::max(best, p); });
         const std::int64_t id =
             (static_cast<std::int64_t>(cx) * cell_dims_.y() + cy) * cell_dims_.z() + cz;
-        const double rel = p_max_ > 1.0 ? std::clamp((best - 1.0) / (p_max_ - 1.0), 0.0, 1.0) : 0.0;
         const auto it = clues_.find(id);
-        if (rel <= 0.0) {
-          if (it != clues_.end()) {
-            clues_.erase(it);
-            ++version_;
-          }
-          continue;
+        if (it != clues_.end()) {
+          if (it->second.priority == best) continue;
+          if (--histogram_[static_cast<int>(std::lround(it->second.priority))] == 0)
+            histogram_.erase(static_cast<int>(std::lround(it->second.priority)));
+          clues_.erase(it);
+          ++version_;
         }
-        if (it != clues_.end() && it->second.priority == best) continue;
-        clues_[id] = Clue{cellCenter(id), best, rel};
+        if (best <= 1.0f) continue;  // unrelated labels and unobserved cells are no clues
+        clues_[id] = Clue{cellCenter(id), best};
+        ++histogram_[static_cast<int>(std::lround(best))];
         ++version_;
       }
     }
   }
 }
 
+int ClueField::backgroundPriority() const {
+  int mode = 1, count = 0;
+  for (const auto& [priority, n] : histogram_) {
+    if (n > count) mode = priority, count = n;  // ties: the lower priority
+  }
+  return mode;
+}
+
+double ClueField::relatednessOf(double priority) const {
+  const double ref = std::min<double>(backgroundPriority(), p_max_);
+  if (p_max_ <= ref) return 0.0;
+  return std::clamp((priority - ref) / (p_max_ - ref), 0.0, 1.0);
+}
+
+double ClueField::maxRelatedness() const {
+  double best = 0.0;
+  for (const auto& [id, clue] : clues_) best = std::max(best, relatednessOf(clue.priority));
+  return best;
+}
+
 double ClueField::relatedness(const Vec3& p_W) const {
   const double r2 = config_.kernel_radius_m * config_.kernel_radius_m;
   const double inv_two_sigma2 = 1.0 / (2.0 * config_.kernel_sigma_m * config_.kernel_sigma_m);
+  const double ref = std::min<double>(backgroundPriority(), p_max_);
+  if (p_max_ <= ref) return 0.0;
   double best = 0.0;
   for (const auto& [id, clue] : clues_) {
+    const double rel = std::clamp((clue.priority - ref) / (p_max_ - ref), 0.0, 1.0);
+    if (rel <= best) continue;
     const double d2 = (clue.center_W - p_W).squaredNorm();
-    if (d2 > r2 || clue.relatedness <= best) continue;
-    best = std::max(best, clue.relatedness * std::exp(-d2 * inv_two_sigma2));
+    if (d2 > r2) continue;
+    best = std::max(best, rel * std::exp(-d2 * inv_two_sigma2));
   }
   return best;
 }

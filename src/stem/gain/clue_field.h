@@ -1,22 +1,20 @@
 #pragma once
-// ClueField: a bounded target belief built from the semantic clues of the priority map (issue 13,
-// candidate 6, "expected-time objective"). The paper weights a frontier voxel by
+// ClueField: the semantic evidence of a target belief built from the clues of the priority map
+// (issue 13, candidate 6, "expected-time objective"). The paper weights a frontier voxel by
 // Phi = exp(gamma (D - 1)), so one voxel next to a priority-5 clue outweighs e^16 ~ 9e6 coverage
-// voxels and the route chases any mid-priority clue. Here the weight of a frontier voxel f is
-// proportional to a target density over unknown space:
+// voxels and the route chases any mid-priority clue. Here a clue c of priority p_c gives evidence
 //
-//   b(f) = 1 + kappa * s(f),   s(f) = max_c rel(p_c) exp(-|f - c|^2 / (2 sigma^2)),   |f - c| <= R,
-//   rel(p) = (p - 1) / (p_max - 1) in [0, 1],
+//   s(f) = max_c rel(p_c) exp(-|f - c|^2 / (2 sigma^2)),  |f - c| <= R,   rel(p) = (p - 1) / (p_max - 1),
 //
-// i.e. a uniform prior (1) plus, for each mapped clue c of priority p_c, evidence spread over a
-// few metres (sigma: the distance at which clues co-occur with the target). kappa is the density
-// ratio next to a clue of the highest priority against space without clues; the default 9 means
-// "the target is ten times as likely next to blood as anywhere else". b is bounded in
-// [1, 1 + kappa], so the semantic reweighting can reorder the route but never makes coverage
-// worthless. A viewpoint's weight sum_{f in F_nu} b(f) is then (up to one normalising constant
-// shared by all viewpoints) the target probability mass it would reveal, and the weighted minimum
-// latency route minimises the expected time to find the target. The max over clues (not a sum)
-// keeps a large clue (a rubble pile of many voxels) from counting more than a small one.
+// spread over a few metres (sigma: the distance at which clues co-occur with the target), in
+// [0, 1]. The relatedness is measured against the scene's background label: p_ref is the most
+// frequent priority among the clue cells (the walls of a building, the rock of a cave), and
+// rel(p) = max(0, (p - p_ref) / (p_max - p_ref)), since a label that covers most of what is seen
+// cannot tell where the target is (without a background, p_ref = 1). The max over clues (not a sum) keeps a large clue (a rubble pile of many voxels) from
+// counting more than a small one. SemanticGain turns s into a normalised belief over the frontier
+// cells: a uniform part of mass 1 - M plus a clue part of mass M = clue_mass * max_c rel(p_c)
+// distributed in proportion to s (semantic_gain.h), so the clues can move at most M of the
+// probability, whatever the number of cells near them.
 //
 // Clues live on a coarse grid (cell_m): a cell's priority is the largest priority of the observed
 // voxels inside it; only cells with rel > 0 are clues. update() re-reads the cells meeting a
@@ -39,7 +37,9 @@ struct BeliefConfig {
   double cell_m = 0.5;           ///< edge of a clue cell [m], > 0
   double kernel_sigma_m = 1.5;   ///< spread of a clue's evidence [m], > 0
   double kernel_radius_m = 4.5;  ///< clues farther than this do not contribute [m], > 0
-  double clue_weight = 9.0;      ///< kappa: b next to a p_max clue is 1 + kappa; finite, >= 0
+  /// Largest share of the target belief the clues may claim (reached with a p_max clue), in
+  /// [0, 1): 0.5 = "the target is as likely near the mapped clues as anywhere else".
+  double clue_mass = 0.5;
   /// Throws stem::Error naming BeliefConfig.<field>, its value and the accepted range.
   void validate() const;
 };
@@ -48,7 +48,6 @@ struct BeliefConfig {
 struct Clue {
   Vec3 center_W = Vec3::Zero();  ///< centre of the clue cell [m, world]
   float priority = 0.0f;         ///< largest observed priority in the cell, in (1, p_max]
-  double relatedness = 0.0;      ///< rel(priority) in (0, 1]
 };
 
 class ClueField {
@@ -64,8 +63,12 @@ class ClueField {
 
   /// s(p_W) in [0, 1] (see the file comment); 0 without clues within kernel_radius_m.
   double relatedness(const Vec3& p_W) const;
-  /// b(p_W) = 1 + kappa s(p_W), in [1, 1 + kappa].
-  double weight(const Vec3& p_W) const { return 1.0 + config_.clue_weight * relatedness(p_W); }
+  /// Largest rel(p) of all clues (0 without clues).
+  double maxRelatedness() const;
+  /// rel(p) against the current background priority, in [0, 1].
+  double relatednessOf(double priority) const;
+  /// The background priority p_ref (the most frequent clue-cell priority, rounded; 1 if none).
+  int backgroundPriority() const;
 
   /// Index of the clue cell containing a voxel address of the grid (for memoisation).
   std::int64_t cellOf(VoxelAddress a) const;
@@ -87,6 +90,7 @@ class ClueField {
   Index3 cell_dims_;     ///< clue cells per axis
   std::int64_t cell_count_ = 0;
   std::map<std::int64_t, Clue> clues_;
+  std::map<int, int> histogram_;  ///< clue cells per rounded priority
   std::uint64_t version_ = 0;
 };
 

@@ -49,14 +49,45 @@ void SemanticGain::updateClues(const PriorityGrid& priorities, const IndexBox& c
   if (config_.weighting == GainWeighting::kBelief) clues_.update(priorities, changed);
 }
 
-double SemanticGain::beliefWeight(VoxelAddress a) {
+double SemanticGain::clueEvidence(VoxelAddress a) {
   const auto cell = static_cast<std::size_t>(clues_.cellOf(a));
   const std::uint64_t stamp = clues_.version() + 1;
   if (belief_memo_version_[cell] != stamp) {
-    belief_memo_[cell] = static_cast<float>(clues_.weight(clues_.cellCenter(clues_.cellOf(a))));
+    belief_memo_[cell] = static_cast<float>(clues_.relatedness(clues_.cellCenter(clues_.cellOf(a))));
     belief_memo_version_[cell] = stamp;
   }
   return belief_memo_[cell];
+}
+
+void SemanticGain::chooseBest(ClusterGains& g) const {
+  g.best = -1;
+  g.best_any = -1;
+  for (std::size_t k = 0; k < g.gains.size(); ++k) {
+    if (evaluator_.keeps(g.gains[k]) &&
+        (g.best < 0 || g.gains[k] > g.gains[static_cast<std::size_t>(g.best)])) {
+      g.best = static_cast<int>(k);
+    }
+    if (g.gains[k] > 0 &&
+        (g.best_any < 0 || g.gains[k] > g.gains[static_cast<std::size_t>(g.best_any)])) {
+      g.best_any = static_cast<int>(k);
+    }
+  }
+}
+
+void SemanticGain::assignBeliefGains(const frontier::FrontierMap& frontiers) {
+  double n = 0.0, s = 0.0;
+  for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
+    n += static_cast<double>(cluster.coverage_cells.size());
+    for (const VoxelAddress a : cluster.coverage_cells) s += clueEvidence(a);
+  }
+  const double m = s > 0.0 ? config_.belief.clue_mass * clues_.maxRelatedness() : 0.0;
+  for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
+    ClusterGains& g = cache_.at(cluster.id).gains;
+    for (std::size_t k = 0; k < g.gains.size(); ++k) {
+      g.gains[k] = (1.0 - m) * g.visible[k] + (s > 0.0 ? m * n * g.clue_sums[k] / s : 0.0);
+    }
+    chooseBest(g);
+  }
 }
 
 std::vector<PlannerNode> SemanticGain::nodesWithoutMinGain(
@@ -83,8 +114,7 @@ void SemanticGain::evaluate(const OccupancyGrid& occupancy, const frontier::Fron
   out.cluster = cluster.id;
   out.gains.assign(cluster.viewpoints.size(), 0.0);
   out.visible.assign(cluster.viewpoints.size(), 0);
-  out.best = -1;
-  out.best_any = -1;
+  out.clue_sums.assign(cluster.viewpoints.size(), 0.0);
   out.evaluated_iteration = iteration_;
   for (std::size_t k = 0; k < cluster.viewpoints.size(); ++k) {
     const frontier::Viewpoint& vp = cluster.viewpoints[k];
@@ -100,22 +130,16 @@ void SemanticGain::evaluate(const OccupancyGrid& occupancy, const frontier::Fron
     }
     if (config_.weighting == GainWeighting::kBelief) {
       double sum = 0.0;
-      for (const VoxelAddress a : visible) sum += beliefWeight(a);
-      out.gains[k] = sum;
+      for (const VoxelAddress a : visible) sum += clueEvidence(a);
+      out.clue_sums[k] = sum;
+      out.gains[k] = static_cast<double>(visible.size());  // assignBeliefGains sets the gain
     } else {
       out.gains[k] = evaluator_.gain(visible, diffusion_);
     }
     out.visible[k] = static_cast<int>(visible.size());
     ++stats_.viewpoints_evaluated;
-    if (evaluator_.keeps(out.gains[k]) &&
-        (out.best < 0 || out.gains[k] > out.gains[static_cast<std::size_t>(out.best)])) {
-      out.best = static_cast<int>(k);
-    }
-    if (out.gains[k] > 0 &&
-        (out.best_any < 0 || out.gains[k] > out.gains[static_cast<std::size_t>(out.best_any)])) {
-      out.best_any = static_cast<int>(k);
-    }
   }
+  chooseBest(out);
 }
 
 const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorities,
@@ -192,6 +216,7 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
     }
   }
 
+  if (belief) assignBeliefGains(frontiers);
   nodes_.clear();
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
     const ClusterGains& g = cache_.at(cluster.id).gains;

@@ -36,6 +36,18 @@
 // frontier cell contributes its Phi to at most one node. A set-cover assignment (several nodes per
 // cluster over disjoint cell subsets) would be the refinement; it is not implemented.
 //
+// GainWeighting::kBelief (issue 13): a viewpoint's gain is the target belief it would reveal, in
+// units of one frontier cell of the uniform prior. With N coverage cells over all clusters, the
+// clue evidence s(f) (clue_field.h), S = sum of s over those cells and M = clue_mass * (largest
+// clue relatedness), the belief of a cell is ((1 - M) + M N s(f) / S) / N, so
+//
+//   I(nu) = (1 - M) |F_nu| + M N sum_{f in F_nu} s(f) / S       (= |F_nu| without clues),
+//
+// the total over all cells is N, and the clues move at most M of it however many cells lie near
+// them: a small frontier patch next to the only strong clue can carry half of the belief. I_min
+// then keeps the paper's meaning (cells of uniform belief). N and S change every iteration, so
+// the gains of every cluster are re-assigned each update() from the stored |F_nu| and sums.
+//
 // F_nu: the viewpoint's `covered` cells (visible coverage cells of its cluster, computed by the
 // frontier map with frontier::isVoxelVisible when the cluster was created), or, with
 // GainConfig::recast_visibility, the cluster's coverage cells re-tested on the current occupancy
@@ -66,7 +78,8 @@ namespace stem::gain {
 /// How a frontier voxel is weighted in I(nu).
 enum class GainWeighting : std::uint8_t {
   kDiffusion,  ///< the paper: Phi(f) = max(exp(gamma (D(f) - 1)), 1) of the frontier diffusion
-  kBelief,     ///< b(f) = 1 + kappa s(f) of the ClueField (clue_field.h); D is not computed
+  /// Normalised target belief (see below and clue_field.h); D is not computed.
+  kBelief,
 };
 std::string_view toString(GainWeighting weighting);
 /// "diffusion" / "belief"; throws stem::Error naming `where` otherwise.
@@ -107,6 +120,7 @@ struct ClusterGains {
   frontier::ClusterId cluster = frontier::kNoCluster;
   std::vector<double> gains;  ///< I(nu) per viewpoint
   std::vector<int> visible;   ///< |F_nu| per viewpoint
+  std::vector<double> clue_sums;  ///< sum of the clue evidence s(f) over F_nu (kBelief)
   int best = -1;              ///< index of the node viewpoint; -1 when none passes I_min
   int best_any = -1;          ///< index of the highest-gain viewpoint with a gain > 0 (no I_min)
   std::int64_t evaluated_iteration = -1;  ///< update() call that last computed the gains
@@ -165,8 +179,12 @@ class SemanticGain {
     std::uint64_t clue_version = 0;    ///< ClueField::version() when last evaluated (kBelief)
   };
 
-  /// b(f) of a frontier voxel (kBelief), memoised per clue cell and clue-field version.
-  double beliefWeight(VoxelAddress a);
+  /// s(f) of a frontier voxel (kBelief), memoised per clue cell and clue-field version.
+  double clueEvidence(VoxelAddress a);
+  /// kBelief: gains of every cluster from the normalised belief of this iteration.
+  void assignBeliefGains(const frontier::FrontierMap& frontiers);
+  /// Picks best / best_any of `g` from its gains.
+  void chooseBest(ClusterGains& g) const;
 
   void evaluate(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
                 const frontier::FrontierCluster& cluster, ClusterGains& out);

@@ -160,7 +160,7 @@ void readGain(ConfigNode& node, gain::GainConfig& c) {
     belief->read("cell_m", c.belief.cell_m);
     belief->read("kernel_sigma_m", c.belief.kernel_sigma_m);
     belief->read("kernel_radius_m", c.belief.kernel_radius_m);
-    belief->read("clue_weight", c.belief.clue_weight);
+    belief->read("clue_mass", c.belief.clue_mass);
     belief->finish();
   }
   std::string mode;

@@ -33,54 +33,70 @@ TEST(BeliefConfig, BadValuesNameTheField) {
   c.kernel_sigma_m = 0.0;
   expectErrorNaming([&] { c.validate(); }, "BeliefConfig.kernel_sigma_m");
   c = {};
-  c.clue_weight = -1.0;
-  expectErrorNaming([&] { c.validate(); }, "BeliefConfig.clue_weight");
+  c.clue_mass = 1.0;  // the clues may never claim the whole belief
+  expectErrorNaming([&] { c.validate(); }, "BeliefConfig.clue_mass");
+  c.clue_mass = -0.1;
+  expectErrorNaming([&] { c.validate(); }, "BeliefConfig.clue_mass");
   c = {};
   c.cell_m = std::numeric_limits<double>::quiet_NaN();
   expectErrorNaming([&] { ClueField f(c, kGeometry, 8.0); }, "BeliefConfig.cell_m");
   expectErrorNaming([&] { ClueField f({}, kGeometry, 0.5); }, "ClueField.p_max");
 }
 
-TEST(ClueField, WeightIsOneWithoutCluesAndBoundedByOnePlusKappa) {
+TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
   PriorityGrid priorities({}, kGeometry);
   ClueField field({}, kGeometry, 8.0);
   field.update(priorities, kGeometry.indexBounds());
   EXPECT_TRUE(field.clues().empty());
-  EXPECT_DOUBLE_EQ(field.weight(Vec3(5, 5, 1)), 1.0);
+  EXPECT_DOUBLE_EQ(field.relatedness(Vec3(5, 5, 1)), 0.0);
+  EXPECT_DOUBLE_EQ(field.maxRelatedness(), 0.0);
 
-  // A priority-8 voxel: the weight next to it approaches 1 + kappa and decays with distance.
+  // One priority-8 voxel: evidence 1 at its cell centre, decaying with distance, 0 beyond R.
   const Index3 hot = kGeometry.positionToIndex(Vec3(5.05, 5.05, 0.55));
   priorities.setPriority(hot, 8.0f);
   field.update(priorities, IndexBox{hot, hot + Index3::Ones()});
   ASSERT_EQ(field.clues().size(), 1u);
   const Clue& clue = field.clues().begin()->second;
-  EXPECT_DOUBLE_EQ(clue.relatedness, 1.0);
-  const double kappa = field.config().clue_weight;
-  EXPECT_NEAR(field.weight(clue.center_W), 1.0 + kappa, 1e-12);
+  EXPECT_EQ(field.backgroundPriority(), 8);  // the only clue is its own background ...
+  EXPECT_DOUBLE_EQ(field.maxRelatedness(), 0.0);  // ... so it locates nothing yet
+
+  // A background of priority-3 cells (walls of a cave) elsewhere: the hot clue now stands out.
+  for (int x = 80; x < 100; ++x) priorities.setPriority(Index3(x, 10, 3), 3.0f);
+  field.update(priorities, IndexBox{Index3(80, 10, 3), Index3(100, 11, 4)});
+  EXPECT_EQ(field.backgroundPriority(), 3);
+  EXPECT_DOUBLE_EQ(field.relatednessOf(8.0), 1.0);
+  EXPECT_DOUBLE_EQ(field.relatednessOf(3.0), 0.0);  // the background itself carries no evidence
+  EXPECT_NEAR(field.relatednessOf(5.5), 0.5, 1e-12);
+  EXPECT_NEAR(field.relatedness(clue.center_W), 1.0, 1e-12);
   const double sigma = field.config().kernel_sigma_m;
-  EXPECT_NEAR(field.weight(clue.center_W + Vec3(sigma, 0, 0)), 1.0 + kappa * std::exp(-0.5), 1e-12);
-  EXPECT_DOUBLE_EQ(field.weight(clue.center_W + Vec3(field.config().kernel_radius_m + 0.1, 0, 0)),
-                   1.0);
-  double previous = field.weight(clue.center_W);
+  EXPECT_NEAR(field.relatedness(clue.center_W + Vec3(sigma, 0, 0)), std::exp(-0.5), 1e-12);
+  EXPECT_DOUBLE_EQ(
+      field.relatedness(clue.center_W + Vec3(field.config().kernel_radius_m + 0.1, 0, 0)), 0.0);
+  double previous = field.relatedness(clue.center_W);
   for (double d = 0.2; d < 4.0; d += 0.2) {
-    const double w = field.weight(clue.center_W + Vec3(0, d, 0));
-    EXPECT_LT(w, previous);
-    EXPECT_GE(w, 1.0);
-    previous = w;
+    const double s = field.relatedness(clue.center_W + Vec3(0, d, 0));
+    EXPECT_LT(s, previous);
+    EXPECT_GE(s, 0.0);
+    previous = s;
   }
+  EXPECT_DOUBLE_EQ(field.relatedness(Vec3(9.0, 1.05, 0.35)), 0.0);  // next to the walls only
 }
 
 TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
   PriorityGrid priorities({}, kGeometry);
   ClueField field({}, kGeometry, 8.0);
-  // A large clue of priority 5 (many voxels) and an unrelated label of priority 1.
+  // A large clue of priority 5 (many voxels), a background of priority 2 (more cells) and an
+  // unrelated label of priority 1.
   for (int x = 20; x < 40; ++x)
     for (int y = 20; y < 40; ++y) priorities.setPriority(Index3(x, y, 3), 5.0f);
+  for (int x = 0; x < 100; ++x)
+    for (int y = 90; y < 100; ++y) priorities.setPriority(Index3(x, y, 3), 2.0f);
   priorities.setPriority(Index3(80, 80, 3), 1.0f);
   field.update(priorities, kGeometry.indexBounds());
-  for (const auto& [id, clue] : field.clues()) EXPECT_FLOAT_EQ(clue.priority, 5.0f);
-  const double rel5 = 4.0 / 7.0;
-  // Inside the pile the relatedness never exceeds that of one priority-5 clue.
+  EXPECT_EQ(field.backgroundPriority(), 2);
+  for (const auto& [id, clue] : field.clues()) EXPECT_GT(clue.priority, 1.0f);
+  const double rel5 = 3.0 / 6.0;
+  // Inside the pile the evidence never exceeds that of one priority-5 clue.
   EXPECT_LE(field.relatedness(Vec3(3.0, 3.0, 0.35)), rel5 + 1e-12);
   EXPECT_GT(field.relatedness(Vec3(3.0, 3.0, 0.35)), 0.9 * rel5);
   EXPECT_DOUBLE_EQ(field.relatedness(Vec3(8.05, 8.05, 0.35)), 0.0);
@@ -90,7 +106,7 @@ TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
   for (int x = 20; x < 40; ++x)
     for (int y = 20; y < 40; ++y) priorities.setPriority(Index3(x, y, 3), 1.0f);
   field.update(priorities, IndexBox{Index3(20, 20, 3), Index3(40, 40, 4)});
-  EXPECT_TRUE(field.clues().empty());
+  EXPECT_DOUBLE_EQ(field.relatedness(Vec3(3.0, 3.0, 0.35)), 0.0);
   EXPECT_GT(field.version(), version);
 }
 
@@ -110,6 +126,7 @@ TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
     ASSERT_TRUE(incremental.clues().count(id));
     EXPECT_EQ(incremental.clues().at(id).priority, clue.priority);
   }
+  EXPECT_EQ(incremental.backgroundPriority(), full.backgroundPriority());
   const GridGeometry other(AlignedBox{Vec3(0, 0, 0), Vec3(5, 5, 2)}, 0.1);
   PriorityGrid wrong({}, other);
   expectErrorNaming([&] { full.update(wrong, other.indexBounds()); }, "ClueField::update");
@@ -152,7 +169,14 @@ const PlannerNode* nodeNear(const std::vector<PlannerNode>& nodes, double y) {
   return best;
 }
 
-TEST(SemanticGain, BeliefWeightingIsBoundedAndFollowsTheClues) {
+/// Sets one voxel to priority p and tells the gain.
+void setClue(Slab& s, SemanticGain& gain, const Vec3& p_W, float p) {
+  const Index3 i = s.g.positionToIndex(p_W);
+  s.priorities.setPriority(i, p);
+  gain.updateClues(s.priorities, IndexBox{i, i + Index3::Ones()});
+}
+
+TEST(SemanticGain, BeliefGainsAreNormalisedAndBoundedByTheClueMass) {
   Slab s;
   GainConfig c;
   c.weighting = GainWeighting::kBelief;
@@ -163,36 +187,40 @@ TEST(SemanticGain, BeliefWeightingIsBoundedAndFollowsTheClues) {
   ASSERT_GE(before.size(), 3u);
   for (const auto& n : before) EXPECT_DOUBLE_EQ(n.gain, n.visible);  // no clue: coverage counts
 
-  const Index3 clue = s.g.positionToIndex(Vec3(1.75, 1.0, 0.55));
-  s.priorities.setPriority(clue, 8.0f);
-  gain.updateClues(s.priorities, IndexBox{clue, clue + Index3::Ones()});
+  // A background of priority 2 far from the frontier, and blood (8) next to it at y = 1 m.
+  for (double x = 0.05; x < 1.0; x += 0.1) setClue(s, gain, Vec3(x, 7.95, 0.05), 2.0f);
+  setClue(s, gain, Vec3(1.75, 1.0, 0.55), 8.0f);
   const std::vector<PlannerNode> after = gain.update(s.priorities, s.grid, s.frontiers, robot);
   ASSERT_EQ(after.size(), before.size());
-  const double kappa = c.belief.clue_weight;
+  const double m = c.belief.clue_mass;  // max rel = 1 (blood against the background 2)
+  double n_cells = 0.0;
+  for (const auto& cluster : s.frontiers.clusters()) n_cells += cluster.coverage_cells.size();
   for (std::size_t k = 0; k < after.size(); ++k) {
-    EXPECT_GE(after[k].gain, after[k].visible);
-    EXPECT_LE(after[k].gain, (1.0 + kappa) * after[k].visible);
+    // Never below the uniform share, never above it plus the whole clue mass.
+    EXPECT_GE(after[k].gain, (1.0 - m) * after[k].visible - 1e-9);
+    EXPECT_LE(after[k].gain, (1.0 - m) * after[k].visible + m * n_cells + 1e-9);
   }
   const PlannerNode* near = nodeNear(after, 1.0);
   const PlannerNode* far = nodeNear(after, 7.0);
-  EXPECT_GT(near->gain / near->visible, 3.0);
-  EXPECT_LT(far->gain / far->visible, near->gain / near->visible);
+  EXPECT_GT(near->gain, near->visible);  // the clue moves belief towards its frontier ...
+  EXPECT_LT(far->gain, far->visible);    // ... away from the others
+  EXPECT_GT(near->gain / near->visible, 2.0 * far->gain / far->visible);
 }
 
 TEST(SemanticGain, WithoutRescoreClustersKeepTheirBirthGains) {
   for (const bool rescore : {true, false}) {
     Slab s;
-    GainConfig c;
-    c.weighting = GainWeighting::kBelief;
+    GainConfig c;  // the paper's diffusion weighting, as stem-original uses it
     c.evaluator.min_gain = 0.0;
     c.rescore = rescore;
     SemanticGain gain(c, s.g);
-    const Vec3 robot(1.0, 4.0, 0.6);
+    const Vec3 robot(1.0, 1.0, 0.6);
     const std::vector<PlannerNode> before = gain.update(s.priorities, s.grid, s.frontiers, robot);
-    const Index3 clue = s.g.positionToIndex(Vec3(1.75, 1.0, 0.55));
-    s.priorities.setPriority(clue, 8.0f);
-    gain.updateClues(s.priorities, IndexBox{clue, clue + Index3::Ones()});
+    // A hot object right in front of the frontier near the robot: D of its frontier changes.
+    for (int y = 8; y < 12; ++y)
+      for (int z = 4; z < 7; ++z) s.priorities.setPriority(Index3(19, y, z), 8.0f);
     const std::vector<PlannerNode> after = gain.update(s.priorities, s.grid, s.frontiers, robot);
+    EXPECT_GT(gain.lastStats().voxels_changed, 0);
     bool changed = false;
     for (std::size_t k = 0; k < after.size(); ++k) changed |= after[k].gain != before[k].gain;
     EXPECT_EQ(changed, rescore) << "rescore = " << rescore;

@@ -38,6 +38,14 @@ void fill(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState st
       for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);
 }
 
+/// Inflation by the radius alone (2 voxels) and no floor prior: the voxel-exact cases below.
+OccupancyConfig exactInflation() {
+  OccupancyConfig c;
+  c.inflation_margin_voxels = 0;
+  c.floor_is_solid = false;
+  return c;
+}
+
 /// A known-free world with the pieces the tests add; frontiers and diffusion on demand.
 struct World {
   OccupancyGrid occupancy;
@@ -46,7 +54,7 @@ struct World {
   FrontierDiffusion diffusion{DiffusionConfig{}, occupancy.geometry()};
 
   explicit World(const AlignedBox& exploration = kMap)
-      : occupancy(OccupancyConfig{}, kMap, exploration),
+      : occupancy(exactInflation(), kMap, exploration),
         frontiers(frontier::FrontierConfig{}, occupancy) {
     fill(occupancy, Index3::Zero(), occupancy.geometry().dims(), VoxelState::kFree);
   }

@@ -226,6 +226,8 @@ void readSearch(ConfigNode& node, SearchConfig& c) {
   node.read("semantic_range_m", c.semantic_range_m);
   node.read("fallback_to_any_gain", c.fallback_to_any_gain);
   node.read("coverage_after_target", c.coverage_after_target);
+  node.read("object_viewpoints", c.object_viewpoints);
+  node.read("local_refinement", c.local_refinement);
   node.finish();
 }
 

@@ -104,6 +104,14 @@ struct SearchConfig {
   /// Once the target is found there is nothing left to search: the route switches to the
   /// coverage objective (shortest open path, route::Objective::kTspOpen) to finish exploring.
   bool coverage_after_target = false;
+  /// The original code's object mode (stem_original.md 3.4-3.6): semantic objects are clustered
+  /// from the priority map and, while any of them has admissible viewpoints with G > 40, the route
+  /// plans over those object viewpoints only (frontier viewpoints are ignored that iteration).
+  bool object_viewpoints = false;
+  /// FUEL's local refinement of the tour's first clusters (fuel_spec.md 5.4; the original code
+  /// applies it to the WMLP tour, stem_original.md 4.4): the goal is the refined viewpoint of the
+  /// first cluster.
+  bool local_refinement = false;
   void validate() const;
 };
 

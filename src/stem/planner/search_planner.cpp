@@ -7,6 +7,7 @@
 #include "stem/core/timer.h"
 #include "stem/motion/fly_through.h"
 #include "stem/perception/priority_cloud.h"
+#include "stem/route/local_refinement.h"
 #include "stem/planner/path_planning.h"
 #include "stem/route/problem.h"
 
@@ -65,6 +66,11 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   astar.max_expansions = config_.path.max_expansions;
   astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
   astar_ = std::make_unique<motion::GridAStar>(astar);
+  if (config_.search.object_viewpoints) {
+    objects_ = std::make_unique<gain::ObjectFinder>();
+    object_viewpoints_ =
+        std::make_unique<gain::ObjectViewpointPlanner>(gain::ObjectViewpointConfig{}, camera_, T_B_C_);
+  }
 }
 
 SearchPlanner::~SearchPlanner() = default;
@@ -132,6 +138,14 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
     semantic_update = priority_grid_->integrate(cloud, *occupancy_);
   }
   gain_->updateClues(*priority_grid_, semantic_update);
+  if (objects_ && !update.empty()) {
+    // The original's local bound: the frame's update box + 0.5 m in x and y, the map's full height.
+    IndexBox bound = update.inflated(5).intersected(occupancy_->geometry().indexBounds());
+    bound.min.z() = 0;
+    bound.max.z() = occupancy_->geometry().dims().z();
+    objects_->update(*priority_grid_, *occupancy_, bound);
+    object_bound_ = object_bound_.merged(bound);
+  }
   const double fraction = targetFraction(*frame.labels, table_.targetValue());
   max_target_fraction_ = std::max(max_target_fraction_, fraction);
   if (!target_found_time_ && fraction >= config_.loop.target_pixel_fraction) {
@@ -272,6 +286,16 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
     if (!unreachable_.count(node.cluster)) nodes.push_back(node);
   }
+  bool object_mode = false;
+  if (objects_) {
+    // Object mode replaces the frontier nodes while any object viewpoint exists; it never counts
+    // towards exploration complete (stem_original.md 3.6).
+    std::vector<gain::PlannerNode> object_nodes = objectNodes();
+    if (!object_nodes.empty()) {
+      nodes = std::move(object_nodes);
+      object_mode = true;
+    }
+  }
   if (nodes.empty() && config_.search.fallback_to_any_gain && !target_found_time_) {
     // Search-aware termination: while the target is missing, every remaining frontier is worth
     // a visit before giving up.
@@ -338,12 +362,16 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   watch.restart();
   constexpr int kMaxGoalAttempts = 4;
   int attempts = 0;
+  const bool refine = config_.search.local_refinement && !object_mode && result.order.size() > 1;
+  const gain::PlannerNode refined =
+      refine ? refinedGoal(nodes, result.order, start) : gain::PlannerNode{};
   for (std::size_t k = 1; k < result.order.size() && attempts < kMaxGoalAttempts; ++k, ++attempts) {
-    const gain::PlannerNode& goal = nodes[static_cast<std::size_t>(result.order[k] - 1)];
+    const gain::PlannerNode& goal =
+        refine && k == 1 ? refined : nodes[static_cast<std::size_t>(result.order[k] - 1)];
     const std::optional<std::vector<Vec3>> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
     if (!path) {
-      unreachable_.emplace(goal.cluster, t_s);
+      if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
       continue;
     }
     std::vector<motion::MotionLeg> legs{{*path, goal.yaw_rad}};
@@ -365,7 +393,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
                                          RayBlocking::kInflated);
     }
     if (!clear) {
-      unreachable_.emplace(goal.cluster, t_s);
+      if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
       continue;
     }
     adoptTrajectory(next, start.t_s);
@@ -384,6 +412,54 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   observe("unreachable");
   record.timings = timings;
   records_.push_back(record);
+}
+
+std::vector<gain::PlannerNode> SearchPlanner::objectNodes() {
+  const std::vector<gain::ObjectViewpoint>& viewpoints = object_viewpoints_->update(
+      objects_->objects(), object_bound_, *occupancy_, *frontiers_, gain_->diffusion());
+  object_bound_ = IndexBox{};
+  std::vector<gain::PlannerNode> out;
+  for (const gain::ObjectViewpoint& vp : viewpoints) {
+    // Object viewpoints move when objects merge: fresh travel-time ids every iteration.
+    out.push_back(gain::PlannerNode{frontier::kNoCluster, next_object_node_id_++, vp.position_W,
+                                    vp.yaw_rad, vp.gain, 0});
+  }
+  return out;
+}
+
+gain::PlannerNode SearchPlanner::refinedGoal(const std::vector<gain::PlannerNode>& nodes,
+                                             const std::vector<int>& order,
+                                             const motion::MotionStart& start) {
+  const gain::PlannerNode& first = nodes[static_cast<std::size_t>(order[1] - 1)];
+  std::vector<route::RefinementCluster> tour;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const gain::PlannerNode& node = nodes[static_cast<std::size_t>(order[k] - 1)];
+    const frontier::FrontierCluster* cluster = frontiers_->find(node.cluster);
+    const gain::ClusterGains* gains = gain_->clusterGains(node.cluster);
+    route::RefinementCluster rc;
+    if (cluster != nullptr && gains != nullptr) {
+      for (std::size_t v = 0; v < cluster->viewpoints.size(); ++v) {
+        if (!gain_->evaluator().keeps(gains->gains[v])) continue;
+        rc.viewpoints.push_back(route::RefinementViewpoint{cluster->viewpoints[v].position_W,
+                                                           cluster->viewpoints[v].yaw_rad,
+                                                           gains->gains[v]});
+      }
+    }
+    if (rc.viewpoints.empty()) {
+      rc.viewpoints.push_back(route::RefinementViewpoint{node.position_W, node.yaw_rad, node.gain});
+    }
+    tour.push_back(std::move(rc));
+  }
+  route::LocalRefinementConfig rc;
+  rc.max_speed_m_s = config_.motion.limits.max_speed_m_s;
+  rc.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
+  const route::RefinementResult r = route::refineLocalTour(
+      route::RefinementStart{start.position_W, start.yaw_rad, start.velocity_W}, tour, rc);
+  gain::PlannerNode goal = first;
+  goal.position_W = r.goal.position_W;
+  goal.yaw_rad = r.goal.yaw_rad;
+  goal.gain = r.goal.gain;
+  return goal;
 }
 
 }  // namespace stem::planner

@@ -34,6 +34,8 @@
 #include "stem/core/image.h"
 #include "stem/core/pose.h"
 #include "stem/frontier/frontier_map.h"
+#include "stem/gain/object_finder.h"
+#include "stem/gain/object_viewpoints.h"
 #include "stem/gain/semantic_gain.h"
 #include "stem/map/occupancy_grid.h"
 #include "stem/map/priority_grid.h"
@@ -128,6 +130,11 @@ class SearchPlanner {
 
  private:
   bool shouldReplan(double t_s, std::string& trigger) const;
+  /// Object mode: planner nodes for the current object viewpoints (empty when there are none).
+  std::vector<gain::PlannerNode> objectNodes();
+  /// Local refinement: the refined goal for the first node of `order` (FUEL 5.4).
+  gain::PlannerNode refinedGoal(const std::vector<gain::PlannerNode>& nodes,
+                                const std::vector<int>& order, const motion::MotionStart& start);
   /// Gives the pending map changes to the frontier map (start of a planning iteration).
   void updateFrontiers(StageTimings& timings);
   void plan(double t_s, const Pose& body, const Vec3& velocity_W, std::string trigger,
@@ -153,6 +160,11 @@ class SearchPlanner {
   std::unique_ptr<route::RouteSolver> coverage_solver_;
   std::unique_ptr<route::TravelTimeMatrix> travel_;
   std::unique_ptr<motion::GridAStar> astar_;
+  /// SearchConfig::object_viewpoints (else null): objects and their viewpoints.
+  std::unique_ptr<gain::ObjectFinder> objects_;
+  std::unique_ptr<gain::ObjectViewpointPlanner> object_viewpoints_;
+  IndexBox object_bound_;  ///< local bounds of the frames since the last planning iteration
+  std::int64_t next_object_node_id_ = std::int64_t{1} << 48;  ///< travel ids of object nodes
 
   motion::Trajectory trajectory_;
   double trajectory_start_s_ = 0.0;  ///< when the current plan took over

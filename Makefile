@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test deps build-release build-test bench asan format clean
+.PHONY: demo test deps build-release build-test bench asan fuzz format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -33,7 +33,14 @@ bench: deps
 asan: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
-	ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
+
+# libFuzzer targets of every parser (clang; tests/fuzz, docs/robustness.md), FUZZ_SECONDS each.
+FUZZ_SECONDS ?= 20
+fuzz: deps
+	cmake --preset fuzz >/dev/null
+	cmake --build --preset fuzz -j $(JOBS) --target fuzz_targets
+	scripts/run-fuzz.sh $(FUZZ_SECONDS)
 
 format:
 	find src apps tests bench -name '*.h' -o -name '*.cpp' | xargs clang-format -i

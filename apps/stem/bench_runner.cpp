@@ -229,11 +229,7 @@ std::string manifestDifference(const nlohmann::json& have, const nlohmann::json&
 
 nlohmann::json readManifest(const std::string& directory) {
   const std::string path = directory + "/manifest.json";
-  nlohmann::json m = readJson(path);
-  if (!m.is_object() || m.value("format", std::string()) != kFormat || !m.contains("config")) {
-    fail(path, ": not a stem bench manifest (format must be \"", kFormat, "\")");
-  }
-  return m;
+  return parseManifest(readText(path), path);
 }
 
 /// Checks that `directory` can receive episodes of `manifest`: it does not exist, is empty, or is
@@ -351,6 +347,10 @@ void BenchConfig::validate() const {
              depth_noise_std_per_m2, "must be >= 0");
   checkField(missed_detection_probability >= 0 && missed_detection_probability <= 1, "BenchConfig",
              "missed_detection_probability", missed_detection_probability, "must be in [0, 1]");
+  const double episodes =
+      static_cast<double>(scenes.size()) * static_cast<double>(methods.size()) * trials;
+  checkField(episodes <= 1e6, "BenchConfig", "scenes x methods x trials", episodes,
+             "must be <= 1000000 episodes");
   const std::set<std::string> unique_scenes(scenes.begin(), scenes.end());
   if (unique_scenes.size() != scenes.size()) fail("--scenes lists a scene twice: ", join(scenes));
   const std::set<std::string> unique_methods(methods.begin(), methods.end());
@@ -382,8 +382,19 @@ BenchConfig BenchConfig::fromJson(const nlohmann::json& j) {
     c.preset = j.value("preset", std::string());
     c.scenes = j.at("scenes").get<std::vector<std::string>>();
     c.methods = j.at("methods").get<std::vector<std::string>>();
-    c.trials = j.at("trials");
-    c.base_seed = j.at("base_seed");
+    // Integers are checked before the conversion (a float or huge value would not fit).
+    const auto& trials = j.at("trials");
+    if (!trials.is_number_integer() || trials.get<std::int64_t>() < 1 ||
+        trials.get<std::int64_t>() > 100000) {
+      fail("bench manifest: config.trials = ", trials.dump(), ": must be an integer in [1, 100000]");
+    }
+    c.trials = trials.get<int>();
+    const auto& base_seed = j.at("base_seed");
+    if (!base_seed.is_number_unsigned()) {
+      fail("bench manifest: config.base_seed = ", base_seed.dump(),
+           ": must be a non-negative integer");
+    }
+    c.base_seed = base_seed.get<std::uint64_t>();
     // Per-scene limits are stored resolved; a uniform non-default limit becomes time_limit_s.
     std::set<double> limits;
     bool all_default = true;
@@ -402,6 +413,33 @@ BenchConfig BenchConfig::fromJson(const nlohmann::json& j) {
   } catch (const nlohmann::json::exception& e) {
     fail("bench manifest: bad or missing config key (", e.what(), ")");
   }
+}
+
+nlohmann::json parseManifest(const std::string& text, const std::string& source) {
+  nlohmann::json m;
+  try {
+    m = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    fail(source, ": not valid JSON (", e.what(), ")");
+  }
+  if (!m.is_object() || !m.contains("format") || m["format"] != kFormat || !m.contains("config")) {
+    fail(source, ": not a stem bench manifest (format must be \"", kFormat, "\")");
+  }
+  if (!m["config"].is_object()) fail(source, ": config must be an object");
+  try {
+    const BenchConfig config = BenchConfig::fromJson(m["config"]);
+    config.validate();
+  } catch (const Error& e) {
+    fail(source, ": ", e.what());
+  }
+  if (!m.contains("shard") || !(m["shard"].is_null() || m["shard"].is_string())) {
+    fail(source, ": shard must be null or a string \"i/n\"");
+  }
+  if (m["shard"].is_string()) Shard::parse(m["shard"].get<std::string>());
+  if (m.contains("method_file_hashes") && !m["method_file_hashes"].is_object()) {
+    fail(source, ": method_file_hashes must be an object");
+  }
+  return m;
 }
 
 double BenchConfig::timeLimitFor(const std::string& scene) const {

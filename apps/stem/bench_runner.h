@@ -106,6 +106,10 @@ struct RunStats {
 RunStats runBench(const BenchConfig& config, const std::string& directory,
                   const RunOptions& options);
 
+/// Parses manifest.json text: JSON, format, a valid config (BenchConfig::fromJson and validate),
+/// shard null or "i/n". Throws stem::Error naming `source` on anything else.
+nlohmann::json parseManifest(const std::string& text, const std::string& source);
+
 /// Combines bench directories of one configuration (typically the shards of an array job) into
 /// `out` (new, empty, or a bench directory of the same configuration), then writes the reports.
 /// Duplicated episodes must agree on their deterministic results. Returns the number of episodes.

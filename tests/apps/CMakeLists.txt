@@ -32,3 +32,12 @@ if(TARGET stem)
   set_tests_properties(stem_bench_cli.bad_shard PROPERTIES
     PASS_REGULAR_EXPRESSION "--shard '0/4': expected 1 <= i <= n")
 endif()
+
+# SIGKILL mid-run, then resume: no finished episode is lost or recomputed (issue 17).
+if(TARGET stem)
+  add_test(NAME stem_bench_cli.sigkill_resume
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_sigkill_resume.sh $<TARGET_FILE:stem>
+                   ${PROJECT_SOURCE_DIR}/tests/data/mission/room.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/sigkill_bench)
+  set_tests_properties(stem_bench_cli.sigkill_resume PROPERTIES TIMEOUT 600)
+endif()

@@ -1,0 +1,2 @@
+include: [other.yaml, cloud.pcd]
+name: inc

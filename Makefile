@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test deps build-release build-test bench asan fuzz format clean
+.PHONY: demo test deps build-release build-test bench asan fuzz valgrind soak format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -41,6 +41,20 @@ fuzz: deps
 	cmake --preset fuzz >/dev/null
 	cmake --build --preset fuzz -j $(JOBS) --target fuzz_targets
 	scripts/run-fuzz.sh $(FUZZ_SECONDS)
+
+# Valgrind memcheck of one short mission (dev build): any memcheck error or definite leak fails.
+VALGRIND_OUT ?= out/valgrind
+valgrind: deps
+	cmake --preset dev >/dev/null
+	cmake --build --preset dev -j $(JOBS) --target stem
+	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+	  --show-leak-kinds=definite --suppressions=tests/valgrind.supp \
+	  ./build/dev/apps/stem/stem run --scene tests/data/mission/room.yaml --method greedy \
+	  --time-limit 3 --quiet --out $(VALGRIND_OUT)
+
+# Soak: 50 consecutive episodes in one `stem bench --jobs 1` process with flat resident memory.
+soak: build-release
+	scripts/soak.sh ./build/release/apps/stem/stem 50 out/soak
 
 format:
 	find src apps tests bench -name '*.h' -o -name '*.cpp' | xargs clang-format -i

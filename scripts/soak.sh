@@ -22,7 +22,7 @@ echo "seconds,episodes,rss_mb" >"$out/rss.csv"
 start=$(date +%s)
 while kill -0 "$pid" 2>/dev/null; do
   rss_kb=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
-  n=$(find "$out/bench/episodes" -name '*.json' 2>/dev/null | wc -l)
+  n=$( (find "$out/bench/episodes" -name '*.json' 2>/dev/null || true) | wc -l)
   [ -n "$rss_kb" ] && echo "$(($(date +%s) - start)),$n,$((rss_kb / 1024))" >>"$out/rss.csv"
   sleep 1
 done

@@ -386,7 +386,8 @@ BenchConfig BenchConfig::fromJson(const nlohmann::json& j) {
     const auto& trials = j.at("trials");
     if (!trials.is_number_integer() || trials.get<std::int64_t>() < 1 ||
         trials.get<std::int64_t>() > 100000) {
-      fail("bench manifest: config.trials = ", trials.dump(), ": must be an integer in [1, 100000]");
+      fail("bench manifest: config.trials = ", trials.dump(),
+           ": must be an integer in [1, 100000]");
     }
     c.trials = trials.get<int>();
     const auto& base_seed = j.at("base_seed");

@@ -13,7 +13,7 @@ args=(bench --scenes "$scene" --methods greedy --trials "$trials" --time-limit 4
 pid=$!
 # Kill as soon as two episodes are finished (the third is then running).
 for _ in $(seq 6000); do
-  n=$(find "$out/episodes" -name '*.json' 2>/dev/null | wc -l)
+  n=$( (find "$out/episodes" -name '*.json' 2>/dev/null || true) | wc -l)
   [ "$n" -ge 2 ] && break
   kill -0 "$pid" 2>/dev/null || break
   sleep 0.05

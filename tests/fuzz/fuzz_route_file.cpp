@@ -8,9 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::optional<stem::route::TsplibInstance> instance;
-  stem::fuzz::expectParsesOrError([&] {
-    instance = stem::route::parseTsplib(stem::fuzz::asText(data, size), "fuzz.route");
-  });
+  stem::fuzz::expectParsesOrError(
+      [&] { instance = stem::route::parseTsplib(stem::fuzz::asText(data, size), "fuzz.route"); });
   if (!instance) return 0;
   // Not guarded: writing and re-reading an accepted instance must not throw.
   const std::string text =

@@ -6,8 +6,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   stem::fuzz::expectParsesOrError([&] {
     // Relative includes and meshes resolve in the (empty) scratch directory.
-    stem::sim::Scene scene = stem::sim::parseSceneYaml(
-        std::string(stem::fuzz::asText(data, size)), "fuzz.yaml", stem::fuzz::scratchDirectory());
+    stem::sim::Scene scene = stem::sim::parseSceneYaml(std::string(stem::fuzz::asText(data, size)),
+                                                       "fuzz.yaml", stem::fuzz::scratchDirectory());
     stem::sim::setDefaultEpisode(scene);
   });
   return 0;

@@ -5,6 +5,15 @@
 namespace stem {
 
 namespace {
+/// The text of a map key; a key that is itself a list or map (`? [a, b] : 1`) is an error.
+std::string keyText(const YAML::Node& key, const std::string& source, const std::string& path) {
+  if (!key.IsScalar()) {
+    fail(source, ": ", path.empty() ? "top level" : path, ": line ", key.Mark().line + 1,
+         ": keys must be plain names, not lists or maps");
+  }
+  return key.Scalar();
+}
+
 ConfigNode checkedRoot(YAML::Node node, const std::string& source) {
   if (!node.IsDefined() || node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap()) fail(source, ": top level must be a map of keys");
@@ -48,7 +57,7 @@ bool ConfigNode::has(const std::string& key) const {
 
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> out;
-  for (const auto& item : node_) out.push_back(item.first.as<std::string>());
+  for (const auto& item : node_) out.push_back(keyText(item.first, source_, path_));
   return out;
 }
 
@@ -86,7 +95,7 @@ std::vector<YAML::Node> ConfigNode::list(const std::string& key) {
 void ConfigNode::finish() const {
   std::vector<std::string> unknown;
   for (const auto& item : node_) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = keyText(item.first, source_, path_);
     if (!read_keys_.count(key)) unknown.push_back(key);
   }
   if (unknown.empty()) return;

@@ -90,11 +90,12 @@ class Reader {
   std::size_t token_pos_ = 0;
 };
 
-int nint(double x) { return static_cast<int>(x + 0.5); }
+// TSPLIB's (int) casts, done in double: equal within the int range, defined beyond it.
+double nint(double x) { return std::trunc(x + 0.5); }
 
 double geoRadians(double x) {
   constexpr double kPiTsplib = 3.141592;
-  const double deg = static_cast<double>(static_cast<int>(x));
+  const double deg = std::trunc(x);
   const double min = x - deg;
   return kPiTsplib * (deg + 5.0 * min / 3.0) / 180.0;
 }
@@ -109,7 +110,7 @@ double tsplibEuc2d(double x1, double y1, double x2, double y2) {
 double tsplibAtt(double x1, double y1, double x2, double y2) {
   const double dx = x1 - x2, dy = y1 - y2;
   const double r = std::sqrt((dx * dx + dy * dy) / 10.0);
-  const int t = nint(r);
+  const double t = nint(r);
   return t < r ? t + 1 : t;
 }
 
@@ -121,7 +122,7 @@ double tsplibGeo(double x1, double y1, double x2, double y2) {
   const double q2 = std::cos(lat1 - lat2);
   const double q3 = std::cos(lat1 + lat2);
   const double arg = std::clamp(0.5 * ((1.0 + q1) * q2 - (1.0 - q1) * q3), -1.0, 1.0);
-  return static_cast<int>(kRadius * std::acos(arg) + 1.0);
+  return std::trunc(kRadius * std::acos(arg) + 1.0);
 }
 
 TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
@@ -159,6 +160,8 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
         fail(source, ":", at, ": TYPE = '", value, "': must be TSP or ATSP");
       }
     } else if (key == "DIMENSION") {
+      // Sections already read were sized by the first DIMENSION.
+      if (dimension) fail(source, ":", at, ": DIMENSION given twice");
       char* end = nullptr;
       const long d = std::strtol(value.c_str(), &end, 10);
       if (value.empty() || end != value.c_str() + value.size() || d < 1 || d > kMaxDimension) {
@@ -215,8 +218,10 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
       else
         fail(source, ":", at,
              ": EDGE_WEIGHT_SECTION needs an explicit EDGE_WEIGHT_FORMAT before it");
-      explicit_values.resize(count);
-      for (auto& v : explicit_values) v = reader.nextNumber(key);
+      // Grown as values are read, so a large DIMENSION alone allocates nothing.
+      explicit_values.clear();
+      explicit_values.reserve(std::min<std::size_t>(count, 1u << 16));
+      for (std::size_t k = 0; k < count; ++k) explicit_values.push_back(reader.nextNumber(key));
       have_matrix = true;
     } else if (key == "NODE_WEIGHT_SECTION") {
       const int n = requireDimension(key);
@@ -283,6 +288,10 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
           d = tsplibAtt(a[0], a[1], b[0], b[1]);
         else
           d = tsplibGeo(a[0], a[1], b[0], b[1]);
+        if (!std::isfinite(d)) {
+          fail(source, ": NODE_COORD_SECTION: distance of nodes ", i + 1, " and ", j + 1,
+               " overflows (coordinates too large)");
+        }
         c(i, j) = d;
       }
     }

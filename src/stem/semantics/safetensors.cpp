@@ -163,6 +163,10 @@ SafetensorsFile SafetensorsFile::parse(std::vector<std::uint8_t> bytes, const st
            " bytes (truncated file?)");
     }
     const std::size_t element = anyElementSize(entry.dtype_name);
+    if (element != 0 && numel > std::numeric_limits<std::uint64_t>::max() / element) {
+      fail(where, ": shape ", shapeToString(entry.shape), " of ", entry.dtype_name,
+           " overflows the byte size");
+    }
     if (element != 0 && numel * element != end - begin) {
       fail(where, ": ", end - begin, " data bytes, but shape ", shapeToString(entry.shape), " of ",
            entry.dtype_name, " needs ", numel * element);

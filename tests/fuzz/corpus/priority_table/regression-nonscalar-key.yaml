@@ -1,0 +1,3 @@
+? [p_max]
+: 3
+target: human

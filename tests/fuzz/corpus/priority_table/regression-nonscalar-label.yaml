@@ -1,0 +1,2 @@
+target: human
+priorities: {[a, b]: 1}

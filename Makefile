@@ -42,14 +42,15 @@ fuzz: deps
 	cmake --build --preset fuzz -j $(JOBS) --target fuzz_targets
 	scripts/run-fuzz.sh $(FUZZ_SECONDS)
 
-# Valgrind memcheck of one short mission (dev build): any memcheck error or definite leak fails.
+# Valgrind memcheck of one short mission (3 s simulated, room scene; build of TEST_PRESET): any
+# memcheck error or definite leak fails.
 VALGRIND_OUT ?= out/valgrind
 valgrind: deps
-	cmake --preset dev >/dev/null
-	cmake --build --preset dev -j $(JOBS) --target stem
+	cmake --preset $(TEST_PRESET) >/dev/null
+	cmake --build --preset $(TEST_PRESET) -j $(JOBS) --target stem
 	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
 	  --show-leak-kinds=definite --suppressions=tests/valgrind.supp \
-	  ./build/dev/apps/stem/stem run --scene tests/data/mission/room.yaml --method greedy \
+	  ./build/$(TEST_PRESET)/apps/stem/stem run --scene tests/data/mission/room.yaml --method greedy \
 	  --time-limit 3 --quiet --out $(VALGRIND_OUT)
 
 # Soak: 50 consecutive episodes in one `stem bench --jobs 1` process with flat resident memory.

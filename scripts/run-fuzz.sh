@@ -41,8 +41,9 @@ for t in "${targets[@]}"; do
     failed+=("$t")
   fi
 done
+echo "fuzz: $((${#targets[@]} - ${#failed[@]})) passed, ${#failed[@]} failed"
 if [ "${#failed[@]}" -gt 0 ]; then
-  echo "run-fuzz: findings in ${failed[*]}"
+  echo "run-fuzz: findings in ${failed[*]} (inputs in $build/findings/)"
   exit 1
 fi
 echo "run-fuzz: ${#targets[@]} targets, ${seconds}s each, no finding"

@@ -41,9 +41,10 @@ for t in "${targets[@]}"; do
     failed+=("$t")
   fi
 done
-echo "fuzz: $((${#targets[@]} - ${#failed[@]})) passed, ${#failed[@]} failed"
 if [ "${#failed[@]}" -gt 0 ]; then
   echo "run-fuzz: findings in ${failed[*]} (inputs in $build/findings/)"
-  exit 1
+else
+  echo "run-fuzz: ${#targets[@]} targets, ${seconds}s each, no finding"
 fi
-echo "run-fuzz: ${#targets[@]} targets, ${seconds}s each, no finding"
+echo "fuzz: $((${#targets[@]} - ${#failed[@]})) passed, ${#failed[@]} failed"
+[ "${#failed[@]}" -eq 0 ]

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -161,6 +162,29 @@ TEST(Tsplib, MalformedFilesGiveClearErrors) {
   EXPECT_NE(errorOf("NAME: x\n").find("missing DIMENSION"), std::string::npos);
   EXPECT_THROW(readTsplib("/nonexistent/file.tsp"), Error);
   EXPECT_EQ(errorOf(""), "bad.tsp: missing DIMENSION");
+}
+
+// Fuzzing findings (docs/robustness.md): each was a crash or sanitizer report before.
+TEST(Tsplib, FuzzFindingsAreErrors) {
+  // Sections sized by one DIMENSION, the matrix by another: heap overflow before.
+  EXPECT_NE(errorOf("TYPE: TSP\nEDGE_WEIGHT_TYPE: EUC_2D\nDIMENSION: 2\nNODE_COORD_SECTION\n"
+                    "1 0 0\n2 1 1\nDIMENSION: 3\n")
+                .find("bad.tsp:7: DIMENSION given twice"),
+            std::string::npos);
+  // A large DIMENSION alone allocates nothing (3.2 GB before).
+  EXPECT_NE(errorOf("TYPE: TSP\nDIMENSION: 20000\nEDGE_WEIGHT_TYPE: EXPLICIT\n"
+                    "EDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n1\n")
+                .find("ends early"),
+            std::string::npos);
+  // Distances beyond the int range: UB of TSPLIB's (int) rounding before.
+  EXPECT_NE(errorOf("TYPE: TSP\nEDGE_WEIGHT_TYPE: EUC_2D\nDIMENSION: 2\nNODE_COORD_SECTION\n"
+                    "1 1e200 0\n2 -1e200 0\n")
+                .find("overflows"),
+            std::string::npos);
+  const TsplibInstance att = parseTsplib(
+      "TYPE: TSP\nEDGE_WEIGHT_TYPE: ATT\nDIMENSION: 2\nNODE_COORD_SECTION\n1 1e15 0\n2 -1e15 0\n",
+      "att.tsp");
+  EXPECT_EQ(att.costs(0, 1), std::ceil(std::sqrt(4e30 / 10.0)));
 }
 
 }  // namespace

@@ -67,9 +67,22 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
     fail(path, ": FIELDS, SIZE, TYPE and COUNT must have the same number of entries (",
          fields.size(), ", ", sizes.size(), ", ", types.size(), ", ", counts.size(), ")");
   }
-  if (points < 0) points = width >= 0 ? width * height : -1;
+  constexpr long long kMaxPoints = 200'000'000;
+  if (points < 0 && width >= 0) {
+    if (height > 0 && width > kMaxPoints / height)
+      fail(path, ": WIDTH x HEIGHT = ", width, " x ", height, ": too many points (max 2e8)");
+    points = width * height;
+  }
   if (points < 0) fail(path, ": PCD header has neither POINTS nor WIDTH");
-  if (points > 200'000'000) fail(path, ": POINTS = ", points, ": too many (max 2e8)");
+  if (points > kMaxPoints) fail(path, ": POINTS = ", points, ": too many (max 2e8)");
+  // PCD sizes are 1, 2, 4 or 8 bytes; COUNT is bounded so a header cannot ask for gigabytes.
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if ((sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8) || counts[i] < 1 ||
+        counts[i] > 100'000) {
+      fail(path, ": field '", fields[i], "': SIZE ", sizes[i], ", COUNT ", counts[i],
+           ": SIZE must be 1, 2, 4 or 8 and COUNT in [1, 100000]");
+    }
+  }
   int xyz[3] = {-1, -1, -1};
   for (std::size_t i = 0; i < fields.size(); ++i) {
     for (int a = 0; a < 3; ++a) {
@@ -84,7 +97,7 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
     }
   }
   std::vector<Vec3> out;
-  out.reserve(static_cast<std::size_t>(points));
+  out.reserve(static_cast<std::size_t>(std::min<long long>(points, 1 << 20)));  // grows as read
   if (data == "ascii") {
     std::size_t values_per_point = 0;
     for (int c : counts) values_per_point += static_cast<std::size_t>(c);
@@ -116,7 +129,6 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
     std::size_t stride = 0;
     std::vector<std::size_t> offset(fields.size());
     for (std::size_t i = 0; i < fields.size(); ++i) {
-      if (sizes[i] <= 0 || counts[i] <= 0) fail(path, ": SIZE and COUNT must be positive");
       offset[i] = stride;
       stride += static_cast<std::size_t>(sizes[i]) * static_cast<std::size_t>(counts[i]);
     }

@@ -23,6 +23,10 @@ Scene::Scene(LabelSet labels) : labels_(std::move(labels)) {}
 
 SegmentationValue Scene::labelValue(const std::string& label) {
   if (label.empty()) return kBackground;
+  if (!labels_.find(label) && labels_.size() + 1 >= std::numeric_limits<SegmentationValue>::max()) {
+    fail("Scene '", name, "': more than ", labels_.size(),
+         " labels (segmentation values are 16-bit)");
+  }
   return static_cast<SegmentationValue>(labels_.add(label) + 1);
 }
 

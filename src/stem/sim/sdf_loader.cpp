@@ -175,7 +175,8 @@ struct SdfBuilder {
     for (const std::string* name : {&link_name, &model_name}) {
       std::smatch m;
       if (std::regex_match(*name, m, aruco)) {
-        const int id = std::stoi(m[1].str());
+        // More than 9 digits cannot be a label id (and would overflow stoi): out of the set.
+        const int id = m[1].length() > 9 ? -1 : std::stoi(m[1].str());
         auto it = label_map.marker_ids.find(id);
         if (it != label_map.marker_ids.end())
           return {scene.labelValue(it->second), SegmentationMode::kObject};

@@ -17,6 +17,8 @@ else
   for f in tests/fuzz/fuzz_*.cpp; do t="${f#tests/fuzz/fuzz_}"; targets+=("${t%.cpp}"); done
 fi
 failed=()
+# Third-party leaks only (tests/lsan.supp); a leak with a stem frame is still a finding.
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 for t in "${targets[@]}"; do
   bin="$build/tests/fuzz/fuzz_$t"
   if [ ! -x "$bin" ]; then echo "run-fuzz: $bin missing (build the fuzz preset)"; exit 2; fi

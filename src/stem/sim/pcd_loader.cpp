@@ -75,14 +75,19 @@ std::vector<Vec3> loadPcdPoints(const std::string& path) {
   }
   if (points < 0) fail(path, ": PCD header has neither POINTS nor WIDTH");
   if (points > kMaxPoints) fail(path, ": POINTS = ", points, ": too many (max 2e8)");
-  // PCD sizes are 1, 2, 4 or 8 bytes; COUNT is bounded so a header cannot ask for gigabytes.
+  // PCD sizes are 1, 2, 4 or 8 bytes; the values per point are bounded so that a header cannot
+  // ask for gigabytes.
+  long long values_per_point_total = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     if ((sizes[i] != 1 && sizes[i] != 2 && sizes[i] != 4 && sizes[i] != 8) || counts[i] < 1 ||
         counts[i] > 100'000) {
       fail(path, ": field '", fields[i], "': SIZE ", sizes[i], ", COUNT ", counts[i],
            ": SIZE must be 1, 2, 4 or 8 and COUNT in [1, 100000]");
     }
+    values_per_point_total += counts[i];
   }
+  if (values_per_point_total > 100'000)
+    fail(path, ": ", values_per_point_total, " values per point (sum of COUNT): max 100000");
   int xyz[3] = {-1, -1, -1};
   for (std::size_t i = 0; i < fields.size(); ++i) {
     for (int a = 0; a < 3; ++a) {

@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test deps build-release build-test bench asan format clean
+.PHONY: demo test deps build-release build-test bench asan fuzz valgrind soak format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -33,7 +33,29 @@ bench: deps
 asan: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
-	ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
+
+# libFuzzer targets of every parser (clang; tests/fuzz, docs/robustness.md), FUZZ_SECONDS each.
+FUZZ_SECONDS ?= 20
+fuzz: deps
+	cmake --preset fuzz >/dev/null
+	cmake --build --preset fuzz -j $(JOBS) --target fuzz_targets
+	scripts/run-fuzz.sh $(FUZZ_SECONDS)
+
+# Valgrind memcheck of one short mission (3 s simulated, room scene; build of TEST_PRESET): any
+# memcheck error or definite leak fails.
+VALGRIND_OUT ?= out/valgrind
+valgrind: deps
+	cmake --preset $(TEST_PRESET) >/dev/null
+	cmake --build --preset $(TEST_PRESET) -j $(JOBS) --target stem
+	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+	  --show-leak-kinds=definite --suppressions=tests/valgrind.supp \
+	  ./build/$(TEST_PRESET)/apps/stem/stem run --scene tests/data/mission/room.yaml --method greedy \
+	  --time-limit 3 --quiet --out $(VALGRIND_OUT)
+
+# Soak: 50 consecutive episodes in one `stem bench --jobs 1` process with flat resident memory.
+soak: build-release
+	scripts/soak.sh ./build/release/apps/stem/stem 50 out/soak
 
 format:
 	find src apps tests bench -name '*.h' -o -name '*.cpp' | xargs clang-format -i

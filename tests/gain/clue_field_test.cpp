@@ -57,7 +57,7 @@ TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
   field.update(priorities, IndexBox{hot, hot + Index3::Ones()});
   ASSERT_EQ(field.clues().size(), 1u);
   const Clue& clue = field.clues().begin()->second;
-  EXPECT_EQ(field.backgroundPriority(), 8);  // the only clue is its own background ...
+  EXPECT_EQ(field.backgroundPriority(), 8);       // the only clue is its own background ...
   EXPECT_DOUBLE_EQ(field.maxRelatedness(), 0.0);  // ... so it locates nothing yet
 
   // A background of priority-3 cells (walls of a cave) elsewhere: the hot clue now stands out.

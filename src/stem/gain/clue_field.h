@@ -4,17 +4,19 @@
 // Phi = exp(gamma (D - 1)), so one voxel next to a priority-5 clue outweighs e^16 ~ 9e6 coverage
 // voxels and the route chases any mid-priority clue. Here a clue c of priority p_c gives evidence
 //
-//   s(f) = max_c rel(p_c) exp(-|f - c|^2 / (2 sigma^2)),  |f - c| <= R,   rel(p) = (p - 1) / (p_max - 1),
+//   s(f) = max_c rel(p_c) exp(-|f - c|^2 / (2 sigma^2)),  |f - c| <= R,   rel(p) = (p - 1) / (p_max
+//   - 1),
 //
 // spread over a few metres (sigma: the distance at which clues co-occur with the target), in
 // [0, 1]. The relatedness is measured against the scene's background label: p_ref is the most
 // frequent priority among the clue cells (the walls of a building, the rock of a cave), and
 // rel(p) = max(0, (p - p_ref) / (p_max - p_ref)), since a label that covers most of what is seen
-// cannot tell where the target is (without a background, p_ref = 1). The max over clues (not a sum) keeps a large clue (a rubble pile of many voxels) from
-// counting more than a small one. SemanticGain turns s into a normalised belief over the frontier
-// cells: a uniform part of mass 1 - M plus a clue part of mass M = clue_mass * max_c rel(p_c)
-// distributed in proportion to s (semantic_gain.h), so the clues can move at most M of the
-// probability, whatever the number of cells near them.
+// cannot tell where the target is (without a background, p_ref = 1). The max over clues (not a sum)
+// keeps a large clue (a rubble pile of many voxels) from counting more than a small one.
+// SemanticGain turns s into a normalised belief over the frontier cells: a uniform part of mass 1 -
+// M plus a clue part of mass M = clue_mass * max_c rel(p_c) distributed in proportion to s
+// (semantic_gain.h), so the clues can move at most M of the probability, whatever the number of
+// cells near them.
 //
 // Clues live on a coarse grid (cell_m): a cell's priority is the largest priority of the observed
 // voxels inside it; only cells with rel > 0 are clues. update() re-reads the cells meeting a

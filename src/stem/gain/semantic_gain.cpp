@@ -53,7 +53,8 @@ double SemanticGain::clueEvidence(VoxelAddress a) {
   const auto cell = static_cast<std::size_t>(clues_.cellOf(a));
   const std::uint64_t stamp = clues_.version() + 1;
   if (belief_memo_version_[cell] != stamp) {
-    belief_memo_[cell] = static_cast<float>(clues_.relatedness(clues_.cellCenter(clues_.cellOf(a))));
+    belief_memo_[cell] =
+        static_cast<float>(clues_.relatedness(clues_.cellCenter(clues_.cellOf(a))));
     belief_memo_version_[cell] = stamp;
   }
   return belief_memo_[cell];

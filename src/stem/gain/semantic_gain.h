@@ -118,11 +118,11 @@ struct PlannerNode {
 /// Gains of all viewpoints of one cluster (parallel to FrontierCluster::viewpoints).
 struct ClusterGains {
   frontier::ClusterId cluster = frontier::kNoCluster;
-  std::vector<double> gains;  ///< I(nu) per viewpoint
-  std::vector<int> visible;   ///< |F_nu| per viewpoint
+  std::vector<double> gains;      ///< I(nu) per viewpoint
+  std::vector<int> visible;       ///< |F_nu| per viewpoint
   std::vector<double> clue_sums;  ///< sum of the clue evidence s(f) over F_nu (kBelief)
-  int best = -1;              ///< index of the node viewpoint; -1 when none passes I_min
-  int best_any = -1;          ///< index of the highest-gain viewpoint with a gain > 0 (no I_min)
+  int best = -1;                  ///< index of the node viewpoint; -1 when none passes I_min
+  int best_any = -1;  ///< index of the highest-gain viewpoint with a gain > 0 (no I_min)
   std::int64_t evaluated_iteration = -1;  ///< update() call that last computed the gains
 };
 

@@ -33,7 +33,8 @@ struct TrajectoryConfig {
   double look_ahead_s = 2.0;  ///< the camera looks at the point this far ahead along the path
   double relax_time_s = 1.0;  ///< the last part of the trajectory where yaw turns to the goal yaw
   /// Fly-through mode (motion/fly_through.h): planMotion flies through every leg's end at speed
-  /// instead of planning to the first leg's end only. Off keeps planTrajectory's behaviour. On by default: shared by every method (issue 13).
+  /// instead of planning to the first leg's end only. Off keeps planTrajectory's behaviour. On by
+  /// default: shared by every method (issue 13).
   bool fly_through = true;
   /// Fly-through: largest distance [m] between a viewpoint and the blended curve passing it.
   double pass_tolerance_m = 0.1;

@@ -7,8 +7,8 @@
 #include "stem/core/timer.h"
 #include "stem/motion/fly_through.h"
 #include "stem/perception/priority_cloud.h"
-#include "stem/route/local_refinement.h"
 #include "stem/planner/path_planning.h"
+#include "stem/route/local_refinement.h"
 #include "stem/route/problem.h"
 
 namespace stem::planner {
@@ -68,8 +68,8 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   astar_ = std::make_unique<motion::GridAStar>(astar);
   if (config_.search.object_viewpoints) {
     objects_ = std::make_unique<gain::ObjectFinder>();
-    object_viewpoints_ =
-        std::make_unique<gain::ObjectViewpointPlanner>(gain::ObjectViewpointConfig{}, camera_, T_B_C_);
+    object_viewpoints_ = std::make_unique<gain::ObjectViewpointPlanner>(
+        gain::ObjectViewpointConfig{}, camera_, T_B_C_);
   }
 }
 
@@ -440,9 +440,8 @@ gain::PlannerNode SearchPlanner::refinedGoal(const std::vector<gain::PlannerNode
     if (cluster != nullptr && gains != nullptr) {
       for (std::size_t v = 0; v < cluster->viewpoints.size(); ++v) {
         if (!gain_->evaluator().keeps(gains->gains[v])) continue;
-        rc.viewpoints.push_back(route::RefinementViewpoint{cluster->viewpoints[v].position_W,
-                                                           cluster->viewpoints[v].yaw_rad,
-                                                           gains->gains[v]});
+        rc.viewpoints.push_back(route::RefinementViewpoint{
+            cluster->viewpoints[v].position_W, cluster->viewpoints[v].yaw_rad, gains->gains[v]});
       }
     }
     if (rc.viewpoints.empty()) {

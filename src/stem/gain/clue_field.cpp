@@ -92,16 +92,25 @@ int ClueField::backgroundPriority() const {
   return mode;
 }
 
+namespace {
+
+/// rel(p) against the background priority `ref` (< p_max), in [0, 1].
+double relativeTo(double priority, double ref, double p_max) {
+  return std::clamp((priority - ref) / (p_max - ref), 0.0, 1.0);
+}
+
+}  // namespace
+
 double ClueField::relatednessOf(double priority) const {
   const double ref = std::min<double>(backgroundPriority(), p_max_);
-  if (p_max_ <= ref) return 0.0;
-  return std::clamp((priority - ref) / (p_max_ - ref), 0.0, 1.0);
+  return p_max_ <= ref ? 0.0 : relativeTo(priority, ref, p_max_);
 }
 
 double ClueField::maxRelatedness() const {
-  double best = 0.0;
-  for (const auto& [id, clue] : clues_) best = std::max(best, relatednessOf(clue.priority));
-  return best;
+  // rel is non-decreasing in the priority: the highest clue priority gives the largest rel.
+  float highest = 0.0f;
+  for (const auto& [id, clue] : clues_) highest = std::max(highest, clue.priority);
+  return clues_.empty() ? 0.0 : relatednessOf(highest);
 }
 
 double ClueField::relatedness(const Vec3& p_W) const {
@@ -111,7 +120,7 @@ double ClueField::relatedness(const Vec3& p_W) const {
   if (p_max_ <= ref) return 0.0;
   double best = 0.0;
   for (const auto& [id, clue] : clues_) {
-    const double rel = std::clamp((clue.priority - ref) / (p_max_ - ref), 0.0, 1.0);
+    const double rel = relativeTo(clue.priority, ref, p_max_);
     if (rel <= best) continue;
     const double d2 = (clue.center_W - p_W).squaredNorm();
     if (d2 > r2) continue;

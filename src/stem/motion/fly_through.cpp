@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "stem/core/error.h"
+#include "stem/motion/yaw_profile.h"
 
 namespace stem::motion {
 namespace {
@@ -396,12 +397,6 @@ bool withinLimits(const std::vector<TrajectorySample>& samples, const MotionLimi
   return true;
 }
 
-/// Rate-limited step from `yaw` towards `desired` of at most `max_step`.
-double stepYaw(double yaw, double desired, double max_step) {
-  const double error = wrapAngle(desired - yaw);
-  return wrapAngle(yaw + std::clamp(error, -max_step, max_step));
-}
-
 /// A yaw to have at an absolute time.
 struct YawTarget {
   double t_s = 0.0;
@@ -438,18 +433,8 @@ void planYaw(std::vector<TrajectorySample>& samples, const std::vector<YawTarget
     }
     samples[i].yaw_rad = yaw;
   }
-  while (std::abs(wrapAngle(goal_yaw_rad - samples.back().yaw_rad)) > 1e-9) {
-    TrajectorySample hold = samples.back();
-    hold.t_s += dt;
-    hold.velocity_W.setZero();
-    hold.yaw_rad = stepYaw(hold.yaw_rad, goal_yaw_rad, omega * dt);
-    samples.push_back(hold);
-  }
-  for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
-    samples[i].yaw_rate_rad_s = wrapAngle(samples[i + 1].yaw_rad - samples[i].yaw_rad) /
-                                (samples[i + 1].t_s - samples[i].t_s);
-  }
-  samples.back().yaw_rate_rad_s = 0.0;
+  // Hover and finish the turn if the path was too short for it.
+  finishYawAtRest(samples, goal_yaw_rad, omega, dt);
 }
 
 void requireFinite(const Vec3& v, const char* what) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "stem/core/error.h"
+#include "stem/motion/yaw_profile.h"
 
 namespace stem::motion {
 
@@ -217,12 +218,6 @@ DensePath buildDensePath(const std::vector<Vec3>& corners, std::size_t stop_corn
   }
   path.addLine(cursor, corners.back(), config.path_step_m);
   return path;
-}
-
-/// Rate-limited yaw: one step from `yaw` towards `desired` of at most `max_step`.
-double stepYaw(double yaw, double desired, double max_step) {
-  const double error = wrapAngle(desired - yaw);
-  return wrapAngle(yaw + std::clamp(error, -max_step, max_step));
 }
 
 void requireFinite(const Vec3& v, const char* what) {
@@ -447,18 +442,7 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
         stepYaw(samples[i - 1].yaw_rad, desired, omega * (ti - samples[i - 1].t_s));
   }
   // Hover and finish the turn if the path was too short for it.
-  while (std::abs(wrapAngle(goal_yaw_rad - samples.back().yaw_rad)) > 1e-9) {
-    TrajectorySample hold = samples.back();
-    hold.t_s += dt;
-    hold.velocity_W.setZero();
-    hold.yaw_rad = stepYaw(hold.yaw_rad, goal_yaw_rad, omega * dt);
-    samples.push_back(hold);
-  }
-  for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
-    samples[i].yaw_rate_rad_s = wrapAngle(samples[i + 1].yaw_rad - samples[i].yaw_rad) /
-                                (samples[i + 1].t_s - samples[i].t_s);
-  }
-  samples.back().yaw_rate_rad_s = 0.0;
+  finishYawAtRest(samples, goal_yaw_rad, omega, dt);
   return Trajectory(std::move(samples));
 }
 

@@ -485,8 +485,9 @@ BenchConfig presetConfig(const std::string& name) {
     // the paper scenes (the generated families: docs/results.md gives the command).
     c.scenes = {"earthquake", "cave"};
     c.methods = {"stem", "stem-paper"};
-    for (const char* variant : {"stem-no-belief", "stem-no-range", "stem-no-fallback",
-                                "stem-paper+belief", "stem-paper+range", "stem-paper+fallback"}) {
+    for (const char* variant :
+         {"stem-no-belief", "stem-no-expected-time", "stem-no-range", "stem-no-fallback",
+          "stem-paper+belief", "stem-paper+range", "stem-paper+fallback"}) {
       c.methods.push_back(planner::configDirectory() + "/ablation/" + variant + ".yaml");
     }
     c.trials = 10;

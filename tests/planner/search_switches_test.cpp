@@ -92,6 +92,24 @@ TEST(SearchSwitches, SemanticRangeRejectsImpossibleValues) {
   }
 }
 
+TEST(SearchSwitches, ExpectedTimeNeedsTheBeliefAndTheWmlp) {
+  EXPECT_TRUE(smallConfig("stem").search.expected_time);
+  EXPECT_FALSE(smallConfig("stem-paper").search.expected_time);
+  EXPECT_NO_THROW(smallConfig("stem").validate());
+  PlannerConfig config = smallConfig("stem");
+  config.gain.weighting = gain::GainWeighting::kDiffusion;
+  try {
+    config.validate();
+    ADD_FAILURE() << "expected_time accepted without the belief";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("search.expected_time"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("belief"), std::string::npos) << e.what();
+  }
+  config = smallConfig("stem");
+  config.route.objective = route::Objective::kTspOpen;
+  EXPECT_THROW(config.validate(), Error);
+}
+
 // A free corridor with a small frontier patch whose only viewpoints see fewer than I_min cells:
 // stem-paper (I_min 10) has no node and counts towards "exploration complete"; with the
 // search-aware fallback the planner still plans to the patch while the target is missing.

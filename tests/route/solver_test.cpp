@@ -63,6 +63,61 @@ TEST(WmlpLnsSolver, FindsTheOptimumOnAtLeast99PercentOfSmallInstances) {
             << "\n";
 }
 
+TEST(WmlpEndWeight, ExactAndLnsMinimiseLatencyPlusWeightedPathLength) {
+  // f = sum w_i a_i + w_end a_last (the expected-time objective's form): the exact solver equals
+  // brute force, LNS finds the optimum on small instances, and a dominant w_end gives the
+  // shortest open path.
+  Random rng(77);
+  const auto exact = makeRouteSolver(SolverType::kExact);
+  const auto lns = makeRouteSolver(SolverType::kLns);
+  int lns_optimal = 0;
+  constexpr int kInstances = 60;
+  for (int trial = 0; trial < kInstances; ++trial) {
+    const int n = static_cast<int>(rng.uniformInt(2, 9));
+    RouteProblem problem = randomProblem(rng, n, Objective::kWmlp, trial % 2 == 0);
+    problem.end_weight = rng.uniform(0.0, 30.0);
+    const RouteResult best = exact->solve(problem, StopCondition{}, 0);
+    EXPECT_NEAR(best.objective, bruteForce(problem), 1e-9 * std::max(1.0, best.objective));
+    const RouteResult heuristic =
+        lns->solve(problem, StopCondition{}, static_cast<std::uint64_t>(trial));
+    ASSERT_TRUE(isTourOf(problem, heuristic.order));
+    EXPECT_DOUBLE_EQ(heuristic.objective, evaluateTour(problem, heuristic.order));
+    if (heuristic.objective <= best.objective * (1 + 1e-9)) ++lns_optimal;
+  }
+  EXPECT_GE(lns_optimal, kInstances - 1);
+
+  // Two customers on either side of the start, 4 s apart: 1 is near (1 s) with weight 1, 2 is far
+  // (3 s) with weight 10. The WMLP goes to 2 first (0-2-1: 10*3 + 1*7 = 37; 0-1-2: 1*1 + 10*5 =
+  // 51); with w_end = 20 the path's length decides (0-1-2 is 5 s long, 0-2-1 7 s: 51 + 20*5 = 151
+  // against 37 + 20*7 = 177).
+  CostMatrix c(3);
+  c(0, 1) = c(1, 0) = 1.0;
+  c(0, 2) = c(2, 0) = 3.0;
+  c(1, 2) = c(2, 1) = 4.0;
+  RouteProblem two{c, {0.0, 1.0, 10.0}, Objective::kWmlp};
+  EXPECT_EQ(exact->solve(two, StopCondition{}, 0).order, (std::vector<int>{0, 2, 1}));
+  two.end_weight = 20.0;
+  EXPECT_EQ(exact->solve(two, StopCondition{}, 0).order, (std::vector<int>{0, 1, 2}));
+  EXPECT_DOUBLE_EQ(evaluateTour(two, std::vector<int>{0, 1, 2}), 151.0);
+  EXPECT_EQ(lns->solve(two, StopCondition{}, 0).order, (std::vector<int>{0, 1, 2}));
+}
+
+TEST(WmlpEndWeight, RejectsNegativeOrNonFiniteValues) {
+  CostMatrix c(2);
+  c(0, 1) = c(1, 0) = 1.0;
+  RouteProblem problem{c, {0.0, 1.0}, Objective::kWmlp};
+  for (const double bad :
+       {-1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    problem.end_weight = bad;
+    try {
+      problem.validate();
+      ADD_FAILURE() << "accepted end_weight " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("RouteProblem.end_weight"), std::string::npos);
+    }
+  }
+}
+
 TEST(HeuristicSolvers, GapsToTheOptimumOnRandomInstances) {
   // Stated bounds at the default 100 rounds, 25 instances of 12 customers (all five objectives):
   // LNS optimal on at least 24 and within 1% on all; the TSP solver optimal on every TSP
@@ -154,7 +209,8 @@ TEST(Solvers, StopConditions) {
   by_time.time_limit_ms = 30.0;
   const RouteResult timed = lns->solve(problem, by_time, 1);
   EXPECT_EQ(timed.status, SolveStatus::kTimeLimit);
-  EXPECT_GT(timed.rounds, 0);
+  // (How many rounds fit in 30 ms depends on the machine's load: a speed question, not asserted.)
+  EXPECT_TRUE(isTourOf(problem, timed.order));
   StopCondition stall;
   stall.max_rounds = 1 << 30;
   stall.max_rounds_without_improvement = 15;

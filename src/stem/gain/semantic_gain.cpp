@@ -82,6 +82,8 @@ void SemanticGain::assignBeliefGains(const frontier::FrontierMap& frontiers) {
     for (const VoxelAddress a : cluster.coverage_cells) s += clueEvidence(a);
   }
   const double m = s > 0.0 ? config_.belief.clue_mass * clues_.maxRelatedness() : 0.0;
+  clue_mass_ = m;
+  clue_sum_ = s;
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
     ClusterGains& g = cache_.at(cluster.id).gains;
     for (std::size_t k = 0; k < g.gains.size(); ++k) {
@@ -97,12 +99,17 @@ std::vector<PlannerNode> SemanticGain::nodesWithoutMinGain(
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
     const ClusterGains* g = clusterGains(cluster.id);
     if (g == nullptr || g->best_any < 0) continue;
-    const auto best = static_cast<std::size_t>(g->best_any);
-    const frontier::Viewpoint& vp = cluster.viewpoints[best];
-    out.push_back(PlannerNode{cluster.id, vp.id, vp.position_W, vp.yaw_rad, g->gains[best],
-                              g->visible[best]});
+    out.push_back(node(cluster, *g, static_cast<std::size_t>(g->best_any)));
   }
   return out;
+}
+
+PlannerNode SemanticGain::node(const frontier::FrontierCluster& cluster, const ClusterGains& g,
+                               std::size_t k) const {
+  const frontier::Viewpoint& vp = cluster.viewpoints[k];
+  const double clue_share = clue_sum_ > 0.0 ? clue_mass_ * g.clue_sums[k] / clue_sum_ : 0.0;
+  return PlannerNode{cluster.id, vp.id,        vp.position_W, vp.yaw_rad,
+                     g.gains[k], g.visible[k], clue_share};
 }
 
 const ClusterGains* SemanticGain::clusterGains(frontier::ClusterId id) const {
@@ -222,10 +229,7 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {
     const ClusterGains& g = cache_.at(cluster.id).gains;
     if (g.best < 0) continue;
-    const auto best = static_cast<std::size_t>(g.best);
-    const frontier::Viewpoint& vp = cluster.viewpoints[best];
-    nodes_.push_back(
-        PlannerNode{cluster.id, vp.id, vp.position_W, vp.yaw_rad, g.gains[best], g.visible[best]});
+    nodes_.push_back(node(cluster, g, static_cast<std::size_t>(g.best)));
   }
   stats_.nodes = static_cast<int>(nodes_.size());
   return nodes_;

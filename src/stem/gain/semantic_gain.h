@@ -113,6 +113,9 @@ struct PlannerNode {
   double yaw_rad = 0.0;            ///< viewpoint yaw in (-pi, pi]
   double gain = 0.0;               ///< I(nu) of this viewpoint, >= I_min (the planner's weight)
   int visible = 0;                 ///< |F_nu|
+  /// GainWeighting::kBelief: the clue part of the belief this viewpoint reveals, as a fraction of
+  /// all target belief, M sum_{F_nu} s(f) / S (0 without clues or with kDiffusion).
+  double clue_share = 0.0;
 };
 
 /// Gains of all viewpoints of one cluster (parallel to FrontierCluster::viewpoints).
@@ -164,6 +167,9 @@ class SemanticGain {
   /// PriorityGrid::integrate); call after every integration. No-op unless weighting is kBelief.
   void updateClues(const PriorityGrid& priorities, const IndexBox& changed);
   const ClueField& clues() const { return clues_; }
+  /// kBelief: M, the share of the target belief that the clues move, as of the last update() (0
+  /// without clues or with kDiffusion).
+  double clueMass() const { return clue_mass_; }
   /// Gains of every viewpoint of a cluster as of the last update(); nullptr for unknown clusters.
   const ClusterGains* clusterGains(frontier::ClusterId id) const;
   /// The diffusion D(f) (read access for visualisation, tests and other planners).
@@ -183,6 +189,9 @@ class SemanticGain {
   double clueEvidence(VoxelAddress a);
   /// kBelief: gains of every cluster from the normalised belief of this iteration.
   void assignBeliefGains(const frontier::FrontierMap& frontiers);
+  /// Planner node of viewpoint k of `cluster`.
+  PlannerNode node(const frontier::FrontierCluster& cluster, const ClusterGains& g,
+                   std::size_t k) const;
   /// Picks best / best_any of `g` from its gains.
   void chooseBest(ClusterGains& g) const;
 
@@ -199,6 +208,8 @@ class SemanticGain {
   std::unordered_map<frontier::ClusterId, Entry> cache_;
   std::vector<PlannerNode> nodes_;
   std::int64_t iteration_ = 0;
+  double clue_mass_ = 0.0;  ///< M of the last assignBeliefGains
+  double clue_sum_ = 0.0;   ///< S of the last assignBeliefGains
   GainUpdateStats stats_;
   // Scratch buffers reused across calls.
   std::vector<VoxelAddress> region_voxels_;

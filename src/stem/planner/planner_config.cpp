@@ -73,6 +73,13 @@ void PlannerConfig::validate() const {
              "PlannerConfig", "frontier.min_coverage", frontier.min_coverage,
              "must be <= gain.min_gain (I_min) when gamma > 0, or semantically hot viewpoints "
              "would be dropped before they are scored");
+  if (search.expected_time) {
+    checkField(gain.weighting == gain::GainWeighting::kBelief, "PlannerConfig",
+               "search.expected_time", "true",
+               "needs gain.weighting: belief (the clue part of the target belief)");
+    checkField(route.objective == route::Objective::kWmlp, "PlannerConfig", "search.expected_time",
+               "true", "needs route.objective: wmlp");
+  }
 }
 
 namespace {
@@ -228,6 +235,7 @@ void readSearch(ConfigNode& node, SearchConfig& c) {
   node.read("coverage_after_target", c.coverage_after_target);
   node.read("object_viewpoints", c.object_viewpoints);
   node.read("local_refinement", c.local_refinement);
+  node.read("expected_time", c.expected_time);
   node.finish();
 }
 

@@ -112,6 +112,15 @@ struct SearchConfig {
   /// applies it to the WMLP tour, stem_original.md 4.4): the goal is the refined viewpoint of the
   /// first cluster.
   bool local_refinement = false;
+  /// Expected-time route objective (issue 13): the WMLP weights become the target belief each
+  /// node would reveal, on one scale with the belief beyond every node, which becomes the weight
+  /// of the path's end (route::RouteProblem::end_weight). The uniform prior is spread over the
+  /// exploration box's unknown volume (a node gets the unknown volume its viewpoint sees,
+  /// gain/revealed_volume.h), the clue part M over the nodes by their clue evidence (clue_field.h).
+  /// The tour then minimises a lower bound of the expected time to find the target: whatever lies
+  /// beyond the current frontiers is found no earlier than the end of the tour. Needs
+  /// gain.weighting belief and route.objective wmlp.
+  bool expected_time = false;
   void validate() const;
 };
 

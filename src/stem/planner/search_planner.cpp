@@ -5,6 +5,7 @@
 
 #include "stem/core/error.h"
 #include "stem/core/timer.h"
+#include "stem/gain/expected_time.h"
 #include "stem/motion/fly_through.h"
 #include "stem/perception/priority_cloud.h"
 #include "stem/planner/path_planning.h"
@@ -351,7 +352,14 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
                   start.velocity_W);
   problem.costs = travel_->costs();
   problem.weights.assign(nodes.size() + 1, 0.0);
-  for (std::size_t i = 0; i < nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
+  if (config_.search.expected_time && !coverage && !object_mode) {
+    const gain::ExpectedTimeWeights belief = gain::expectedTimeWeights(
+        *occupancy_, frontiers_->config().camera, nodes, gain_->clueMass());
+    std::copy(belief.weights.begin(), belief.weights.end(), problem.weights.begin() + 1);
+    problem.end_weight = belief.end_weight;
+  } else {
+    for (std::size_t i = 0; i < nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
+  }
   const route::RouteResult result =
       (coverage ? *coverage_solver_ : *solver_)
           .solve(problem, config_.route.stop,

@@ -25,9 +25,7 @@ RouteResult ExactSolver::solve(const RouteProblem& problem, const StopCondition&
   }
   const bool closed =
       problem.objective == Objective::kMlpClosed || problem.objective == Objective::kTspClosed;
-  const bool tsp =
-      problem.objective == Objective::kTspOpen || problem.objective == Objective::kTspClosed;
-  const double beta = tsp ? 1.0 : 0.0;
+  const double beta = problem.pathLengthWeight();
   const double end_weight = problem.objective == Objective::kMlpClosed ? 1.0 : 0.0;
   const int N = customers;
   const std::size_t subsets = std::size_t{1} << N;

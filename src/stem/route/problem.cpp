@@ -47,6 +47,23 @@ void RouteProblem::validate() const {
       }
     }
   }
+  if (!std::isfinite(end_weight) || end_weight < 0.0) {
+    fail("RouteProblem.end_weight = ", end_weight, ": must be finite and >= 0");
+  }
+}
+
+double RouteProblem::pathLengthWeight() const {
+  switch (objective) {
+    case Objective::kWmlp:
+      return end_weight;
+    case Objective::kMlp:
+    case Objective::kMlpClosed:
+      return 0.0;
+    case Objective::kTspOpen:
+    case Objective::kTspClosed:
+      return 1.0;
+  }
+  return 0.0;
 }
 
 double RouteProblem::weightOf(int node) const {
@@ -92,6 +109,7 @@ double evaluateTour(const RouteProblem& problem, std::span<const int> order) {
   const double back = problem.costs(order[static_cast<std::size_t>(n - 1)], 0);
   switch (problem.objective) {
     case Objective::kWmlp:
+      return latency + problem.end_weight * time;
     case Objective::kMlp:
       return latency;
     case Objective::kMlpClosed:

@@ -4,7 +4,9 @@
 // Nodes 0..n-1 with node 0 the start (the robot). A tour is an order `order` of all n nodes with
 // order[0] == 0. Arrival times: a(order[0]) = 0, a(order[k]) = a(order[k-1]) + c(order[k-1],
 // order[k]).
-//  * kWmlp       open path, minimise sum_{i >= 1} w_i a_i  (the paper's weighted minimum latency).
+//  * kWmlp       open path, minimise sum_{i >= 1} w_i a_i + w_end a_last  (the paper's weighted
+//                minimum latency; w_end = RouteProblem::end_weight, 0 in the paper, is the weight
+//                of whatever is reached only after the path's end).
 //  * kMlp        open path, unit weights (classical minimum latency / traveling repairman).
 //  * kMlpClosed  unit weights plus the arrival back at node 0 (the literature's MLP convention,
 //                n latencies in total: n - 1 customers and the return).
@@ -33,11 +35,18 @@ struct RouteProblem {
   /// the other objectives.
   std::vector<double> weights;
   Objective objective = Objective::kWmlp;
+  /// kWmlp only: weight w_end >= 0 (finite) of the arrival at the path's last node, the mass that
+  /// can be collected only after the whole path (the planner's expected-time objective: the
+  /// target belief beyond the current frontier viewpoints). 0 gives the paper's WMLP.
+  double end_weight = 0.0;
 
   int numNodes() const { return costs.size(); }
   /// Throws stem::Error naming RouteProblem.<field> for: n == 0, bad costs, weights of the wrong
-  /// size (kWmlp) or negative / non-finite weights.
+  /// size (kWmlp) or negative / non-finite weights or end_weight.
   void validate() const;
+  /// Weight of the open path's length (arrival at the last node) in the objective: 1 for TSP,
+  /// end_weight for kWmlp, 0 for MLP (a closed objective's return arc is handled separately).
+  double pathLengthWeight() const;
   /// Weight of node i under the objective (0 for TSP, 1 for MLP, w_i for WMLP; 0 for node 0).
   double weightOf(int node) const;
 };

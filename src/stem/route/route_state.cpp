@@ -12,9 +12,7 @@ SearchInstance::SearchInstance(const RouteProblem& problem) {
   closed_ =
       problem.objective == Objective::kMlpClosed || problem.objective == Objective::kTspClosed;
   m_ = n_ + (closed_ ? 1 : 0);
-  beta_ = (problem.objective == Objective::kTspOpen || problem.objective == Objective::kTspClosed)
-              ? 1.0
-              : 0.0;
+  beta_ = problem.pathLengthWeight();
   cost_.assign(static_cast<std::size_t>(m_) * static_cast<std::size_t>(m_), 0.0);
   weight_.assign(static_cast<std::size_t>(m_), 0.0);
   auto original = [this](int v) { return v == n_ ? 0 : v; };

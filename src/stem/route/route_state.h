@@ -5,9 +5,9 @@
 // length, symmetric or asymmetric costs.
 //
 // Every objective of problem.h is written as  f = L + beta * D  over an open path that starts at
-// node 0: L = sum_v w_v a_v, D = arrival at the last node. A closed objective appends a fixed copy
-// of node 0 ("end copy", index n) that always stays last: weight 1 for kMlpClosed (the return is
-// one more latency), weight 0 for kTspClosed.
+// node 0: L = sum_v w_v a_v, D = arrival at the last node (beta: 1 for TSP, end_weight for WMLP). A
+// closed objective appends a fixed copy of node 0 ("end copy", index n) that always stays last:
+// weight 1 for kMlpClosed (the return is one more latency), weight 0 for kTspClosed.
 
 #include <cstdint>
 #include <vector>
@@ -32,7 +32,7 @@ class SearchInstance {
                  static_cast<std::size_t>(to)];
   }
   double weight(int node) const { return weight_[static_cast<std::size_t>(node)]; }
-  /// Weight of the path length D in the objective (1 for TSP, 0 for latency objectives).
+  /// Weight of the path length D in the objective (RouteProblem::pathLengthWeight).
   double beta() const { return beta_; }
   /// The k nearest other customers of every node (by c(v, u)), k = min(k, customers - 1).
   std::vector<std::vector<int>> nearestNeighbours(int k) const;

@@ -1,16 +1,28 @@
 #include "stem/sim/mesh.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "stem/core/error.h"
 
 namespace stem::sim {
 
+namespace {
+
+template <typename T>
+void reserveGrowing(std::vector<T>& v, std::size_t needed) {
+  if (v.capacity() < needed) v.reserve(std::max(needed, 2 * v.capacity()));
+}
+
+}  // namespace
+
 void TriangleMesh::append(const TriangleMesh& other, const Transform& T_this_other) {
   const auto offset = static_cast<std::uint32_t>(vertices.size());
-  vertices.reserve(vertices.size() + other.vertices.size());
+  // Geometric growth: an exact reserve per call would copy the whole mesh on every append
+  // (quadratic in the number of appends, e.g. one box per occupied voxel of a point-cloud map).
+  reserveGrowing(vertices, vertices.size() + other.vertices.size());
   for (const Vec3& v : other.vertices) vertices.push_back(T_this_other * v);
-  triangles.reserve(triangles.size() + other.triangles.size());
+  reserveGrowing(triangles, triangles.size() + other.triangles.size());
   for (const auto& t : other.triangles)
     triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
 }

@@ -168,13 +168,29 @@ TEST(Episode, DeterministicEarthquakeRunWithNoise) {
                                    {Vec3(3.8, -4.0, 1.0), 1.5},
                                    {Vec3(4.0, -1.5, 1.0), 1.5},
                                    {Vec3(5.6, -1.2, 1.0), 1.8}};
+  // What the planner sees: the sum of the valid depths of every frame.
+  std::vector<double> seen;
   auto run = [&](std::uint64_t seed) {
     config.seed = seed;
     Episode episode(scene, config);
     double volume = 0;
-    return episode.run(makeWaypointPlanner(route), [&](double) { return volume += 1.0; });
+    const PlannerCallback scripted = makeWaypointPlanner(route);
+    seen.clear();
+    return episode.run(
+        [&](const Observation& obs) {
+          double sum = 0;
+          for (const float d : obs.frame->depth.pixels()) sum += std::isfinite(d) ? d : 0.0;
+          seen.push_back(sum);
+          return scripted(obs);
+        },
+        [&](double) { return volume += 1.0; });
   };
-  const EpisodeMetrics a = run(42), b = run(42), c = run(43);
+  const EpisodeMetrics a = run(42);
+  const std::vector<double> seen_a = seen;
+  const EpisodeMetrics b = run(42);
+  const std::vector<double> seen_b = seen;
+  const EpisodeMetrics c = run(43);
+  const std::vector<double> seen_c = seen;
   EXPECT_TRUE(a.target_found) << a.summary();
   EXPECT_EQ(a.status, EpisodeStatus::kTargetFound);
   EXPECT_TRUE(a.collisions.empty()) << a.collisions.front().object_name;
@@ -182,7 +198,10 @@ TEST(Episode, DeterministicEarthquakeRunWithNoise) {
   EXPECT_EQ(a.path_length_m, b.path_length_m);
   EXPECT_EQ(a.target_fraction, b.target_fraction);
   EXPECT_EQ(a.explored_volume, b.explored_volume);
-  EXPECT_NE(a.target_fraction, c.target_fraction);  // the noise depends on the seed
+  EXPECT_EQ(seen_a, seen_b);
+  EXPECT_NE(seen_a, seen_c);  // the noise depends on the seed
+  // Success is ground truth: the target fraction is measured before the sensor noise.
+  EXPECT_EQ(a.target_fraction, c.target_fraction);
   EXPECT_FALSE(a.explored_volume.empty());
   EXPECT_NEAR(a.explored_volume[1].first - a.explored_volume[0].first, 1.0, 1e-9);
 }
@@ -208,6 +227,56 @@ TEST(Episode, PoseNoiseAffectsObservationsOnly) {
   EXPECT_NEAR(m.path_length_m, 1.0, 1e-6);
 }
 
+TEST(Episode, PoseDriftGrowsWithTimeAndIsDeterministic) {
+  const Scene scene = squareScene();
+  EpisodeConfig config = testConfig();
+  config.pose_drift_position_m_per_sqrt_s = 0.05;
+  config.pose_drift_yaw_rad_per_sqrt_s = 0.01;
+  config.time_limit_s = 20;
+  auto errors = [&](std::uint64_t seed) {
+    config.seed = seed;
+    Episode episode(scene, config);
+    std::vector<double> out;
+    episode.run([&](const Observation& obs) {
+      out.push_back((obs.pose.position_W - obs.state.position_W).norm());
+      return PlannerCommand{};
+    });
+    return out;
+  };
+  const std::vector<double> a = errors(5), b = errors(5), c = errors(6);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  ASSERT_GT(a.size(), 100u);
+  EXPECT_EQ(a.front(), 0.0) << "the drift starts at zero";
+  // A random walk: the error wanders (not white noise); after 20 s its std is 0.05 * sqrt(20) =
+  // 0.22 m per axis, so it is well above the first frames' error and below a metre.
+  double late = 0;
+  for (std::size_t i = a.size() / 2; i < a.size(); ++i) late = std::max(late, a[i]);
+  EXPECT_GT(late, 0.02);
+  EXPECT_LT(late, 2.0);
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    EXPECT_LT(std::abs(a[i] - a[i - 1]), 0.1) << "a drift moves a little per frame";
+  }
+}
+
+TEST(Episode, FaultFreeEpisodeIgnoresTheFaultStreams) {
+  // With every fault off, the episode must not depend on the seed at all (nothing is drawn).
+  const Scene scene = squareScene();
+  EpisodeConfig config = testConfig();
+  auto run = [&](std::uint64_t seed) {
+    config.seed = seed;
+    Episode episode(scene, config);
+    std::vector<float> depths;
+    episode.run([&](const Observation& obs) {
+      depths.insert(depths.end(), obs.frame->depth.pixels().begin(),
+                    obs.frame->depth.pixels().end());
+      return PlannerCommand{};
+    });
+    return depths;
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
 TEST(Episode, BadConfigIsAnError) {
   const Scene scene = squareScene();
   EpisodeConfig config = testConfig();
@@ -218,6 +287,9 @@ TEST(Episode, BadConfigIsAnError) {
   EXPECT_THROW(Episode(scene, config), Error);
   config = testConfig();
   config.pose_noise_yaw_std_rad = -1;
+  EXPECT_THROW(Episode(scene, config), Error);
+  config = testConfig();
+  config.pose_drift_position_m_per_sqrt_s = std::nan("");
   EXPECT_THROW(Episode(scene, config), Error);
   Scene empty;
   EXPECT_THROW(Episode(empty, testConfig()), Error);

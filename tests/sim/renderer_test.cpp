@@ -243,6 +243,42 @@ TEST(Renderer, LabelNoiseModels) {
   EXPECT_GT(changed, labelled_px / 2);  // a uniform draw keeps the true label 1 time in 23
 }
 
+TEST(Renderer, PerFaultStreamsAreIndependentAndSeeded) {
+  Scene scene = wallScene(3.0, SegmentationMode::kObject);
+  const CameraIntrinsics cam = smallCamera();
+  const Renderer renderer(scene);
+  const RenderedFrame clean = renderer.render(cam, cameraAt(Vec3::Zero()));
+  auto noisy = [&](const SensorNoiseConfig& noise, std::uint64_t seed) {
+    RenderedFrame frame = clean;
+    SensorNoiseStreams streams(seed);
+    renderer.applyNoise(noise, frame, streams);
+    return frame;
+  };
+  SensorNoiseConfig depth_only;
+  depth_only.depth_noise_std_per_m2 = 0.01;
+  SensorNoiseConfig with_dropout = depth_only;
+  with_dropout.dropout_probability = 0.3;
+  with_dropout.label_confusion_probability = 0.5;
+  const RenderedFrame a = noisy(depth_only, 4), b = noisy(depth_only, 4), c = noisy(depth_only, 5);
+  EXPECT_EQ(a.depth.pixels(), b.depth.pixels());
+  EXPECT_NE(a.depth.pixels(), c.depth.pixels());
+  EXPECT_EQ(a.labels.pixels(), clean.labels.pixels()) << "depth noise leaves the labels alone";
+  // Turning dropouts and confusions on drops pixels but does not change the other pixels' noise.
+  const RenderedFrame d = noisy(with_dropout, 4);
+  int dropped = 0;
+  for (std::size_t i = 0; i < d.depth.size(); ++i) {
+    if (d.depth.pixels()[i] == 0.0f && a.depth.pixels()[i] != 0.0f) {
+      ++dropped;
+    } else {
+      EXPECT_EQ(d.depth.pixels()[i], a.depth.pixels()[i]) << "pixel " << i;
+    }
+  }
+  EXPECT_GT(dropped, 0);
+  SensorNoiseConfig none;
+  EXPECT_EQ(noisy(none, 4).depth.pixels(), clean.depth.pixels());
+  EXPECT_EQ(noisy(none, 4).labels.pixels(), clean.labels.pixels());
+}
+
 TEST(Renderer, BadConfigAndPoseAreErrors) {
   Scene scene = wallScene(3.0, SegmentationMode::kObject);
   RenderConfig config;

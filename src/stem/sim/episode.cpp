@@ -26,6 +26,13 @@ void EpisodeConfig::validate() const {
              "pose_noise_position_std_m", pose_noise_position_std_m, "must be finite and >= 0 m");
   checkField(std::isfinite(pose_noise_yaw_std_rad) && pose_noise_yaw_std_rad >= 0, kOwner,
              "pose_noise_yaw_std_rad", pose_noise_yaw_std_rad, "must be finite and >= 0 rad");
+  checkField(std::isfinite(pose_drift_position_m_per_sqrt_s) &&
+                 pose_drift_position_m_per_sqrt_s >= 0,
+             kOwner, "pose_drift_position_m_per_sqrt_s", pose_drift_position_m_per_sqrt_s,
+             "must be finite and >= 0 m/sqrt(s)");
+  checkField(std::isfinite(pose_drift_yaw_rad_per_sqrt_s) && pose_drift_yaw_rad_per_sqrt_s >= 0,
+             kOwner, "pose_drift_yaw_rad_per_sqrt_s", pose_drift_yaw_rad_per_sqrt_s,
+             "must be finite and >= 0 rad/sqrt(s)");
   checkField(T_B_C.matrix().allFinite(), kOwner, "T_B_C", "non-finite", "must be finite");
   intrinsics.validate();
   render.validate();
@@ -62,7 +69,11 @@ std::string EpisodeMetrics::summary() const {
 Episode::Episode(const Scene& scene, EpisodeConfig config)
     : scene_(scene),
       config_((config.validate(), std::move(config))),
-      renderer_(scene, config_.render),
+      renderer_(scene,
+                [](RenderConfig render) {
+                  render.noise = SensorNoiseConfig{};  // applied per fault stream in run()
+                  return render;
+                }(config_.render)),
       checker_(scene) {
   scene_.validate();
 }
@@ -72,9 +83,17 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
   if (!planner) fail("Episode::run: no planner callback");
   EpisodeMetrics metrics;
   Vehicle vehicle(config_.vehicle, scene_.start, 0.0);
-  Random noise_rng = Random(config_.seed).split(1);
-  Random* noise = config_.render.noise.enabled() ? &noise_rng : nullptr;
+  // Every fault draws from its own stream derived from the seed (SensorNoiseStreams, and the two
+  // pose streams); nothing is drawn from a stream whose fault is off.
+  const SensorNoiseConfig& sensor_noise = config_.render.noise;
+  SensorNoiseStreams noise_streams(config_.seed);
   Random pose_rng = Random(config_.seed).split(2);
+  Random drift_rng = Random(config_.seed).split(106);
+  const bool jitter = config_.pose_noise_position_std_m > 0 || config_.pose_noise_yaw_std_rad > 0;
+  const bool drift =
+      config_.pose_drift_position_m_per_sqrt_s > 0 || config_.pose_drift_yaw_rad_per_sqrt_s > 0;
+  Vec3 drift_position = Vec3::Zero();
+  double drift_yaw = 0.0, last_frame_t = 0.0;
   const SegmentationValue target_value = scene_.targetValue();
   const double radius = config_.vehicle.radius_m;
   // Integer step counters avoid drift: frame k at step round(k * period / dt).
@@ -121,9 +140,10 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
     bool finished = false;
     if (step == next_frame) {
       const Transform T_W_C = vehicle.state().pose().toTransform() * config_.T_B_C;
-      renderer_.render(config_.intrinsics, T_W_C, frame, noise);
+      renderer_.render(config_.intrinsics, T_W_C, frame);
       const double fraction =
           target_value == kBackground ? 0.0 : pixelFraction(frame.labels, target_value);
+      renderer_.applyNoise(sensor_noise, frame, noise_streams);
       metrics.target_fraction.emplace_back(t, fraction);
       metrics.max_target_fraction = std::max(metrics.max_target_fraction, fraction);
       if (!metrics.target_found && fraction >= config_.lambda_min) {
@@ -136,14 +156,28 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
       obs.state = vehicle.state();
       obs.pose = obs.state.pose();
       obs.T_W_C = T_W_C;
-      if (config_.pose_noise_position_std_m > 0 || config_.pose_noise_yaw_std_rad > 0) {
+      if (drift) {
+        const double root_dt = std::sqrt(std::max(0.0, t - last_frame_t));
+        const double sp = config_.pose_drift_position_m_per_sqrt_s * root_dt;
+        drift_position +=
+            Vec3(drift_rng.normal(0, sp), drift_rng.normal(0, sp), drift_rng.normal(0, sp));
+        drift_yaw += drift_rng.normal(0, config_.pose_drift_yaw_rad_per_sqrt_s * root_dt);
+        obs.pose.position_W += drift_position;
+        obs.pose.yaw_rad = wrapAngle(obs.pose.yaw_rad + drift_yaw);
+      }
+      // The estimate is exact at the first frame (the estimator's origin, as a VIO system starts
+      // at its own origin): the first plan starts where the vehicle really is, and the error
+      // is drift + jitter relative to that origin. (A vehicle that flies the commanded trajectory
+      // in the true world would otherwise jump by the first jitter when the first plan arrives.)
+      if (jitter && frame_count > 0) {
         const double sp = config_.pose_noise_position_std_m;
         obs.pose.position_W +=
             Vec3(pose_rng.normal(0, sp), pose_rng.normal(0, sp), pose_rng.normal(0, sp));
         obs.pose.yaw_rad =
             wrapAngle(obs.pose.yaw_rad + pose_rng.normal(0, config_.pose_noise_yaw_std_rad));
-        obs.T_W_C = obs.pose.toTransform() * config_.T_B_C;
       }
+      if (drift || jitter) obs.T_W_C = obs.pose.toTransform() * config_.T_B_C;
+      last_frame_t = t;
       obs.intrinsics = &config_.intrinsics;
       obs.frame = &frame;
       PlannerCommand command = planner(obs);

@@ -26,10 +26,17 @@ struct EpisodeConfig {
   bool stop_when_found = false;  ///< end at t* instead of waiting for exploration to finish
   double explored_volume_rate_hz = 1.0;  ///< explored-volume callback rate (the original: 1 Hz)
   std::uint64_t seed = 0;                ///< seeds sensor and pose noise
-  /// Pose noise of the observation (not of the rendering): Gaussian std of each position axis [m]
-  /// and of the yaw [rad], drawn per frame. 0 = ground-truth poses.
+  /// Pose noise of the observation (not of the rendering, not of the flight): the observed pose is
+  /// the true pose plus a drift plus a jitter. Jitter: Gaussian, drawn per frame, std of each
+  /// position axis [m] and of the yaw [rad], from the second frame on (the first frame is the
+  /// estimator's origin, exact). 0 = ground-truth poses.
   double pose_noise_position_std_m = 0.0;
   double pose_noise_yaw_std_rad = 0.0;
+  /// Drift: a random walk started at zero, advanced at every frame by a Gaussian step of std
+  /// rate * sqrt(dt) per position axis [m / sqrt(s)] and for the yaw [rad / sqrt(s)] (dt = time
+  /// since the previous frame), so its std after t seconds is rate * sqrt(t). 0 = no drift.
+  double pose_drift_position_m_per_sqrt_s = 0.0;
+  double pose_drift_yaw_rad_per_sqrt_s = 0.0;
   CameraIntrinsics intrinsics;                             ///< D455 at 848 x 480
   Transform T_B_C = cameraMount(Vec3(0.065, 0.0, 0.065));  ///< camera on the body (original mount)
   RenderConfig render;
@@ -78,11 +85,14 @@ struct EpisodeMetrics {
   double sim_time_s = 0.0;
   double path_length_m = 0.0;
   int frames = 0;
-  double max_target_fraction = 0.0;
+  double max_target_fraction = 0.0;  ///< of the true (noise-free) labels
   std::vector<CollisionEvent> collisions;  ///< one per contact (entering collision)
   std::vector<LimitViolation> violations;
   std::vector<std::pair<double, double>> explored_volume;  ///< (t [s], volume [m^3])
-  std::vector<std::pair<double, double>> target_fraction;  ///< (t [s], fraction) per frame
+  /// (t [s], fraction) per frame. Success is ground truth: the fraction is measured on the true
+  /// labels, before sensor noise (a false-positive blob never "finds" the target, a missed
+  /// detection never hides it from the metric; the planner sees the noisy frame).
+  std::vector<std::pair<double, double>> target_fraction;
   std::string summary() const;
 };
 

@@ -165,7 +165,101 @@ bool pointQueryCallback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+
+/// The generator of each fault (the same one for all in Renderer::render's single-stream mode).
+struct NoiseDraws {
+  Random& depth;
+  Random& dropout;
+  Random& missed;
+  Random& confusion;
+  Random& blob;
+  /// Per-fault streams: every stream draws for every candidate pixel whatever the other faults
+  /// did to it, so one fault's draws never depend on another fault being on.
+  bool independent = false;
+};
+
+/// Applies the faults of `noise` to a rendered frame. The order of the draws per pixel (confusion,
+/// dropout, depth) is the single-stream order of the original implementation.
+void applyNoiseImpl(const SensorNoiseConfig& noise, RenderedFrame& frame, std::size_t num_objects,
+                    std::size_t num_labels, double clip_near_m, double clip_far_m,
+                    NoiseDraws& rng) {
+  const int w = frame.depth.width(), h = frame.depth.height();
+  std::vector<char> missed(num_objects, 0);
+  if (noise.missed_detection_probability > 0) {
+    for (auto& m : missed) m = rng.missed.bernoulli(noise.missed_detection_probability);
+  }
+  const std::size_t n = frame.depth.size();
+  float* depth = frame.depth.data();
+  SegmentationValue* labels = frame.labels.data();
+  const ObjectId* objects = frame.objects.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] != kBackground) {
+      const bool is_missed = noise.missed_detection_probability > 0 &&
+                             objects[i] < missed.size() && missed[objects[i]];
+      if (rng.independent) {
+        if (noise.label_confusion_probability > 0) {
+          const bool confuse = rng.confusion.bernoulli(noise.label_confusion_probability);
+          const auto other = static_cast<SegmentationValue>(
+              rng.confusion.uniformInt(1, static_cast<std::int64_t>(num_labels)));
+          if (confuse) labels[i] = other;
+        }
+        if (is_missed) labels[i] = kBackground;
+      } else if (is_missed) {
+        labels[i] = kBackground;
+      } else if (noise.label_confusion_probability > 0 &&
+                 rng.confusion.bernoulli(noise.label_confusion_probability)) {
+        labels[i] = static_cast<SegmentationValue>(
+            rng.confusion.uniformInt(1, static_cast<std::int64_t>(num_labels)));
+      }
+    }
+    if (depth[i] > 0 && std::isfinite(depth[i])) {
+      if (rng.independent) {
+        const bool drop =
+            noise.dropout_probability > 0 && rng.dropout.bernoulli(noise.dropout_probability);
+        if (noise.depth_noise_std_per_m2 > 0) {
+          const double z = depth[i];
+          const double noisy = z + rng.depth.normal() * noise.depth_noise_std_per_m2 * z * z;
+          depth[i] = static_cast<float>(std::clamp(noisy, clip_near_m, clip_far_m));
+        }
+        if (drop) depth[i] = 0.0f;
+      } else if (noise.dropout_probability > 0 &&
+                 rng.dropout.bernoulli(noise.dropout_probability)) {
+        depth[i] = 0.0f;
+      } else if (noise.depth_noise_std_per_m2 > 0) {
+        const double z = depth[i];
+        const double noisy = z + rng.depth.normal() * noise.depth_noise_std_per_m2 * z * z;
+        depth[i] = static_cast<float>(std::clamp(noisy, clip_near_m, clip_far_m));
+      }
+    }
+  }
+  if (noise.false_positive_blob_probability > 0 && num_labels > 0 &&
+      rng.blob.bernoulli(noise.false_positive_blob_probability)) {
+    const double cu = rng.blob.uniform(0, w), cv = rng.blob.uniform(0, h);
+    const auto value = static_cast<SegmentationValue>(
+        rng.blob.uniformInt(1, static_cast<std::int64_t>(num_labels)));
+    const double r = noise.false_positive_blob_radius_px;
+    for (int v = std::max(0, static_cast<int>(cv - r));
+         v < std::min(h, static_cast<int>(cv + r) + 1); ++v) {
+      for (int u = std::max(0, static_cast<int>(cu - r));
+           u < std::min(w, static_cast<int>(cu + r) + 1); ++u) {
+        if ((u + 0.5 - cu) * (u + 0.5 - cu) + (v + 0.5 - cv) * (v + 0.5 - cv) <= r * r) {
+          frame.labels.at(u, v) = value;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+SensorNoiseStreams::SensorNoiseStreams(std::uint64_t seed)
+    : depth(Random(seed).split(101)),
+      dropout(Random(seed).split(102)),
+      missed(Random(seed).split(103)),
+      confusion(Random(seed).split(104)),
+      blob(Random(seed).split(105)) {}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -312,52 +406,24 @@ void Renderer::render(const CameraIntrinsics& intrinsics, const Transform& T_W_C
   }
 
   // Noise: sequential, in a fixed order, so the result depends only on the generator state.
-  const SensorNoiseConfig& noise = config_.noise;
+  if (!config_.noise.enabled()) return;
+  NoiseDraws draws{*noise_rng, *noise_rng, *noise_rng, *noise_rng, *noise_rng};
+  applyNoiseImpl(config_.noise, frame, impl_->num_objects, impl_->num_labels, config_.clip_near_m,
+                 config_.clip_far_m, draws);
+}
+
+void Renderer::applyNoise(const SensorNoiseConfig& noise, RenderedFrame& frame,
+                          SensorNoiseStreams& streams) const {
+  noise.validate();
   if (!noise.enabled()) return;
-  std::vector<char> missed(impl_->num_objects, 0);
-  if (noise.missed_detection_probability > 0) {
-    for (auto& m : missed) m = noise_rng->bernoulli(noise.missed_detection_probability);
+  if (!frame.depth.sameShape(frame.labels.width(), frame.labels.height()) ||
+      !frame.depth.sameShape(frame.objects.width(), frame.objects.height())) {
+    fail("Renderer::applyNoise: depth, labels and objects of the frame differ in size");
   }
-  const std::size_t n = frame.depth.size();
-  float* depth = frame.depth.data();
-  SegmentationValue* labels = frame.labels.data();
-  const ObjectId* objects = frame.objects.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (labels[i] != kBackground) {
-      if (noise.missed_detection_probability > 0 && missed[objects[i]]) {
-        labels[i] = kBackground;
-      } else if (noise.label_confusion_probability > 0 &&
-                 noise_rng->bernoulli(noise.label_confusion_probability)) {
-        labels[i] = static_cast<SegmentationValue>(
-            noise_rng->uniformInt(1, static_cast<std::int64_t>(impl_->num_labels)));
-      }
-    }
-    if (depth[i] > 0 && std::isfinite(depth[i])) {
-      if (noise.dropout_probability > 0 && noise_rng->bernoulli(noise.dropout_probability)) {
-        depth[i] = 0.0f;
-      } else if (noise.depth_noise_std_per_m2 > 0) {
-        const double z = depth[i];
-        const double noisy = z + noise_rng->normal() * noise.depth_noise_std_per_m2 * z * z;
-        depth[i] = static_cast<float>(std::clamp(noisy, config_.clip_near_m, config_.clip_far_m));
-      }
-    }
-  }
-  if (noise.false_positive_blob_probability > 0 &&
-      noise_rng->bernoulli(noise.false_positive_blob_probability)) {
-    const double cu = noise_rng->uniform(0, w), cv = noise_rng->uniform(0, h);
-    const auto value = static_cast<SegmentationValue>(
-        noise_rng->uniformInt(1, static_cast<std::int64_t>(impl_->num_labels)));
-    const double r = noise.false_positive_blob_radius_px;
-    for (int v = std::max(0, static_cast<int>(cv - r));
-         v < std::min(h, static_cast<int>(cv + r) + 1); ++v) {
-      for (int u = std::max(0, static_cast<int>(cu - r));
-           u < std::min(w, static_cast<int>(cu + r) + 1); ++u) {
-        if ((u + 0.5 - cu) * (u + 0.5 - cu) + (v + 0.5 - cv) * (v + 0.5 - cv) <= r * r) {
-          frame.labels.at(u, v) = value;
-        }
-      }
-    }
-  }
+  NoiseDraws draws{streams.depth,     streams.dropout, streams.missed,
+                   streams.confusion, streams.blob,    true};
+  applyNoiseImpl(noise, frame, impl_->num_objects, impl_->num_labels, config_.clip_near_m,
+                 config_.clip_far_m, draws);
 }
 
 RayHit Renderer::castRay(const Vec3& origin_W, const Vec3& direction_W,

@@ -15,7 +15,9 @@
 
 namespace stem::sim {
 
-/// Optional sensor noise, all off by default; every draw comes from the Random passed to render().
+/// Optional sensor noise (the sensor faults of `stem bench --preset robustness`), all off by
+/// default. Renderer::render(..., Random*) draws every fault from the one generator it is given;
+/// Renderer::applyNoise draws each fault from its own stream (SensorNoiseStreams).
 struct SensorNoiseConfig {
   /// Depth noise standard deviation [m] = depth_noise_std_per_m2 * z^2 (stereo-like growth).
   double depth_noise_std_per_m2 = 0.0;
@@ -36,6 +38,19 @@ struct SensorNoiseConfig {
            false_positive_blob_probability > 0;
   }
   void validate() const;
+};
+
+/// One independent generator per sensor fault, derived from an episode seed: enabling, disabling or
+/// changing one fault never changes the draws of another, and none of them touches the episode's
+/// other streams (start pose, solvers), so a fault-free episode is the same bit for bit whatever
+/// the fault code does.
+struct SensorNoiseStreams {
+  explicit SensorNoiseStreams(std::uint64_t seed);
+  Random depth;      ///< depth noise (one normal per valid pixel)
+  Random dropout;    ///< pixel dropouts (one draw per valid pixel)
+  Random missed;     ///< missed detections (one draw per object and frame)
+  Random confusion;  ///< label confusions (per labelled pixel, plus the replacement label)
+  Random blob;       ///< false-positive blobs (per frame, plus centre and label)
 };
 
 /// Renderer settings beyond the intrinsics.
@@ -91,6 +106,12 @@ class Renderer {
               Random* noise_rng = nullptr) const;
   RenderedFrame render(const CameraIntrinsics& intrinsics, const Transform& T_W_C,
                        Random* noise_rng = nullptr) const;
+
+  /// Applies `noise` to a noise-free frame rendered by this renderer (depth, labels and objects of
+  /// the same frame), each fault drawing from its own stream of `streams`. Sequential, in a fixed
+  /// pixel order: the result depends only on the frame and the stream states.
+  void applyNoise(const SensorNoiseConfig& noise, RenderedFrame& frame,
+                  SensorNoiseStreams& streams) const;
 
   /// First visible surface along origin + t * direction, t in [0, max_distance_m].
   RayHit castRay(const Vec3& origin_W, const Vec3& direction_W,

@@ -259,8 +259,8 @@ std::vector<Episode> episodesOfManifest(const nlohmann::json& manifest) {
 }
 
 struct Group {
-  std::string scene, method;
-  int episodes = 0, found = 0, complete = 0, collisions = 0;
+  std::string scene, method, fault;
+  int episodes = 0, found = 0, complete = 0, collisions = 0, violations = 0;
   std::vector<double> t_star, t_f, explored, path;
 };
 
@@ -356,6 +356,16 @@ void BenchConfig::validate() const {
   const std::set<std::string> unique_methods(methods.begin(), methods.end());
   if (unique_methods.size() != methods.size())
     fail("--methods lists a method twice: ", join(methods));
+  for (const auto& f : faults) mission::faultProfile(f);  // names the accepted profiles
+  const std::set<std::string> unique_faults(faults.begin(), faults.end());
+  if (unique_faults.size() != faults.size()) fail("--faults lists a fault twice: ", join(faults));
+  if (!faults.empty() && (depth_noise_std_per_m2 > 0 || missed_detection_probability > 0)) {
+    fail("--faults and --depth-noise / --missed-detection exclude each other (a fault profile sets "
+         "the noise)");
+  }
+  checkField(episodes * static_cast<double>(std::max<std::size_t>(faults.size(), 1)) <= 1e6,
+             "BenchConfig", "scenes x methods x faults x trials", episodes,
+             "must be <= 1000000 episodes");
 }
 
 nlohmann::json BenchConfig::toJson() const {
@@ -373,6 +383,7 @@ nlohmann::json BenchConfig::toJson() const {
   j["depth_noise_std_per_m2"] = depth_noise_std_per_m2;
   j["missed_detection_probability"] = missed_detection_probability;
   j["stop_on_target"] = stop_on_target;
+  if (!faults.empty()) j["faults"] = faults;  // absent = no fault dimension (older manifests)
   return j;
 }
 
@@ -410,6 +421,7 @@ BenchConfig BenchConfig::fromJson(const nlohmann::json& j) {
     c.depth_noise_std_per_m2 = j.at("depth_noise_std_per_m2");
     c.missed_detection_probability = j.at("missed_detection_probability");
     c.stop_on_target = j.at("stop_on_target");
+    if (j.contains("faults")) c.faults = j.at("faults").get<std::vector<std::string>>();
     return c;
   } catch (const nlohmann::json::exception& e) {
     fail("bench manifest: bad or missing config key (", e.what(), ")");
@@ -450,7 +462,8 @@ double BenchConfig::timeLimitFor(const std::string& scene) const {
 double defaultTimeLimit(const std::string& /*scene*/) { return 300.0; }
 
 std::vector<std::string> presetNames() {
-  return {"paper-comparison", "paper-ablation", "paper", "generalisation", "semantic-ablation"};
+  return {"paper-comparison", "paper-ablation", "paper", "generalisation", "semantic-ablation",
+          "robustness"};
 }
 
 namespace {
@@ -498,6 +511,13 @@ BenchConfig presetConfig(const std::string& name) {
     // The scene seed is what varies; every method starts from the scene's own start pose.
     c.start_disc_radius_m = 0.0;
     c.start_yaw_range_rad = 0.0;
+  } else if (name == "robustness") {
+    // Issue 14: the paper scenes with each sensor fault alone and all together (levels:
+    // mission::faultProfile, docs/bench.md), for stem and the strongest baseline.
+    c.scenes = {"earthquake", "cave"};
+    c.methods = {"fuel-complete", "stem"};
+    c.faults = mission::faultProfileNames();
+    c.trials = 5;
   } else {
     fail("unknown preset '", name, "' (accepted: ", join(presetNames(), ", "), ")");
   }
@@ -507,21 +527,26 @@ BenchConfig presetConfig(const std::string& name) {
 // ---- episodes and shards ----
 
 std::string Episode::id() const {
-  return safeName(scene) + "__" + safeName(method) + "__t" + std::to_string(trial);
+  return safeName(scene) + "__" + safeName(method) + (fault.empty() ? "" : "__" + safeName(fault)) +
+         "__t" + std::to_string(trial);
 }
 
 std::vector<Episode> episodeList(const BenchConfig& config) {
   std::vector<Episode> out;
   std::set<std::string> ids;
+  const std::vector<std::string> faults =
+      config.faults.empty() ? std::vector<std::string>{""} : config.faults;
   for (const auto& scene : config.scenes) {
     for (const auto& method : config.methods) {
-      for (int t = 0; t < config.trials; ++t) {
-        Episode e{scene, method, t, config.base_seed + static_cast<std::uint64_t>(t)};
-        if (!ids.insert(e.id()).second) {
-          fail("two episodes map to the file name '", e.id(),
-               "' (scene or method names differ only in special characters)");
+      for (const auto& fault : faults) {
+        for (int t = 0; t < config.trials; ++t) {
+          Episode e{scene, method, t, config.base_seed + static_cast<std::uint64_t>(t), fault};
+          if (!ids.insert(e.id()).second) {
+            fail("two episodes map to the file name '", e.id(),
+                 "' (scene or method names differ only in special characters)");
+          }
+          out.push_back(std::move(e));
         }
-        out.push_back(std::move(e));
       }
     }
   }
@@ -651,6 +676,11 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
         mo.start_yaw_range_rad = config.start_yaw_range_rad;
         mo.noise.depth_noise_std_per_m2 = config.depth_noise_std_per_m2;
         mo.noise.missed_detection_probability = config.missed_detection_probability;
+        if (!e.fault.empty()) {
+          const mission::FaultProfile profile = mission::faultProfile(e.fault);
+          mo.noise = profile.sensor;
+          mo.pose_noise = profile.pose;
+        }
         mo.stop_on_target = config.stop_on_target;
         planner_config.loop.stop_on_target =
             planner_config.loop.stop_on_target || config.stop_on_target;
@@ -662,8 +692,10 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
                              {"method", e.method},
                              {"trial", e.trial},
                              {"seed", e.seed}};
+        if (!e.fault.empty()) record["episode"]["fault"] = e.fault;
         nlohmann::json summary = summaryJson(r);
         summary["trial"] = e.trial;
+        if (!e.fault.empty()) summary["fault"] = e.fault;
         record["summary"] = summary;
         nlohmann::json explored = nlohmann::json::array();  // [t_s, known_m3] at 1 s
         double last = -1e9;
@@ -842,6 +874,7 @@ void writeReports(const std::string& directory, bool plots) {
       for (const auto& [k, v] : rows.back()) keys.insert(k);
     }
     std::vector<std::string> columns = {"scene", "method", "trial", "seed"};
+    if (!config.faults.empty()) columns.insert(columns.begin() + 2, "fault");
     for (const auto& k : keys) {
       if (std::find(columns.begin(), columns.end(), k) == columns.end()) columns.push_back(k);
     }
@@ -859,14 +892,19 @@ void writeReports(const std::string& directory, bool plots) {
 
   // Groups in configuration order.
   std::vector<Group> groups;
+  const std::vector<std::string> fault_levels =
+      config.faults.empty() ? std::vector<std::string>{""} : config.faults;
   for (const auto& s : config.scenes) {
-    for (const auto& m : config.methods) groups.push_back(Group{s, m, 0, 0, 0, 0, {}, {}, {}, {}});
+    for (const auto& m : config.methods) {
+      for (const auto& f : fault_levels) groups.push_back(Group{s, m, f});
+    }
   }
   for (const auto& r : records) {
     const auto& e = r.at("episode");
     const auto& s = r.at("summary");
+    const std::string fault = e.value("fault", std::string());
     for (auto& g : groups) {
-      if (g.scene != e.at("scene") || g.method != e.at("method")) continue;
+      if (g.scene != e.at("scene") || g.method != e.at("method") || g.fault != fault) continue;
       ++g.episodes;
       if (s.at("target_found").get<bool>()) {
         ++g.found;
@@ -877,6 +915,7 @@ void writeReports(const std::string& directory, bool plots) {
       g.explored.push_back(s.at("explored_fraction"));
       g.path.push_back(s.at("path_length_m"));
       g.collisions += s.at("collisions").get<int>();
+      g.violations += s.value("limit_violations", 0);
     }
   }
 
@@ -902,7 +941,9 @@ void writeReports(const std::string& directory, bool plots) {
                     {"exploration_complete", g.complete},
                     {"explored_fraction_mean", numberOrNull(mean(g.explored))},
                     {"path_length_m_mean", numberOrNull(mean(g.path))},
-                    {"collisions", g.collisions}});
+                    {"collisions", g.collisions},
+                    {"limit_violations", g.violations}});
+      if (!g.fault.empty()) gs.back()["fault"] = g.fault;
     }
     j["groups"] = gs;
     writeAtomically(directory + "/summary.json", j.dump(2) + "\n");
@@ -921,19 +962,28 @@ void writeReports(const std::string& directory, bool plots) {
     }
     md << "\n- start pose: uniform in a disc of " << config.start_disc_radius_m
        << " m around the scene's start, yaw +- " << config.start_yaw_range_rad << " rad\n";
-    md << "- sensor noise: depth " << config.depth_noise_std_per_m2 << " m/m^2, missed detections "
-       << config.missed_detection_probability << "\n";
+    if (config.faults.empty()) {
+      md << "- sensor noise: depth " << config.depth_noise_std_per_m2
+         << " m/m^2, missed detections " << config.missed_detection_probability << "\n";
+    } else {
+      md << "- sensor faults (each from its own stream of the episode seed):\n";
+      for (const auto& f : config.faults) {
+        md << "  - " << f << ": " << mission::faultProfile(f).description << "\n";
+      }
+    }
     md << "- episodes: " << records.size() << " of " << expected << " finished"
        << (records.size() < expected ? " (INCOMPLETE: resume with the same command)" : "")
        << "\n\n";
     md << "Success % = target found within the time limit; t* = mean +- std (sample) over the "
           "successful episodes; t_f = exploration time (exploration complete, else the end of the "
           "episode) over all episodes.\n\n";
+    const bool by_fault = !config.faults.empty();
     auto table = [&](const std::string& title, const std::vector<std::string>& methods) {
       md << "## " << title << "\n\n"
-         << "| Env | Method | Episodes | Success % | Time t* (s) | Time t_f (s) | Complete | "
-            "Explored | Path (m) | Collisions |\n"
-         << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         << "| Env | Method | " << (by_fault ? "Faults | " : "")
+         << "Episodes | Success % | Time t* (s) | Time t_f (s) | Complete | "
+            "Explored | Path (m) | Collisions | Limit violations |\n"
+         << "|---|---|" << (by_fault ? "---|" : "") << "---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
       for (const auto& scene : config.scenes) {
         for (const auto& method : methods) {
           for (const auto& g : groups) {
@@ -942,11 +992,12 @@ void writeReports(const std::string& directory, bool plots) {
             explored << std::fixed << std::setprecision(1) << 100.0 * mean(g.explored) << "%";
             std::ostringstream path;
             path << std::fixed << std::setprecision(1) << mean(g.path);
-            md << "| " << scene << " | " << method << " | " << g.episodes << " | "
+            md << "| " << scene << " | " << method << " | "
+               << (by_fault ? g.fault + " | " : std::string()) << g.episodes << " | "
                << percent(g.found, g.episodes) << " | " << meanStd(g.t_star) << " | "
                << meanStd(g.t_f) << " | " << percent(g.complete, g.episodes) << " | "
                << (g.episodes ? explored.str() : "--") << " | " << (g.episodes ? path.str() : "--")
-               << " | " << g.collisions << " |\n";
+               << " | " << g.collisions << " | " << g.violations << " |\n";
           }
         }
       }
@@ -965,6 +1016,45 @@ void writeReports(const std::string& directory, bool plots) {
     if (has(comparison)) covered.insert(comparison.begin(), comparison.end());
     if (has(ablation)) covered.insert(ablation.begin(), ablation.end());
     if (covered.size() < config.methods.size()) table("All methods", config.methods);
+    if (by_fault) {
+      // One line per method and fault level over every scene, with the success relative to the
+      // fault-free level (issue 14: >= 90 % of it under all faults for stem).
+      md << "## Sensor faults (all scenes)\n\n"
+         << "| Method | Faults | Episodes | Success % | vs none | Time t* (s) | Contacts | "
+            "Limit violations |\n"
+         << "|---|---|---:|---:|---:|---:|---:|---:|\n";
+      for (const auto& method : config.methods) {
+        int base_found = -1, base_episodes = 0;
+        for (const auto& fault : config.faults) {
+          Group sum{"", method, fault};
+          for (const auto& g : groups) {
+            if (g.method != method || g.fault != fault) continue;
+            sum.episodes += g.episodes;
+            sum.found += g.found;
+            sum.collisions += g.collisions;
+            sum.violations += g.violations;
+            sum.t_star.insert(sum.t_star.end(), g.t_star.begin(), g.t_star.end());
+          }
+          if (fault == "none") {
+            base_found = sum.found;
+            base_episodes = sum.episodes;
+          }
+          std::string relative = "--";
+          if (base_found > 0 && base_episodes > 0 && sum.episodes > 0) {
+            std::ostringstream r;
+            r << std::fixed << std::setprecision(0)
+              << 100.0 * (double(sum.found) / sum.episodes) / (double(base_found) / base_episodes)
+              << "%";
+            relative = r.str();
+          }
+          md << "| " << method << " | " << fault << " | " << sum.episodes << " | "
+             << percent(sum.found, sum.episodes) << " | " << relative << " | "
+             << meanStd(sum.t_star) << " | " << sum.collisions << " | " << sum.violations
+             << " |\n";
+        }
+      }
+      md << "\n";
+    }
     if (plots) {
       md << "Plots: trajectories.png (trial 0 of every scene and method), time_to_target.png "
             "(fraction of trials that found the target by time t), explored_volume.png (mean "

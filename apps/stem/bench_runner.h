@@ -40,6 +40,10 @@ struct BenchConfig {
   double depth_noise_std_per_m2 = 0.0;
   double missed_detection_probability = 0.0;
   bool stop_on_target = false;
+  /// Sensor-fault levels (mission::faultProfileNames()); each scene x method x trial runs once per
+  /// level. Empty = no fault dimension: the episodes of older versions, with the two noise fields
+  /// above. Recorded in the manifest only when not empty.
+  std::vector<std::string> faults;
 
   /// Throws stem::Error naming the field (empty lists, trials < 1, negative values).
   void validate() const;
@@ -53,7 +57,7 @@ struct BenchConfig {
 /// explores in 210 +- 26 s) and for scene files.
 double defaultTimeLimit(const std::string& scene);
 
-/// paper-comparison, paper-ablation, paper (both), generalisation.
+/// paper-comparison, paper-ablation, paper (both), generalisation, semantic-ablation, robustness.
 std::vector<std::string> presetNames();
 /// Throws stem::Error listing the accepted names for an unknown preset.
 BenchConfig presetConfig(const std::string& name);
@@ -63,11 +67,13 @@ struct Episode {
   std::string method;
   int trial = 0;
   std::uint64_t seed = 0;
-  /// File-name-safe identifier "<scene>__<method>__t<trial>".
+  std::string fault;  ///< fault profile ("" = none, the config without a fault dimension)
+  /// File-name-safe identifier "<scene>__<method>__t<trial>", with "__<fault>" before the trial
+  /// when the config has a fault dimension.
   std::string id() const;
 };
 
-/// The full episode list, scene-major, then method, then trial.
+/// The full episode list, scene-major, then method, then fault, then trial.
 std::vector<Episode> episodeList(const BenchConfig& config);
 
 /// A deterministic slice: shard `index` of `count` (1-based) holds episodes k with

@@ -25,6 +25,7 @@ struct BenchOptions {
   double start_yaw_rad = -1.0;
   double depth_noise = -1.0;
   double missed_detection = -1.0;
+  std::vector<std::string> faults;
   bool stop_on_target = false;
   std::string out;
   int jobs = 1;
@@ -62,6 +63,7 @@ bench::BenchConfig configFrom(const BenchOptions& o) {
   if (o.start_yaw_rad >= 0) c.start_yaw_range_rad = o.start_yaw_rad;
   if (o.depth_noise >= 0) c.depth_noise_std_per_m2 = o.depth_noise;
   if (o.missed_detection >= 0) c.missed_detection_probability = o.missed_detection;
+  if (!o.faults.empty()) c.faults = o.faults;
   c.stop_on_target = c.stop_on_target || o.stop_on_target;
   return c;
 }
@@ -103,7 +105,8 @@ const CommandRegistration registration{Command{
     [](CLI::App& sub) {
       auto o = std::make_shared<BenchOptions>();
       sub.add_option("--preset", o->preset,
-                     "paper-comparison, paper-ablation, paper, or generalisation");
+                     "paper-comparison, paper-ablation, paper, generalisation, semantic-ablation "
+                     "or robustness");
       sub.add_option("--scenes", o->scenes, "Comma-separated scenes (built-in names or files)")
           ->delimiter(',');
       sub.add_option(
@@ -134,6 +137,11 @@ const CommandRegistration registration{Command{
       sub.add_option("--missed-detection", o->missed_detection,
                      "Per-frame object miss probability (default 0)")
           ->check(CLI::NonNegativeNumber);
+      sub.add_option("--faults", o->faults,
+                     "Comma-separated sensor-fault levels, each run for every scene, method and "
+                     "trial: none, depth-noise, dropout, missed-detection, label-confusion, "
+                     "false-positive, pose-noise, all (preset robustness: all eight)")
+          ->delimiter(',');
       sub.add_flag("--stop-on-target", o->stop_on_target,
                    "End each episode when the target is found");
       sub.add_option("--out", o->out, "Output directory (default out/bench/<preset>)");

@@ -59,6 +59,9 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   j["max_yaw_rate_rad_s"] = r.max_yaw_rate_rad_s;
   j["explored_fraction"] = r.explored_fraction;
   j["frames"] = r.frames;
+  // Only when there were any, so fault-free episode records keep their keys.
+  if (r.rejected_frames > 0) j["rejected_frames"] = r.rejected_frames;
+  if (r.depth_only_frames > 0) j["depth_only_frames"] = r.depth_only_frames;
   j["planning_iterations"] = r.planning_iterations;
   j["planning_ms"] = latencyJson(r.planning);
   j["iteration_ms"] = latencyJson(r.iteration);

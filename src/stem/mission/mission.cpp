@@ -9,6 +9,72 @@
 
 namespace stem::mission {
 
+void PoseNoiseConfig::validate() const {
+  constexpr const char* kOwner = "PoseNoiseConfig";
+  auto check = [&](double v, const char* field, const char* unit) {
+    checkField(std::isfinite(v) && v >= 0 && v < 10, kOwner, field, v,
+               std::string("must be in [0, 10) ") + unit);
+  };
+  check(jitter_position_std_m, "jitter_position_std_m", "m");
+  check(jitter_yaw_std_rad, "jitter_yaw_std_rad", "rad");
+  check(drift_position_m_per_sqrt_s, "drift_position_m_per_sqrt_s", "m/sqrt(s)");
+  check(drift_yaw_rad_per_sqrt_s, "drift_yaw_rad_per_sqrt_s", "rad/sqrt(s)");
+}
+
+std::vector<std::string> faultProfileNames() {
+  return {"none",           "depth-noise",    "dropout",    "missed-detection",
+          "label-confusion", "false-positive", "pose-noise", "all"};
+}
+
+FaultProfile faultProfile(const std::string& name) {
+  // The levels (docs/bench.md): a D455-like depth error (2 % of 4 m at 4 m), 5 % dropped pixels, a
+  // detector that misses an object in one frame of five and confuses 2 % of the labelled pixels,
+  // a false-positive blob in one frame of ten (radius 6 px of the rendered image, 0.44 % of a
+  // 212 x 120 frame: below lambda_min, so a blob alone never counts as a detection), and a pose
+  // estimate with 2 cm / 0.01 rad jitter and a drift of 5 cm / 0.017 rad (1 sigma) after 300 s.
+  FaultProfile depth{"depth-noise", "depth std 0.005 m/m^2 * z^2", {}, {}};
+  depth.sensor.depth_noise_std_per_m2 = 0.005;
+  FaultProfile dropout{"dropout", "5 % of the pixels without depth", {}, {}};
+  dropout.sensor.dropout_probability = 0.05;
+  FaultProfile missed{"missed-detection", "each object missed with p 0.2 per frame", {}, {}};
+  missed.sensor.missed_detection_probability = 0.2;
+  FaultProfile confusion{"label-confusion", "2 % of the labelled pixels get a random label", {},
+                         {}};
+  confusion.sensor.label_confusion_probability = 0.02;
+  FaultProfile blob{"false-positive", "a random-label disc of radius 6 px in 10 % of the frames",
+                    {}, {}};
+  blob.sensor.false_positive_blob_probability = 0.1;
+  blob.sensor.false_positive_blob_radius_px = 6.0;
+  FaultProfile pose{"pose-noise",
+                    "jitter 0.02 m / 0.01 rad per frame, drift 0.003 m/sqrt(s) / 0.001 rad/sqrt(s)",
+                    {},
+                    {}};
+  pose.pose.jitter_position_std_m = 0.02;
+  pose.pose.jitter_yaw_std_rad = 0.01;
+  pose.pose.drift_position_m_per_sqrt_s = 0.003;
+  pose.pose.drift_yaw_rad_per_sqrt_s = 0.001;
+  if (name == "none") return FaultProfile{"none", "no fault", {}, {}};
+  if (name == depth.name) return depth;
+  if (name == dropout.name) return dropout;
+  if (name == missed.name) return missed;
+  if (name == confusion.name) return confusion;
+  if (name == blob.name) return blob;
+  if (name == pose.name) return pose;
+  if (name == "all") {
+    FaultProfile all{"all", "every fault above at once", {}, pose.pose};
+    all.sensor.depth_noise_std_per_m2 = depth.sensor.depth_noise_std_per_m2;
+    all.sensor.dropout_probability = dropout.sensor.dropout_probability;
+    all.sensor.missed_detection_probability = missed.sensor.missed_detection_probability;
+    all.sensor.label_confusion_probability = confusion.sensor.label_confusion_probability;
+    all.sensor.false_positive_blob_probability = blob.sensor.false_positive_blob_probability;
+    all.sensor.false_positive_blob_radius_px = blob.sensor.false_positive_blob_radius_px;
+    return all;
+  }
+  std::string accepted;
+  for (const auto& n : faultProfileNames()) accepted += (accepted.empty() ? "" : ", ") + n;
+  fail("unknown fault profile '", name, "' (accepted: ", accepted, ")");
+}
+
 void MissionOptions::validate() const {
   checkField(time_limit_s >= 0 && std::isfinite(time_limit_s), "MissionOptions", "time_limit_s",
              time_limit_s, "must be >= 0 s (0 = default)");
@@ -28,6 +94,7 @@ void MissionOptions::validate() const {
              "must be finite");
   camera.validate();
   noise.validate();
+  pose_noise.validate();
 }
 
 LatencySummary summarise(std::vector<double> values_ms) {
@@ -114,6 +181,10 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
   episode.intrinsics = render_camera_;
   episode.T_B_C = T_B_C_;
   episode.render.noise = options_.noise;
+  episode.pose_noise_position_std_m = options_.pose_noise.jitter_position_std_m;
+  episode.pose_noise_yaw_std_rad = options_.pose_noise.jitter_yaw_std_rad;
+  episode.pose_drift_position_m_per_sqrt_s = options_.pose_noise.drift_position_m_per_sqrt_s;
+  episode.pose_drift_yaw_rad_per_sqrt_s = options_.pose_noise.drift_yaw_rad_per_sqrt_s;
   episode.vehicle.radius_m = options_.vehicle_radius_m;
   episode.vehicle.lag_time_constant_s = options_.vehicle_lag_s;
   episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
@@ -159,7 +230,10 @@ const MissionResult& Mission::run() {
     sensor.T_W_C = observation.T_W_C;
     sensor.body = observation.pose;
     sensor.velocity_W = observation.state.velocity_W;
-    planner_->processFrame(sensor);
+    const planner::FrameResult frame_result = planner_->processFrame(sensor);
+    if (!frame_result.message.empty() && result_.frame_messages.size() < 10) {
+      result_.frame_messages.push_back(frame_result.message);
+    }
     const LabelImage& labels = observation.frame->labels;
     const DepthImage& depth = observation.frame->depth;
     for (std::size_t k = 0; k < labels.size(); ++k) {
@@ -201,6 +275,8 @@ const MissionResult& Mission::run() {
       result_.first_seen_s.emplace_back(scene_.labels().name(value - 1), first_seen[value]);
   }
   result_.frames = metrics.frames;
+  result_.rejected_frames = planner_->rejectedFrames();
+  result_.depth_only_frames = planner_->depthOnlyFrames();
   result_.target_found = metrics.target_found;
   if (metrics.target_found) result_.time_to_target_s = metrics.time_to_target_s;
   result_.exploration_complete = metrics.exploration_finished &&

@@ -44,6 +44,35 @@ struct MissionProgress {
   bool target_found = false;
 };
 
+/// Pose-estimate faults (sim::EpisodeConfig): the planner sees the true pose plus a drift (random
+/// walk, std rate * sqrt(t)) plus a per-frame jitter, exact at the first frame (the estimator's
+/// origin); the vehicle flies the commanded trajectory in the true world.
+struct PoseNoiseConfig {
+  double jitter_position_std_m = 0.0;       ///< per frame and axis [m]
+  double jitter_yaw_std_rad = 0.0;          ///< per frame [rad]
+  double drift_position_m_per_sqrt_s = 0.0;  ///< random-walk rate per axis [m / sqrt(s)]
+  double drift_yaw_rad_per_sqrt_s = 0.0;     ///< random-walk rate of the yaw [rad / sqrt(s)]
+  bool enabled() const {
+    return jitter_position_std_m > 0 || jitter_yaw_std_rad > 0 ||
+           drift_position_m_per_sqrt_s > 0 || drift_yaw_rad_per_sqrt_s > 0;
+  }
+  void validate() const;
+};
+
+/// A named sensor-fault level of `stem bench --preset robustness` (docs/bench.md states the levels
+/// and why): sensor faults of the rendered frames and pose faults of the observation. Each fault
+/// draws from its own stream of the episode seed, so "none" is the fault-free episode bit for bit.
+struct FaultProfile {
+  std::string name;
+  std::string description;  ///< the levels in words, for reports
+  sim::SensorNoiseConfig sensor;
+  PoseNoiseConfig pose;
+};
+/// none, depth-noise, dropout, missed-detection, label-confusion, false-positive, pose-noise, all.
+std::vector<std::string> faultProfileNames();
+/// Throws stem::Error listing the accepted names for an unknown profile.
+FaultProfile faultProfile(const std::string& name);
+
 struct MissionOptions {
   std::uint64_t seed = 0;
   /// Simulated time limit [s]; 0 = the default limit (time_limit_default_s).
@@ -65,6 +94,7 @@ struct MissionOptions {
   double start_disc_radius_m = 0.0;
   double start_yaw_range_rad = 0.0;
   sim::SensorNoiseConfig noise;
+  PoseNoiseConfig pose_noise;
   bool stop_on_target = false;
   /// Called after every frame (progress display); may be empty.
   std::function<void(const MissionProgress&)> progress;
@@ -109,6 +139,12 @@ struct MissionResult {
   double max_speed_m_s = 0, max_acceleration_m_s2 = 0, max_yaw_rate_rad_s = 0;
   double explored_fraction = 0.0;  ///< known fraction of the exploration box at the end
   int frames = 0;
+  /// Frames the planner rejected or integrated as depth only (SearchPlanner::processFrame), with
+  /// the messages of the first few (the simulator's frames are well formed: 0 unless a pose jump
+  /// or an input fault).
+  int rejected_frames = 0;
+  int depth_only_frames = 0;
+  std::vector<std::string> frame_messages;
   int planning_iterations = 0;
   double wall_time_s = 0.0;
   LatencySummary planning;   ///< per planning iteration (frontier update + gain + route + motion)

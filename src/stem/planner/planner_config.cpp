@@ -48,6 +48,10 @@ void LoopConfig::validate() const {
              observe_turn_rad, "must be in (0, 2 pi]");
   checkField(std::isfinite(unreachable_retry_s) && unreachable_retry_s > 0, "LoopConfig",
              "unreachable_retry_s", unreachable_retry_s, "must be > 0 s");
+  checkField(std::isfinite(max_pose_jump_m) && max_pose_jump_m > 0, "LoopConfig",
+             "max_pose_jump_m", max_pose_jump_m, "must be finite and > 0 m");
+  checkField(std::isfinite(max_yaw_jump_rad) && max_yaw_jump_rad > 0, "LoopConfig",
+             "max_yaw_jump_rad", max_yaw_jump_rad, "must be finite and > 0 rad");
 }
 
 void SearchConfig::validate() const {
@@ -88,6 +92,7 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("inflation_radius_m", c.inflation_radius_m);
   node.read("inflation_margin_voxels", c.inflation_margin_voxels);
   node.read("floor_is_solid", c.floor_is_solid);
+  node.read("ceiling_is_solid", c.ceiling_is_solid);
   node.read("pixel_skip", c.pixel_skip);
   node.read("border_margin_px", c.border_margin_px);
   node.read("min_depth_m", c.min_depth_m);
@@ -219,6 +224,8 @@ void readLoop(ConfigNode& node, LoopConfig& c) {
   node.read("collision_check_distance_m", c.collision_check_distance_m);
   node.read("observe_turn_rad", c.observe_turn_rad);
   node.read("unreachable_retry_s", c.unreachable_retry_s);
+  node.read("max_pose_jump_m", c.max_pose_jump_m);
+  node.read("max_yaw_jump_rad", c.max_yaw_jump_rad);
   node.finish();
 }
 

@@ -88,6 +88,12 @@ struct LoopConfig {
   /// A cluster whose viewpoint could not be reached is skipped for this long, then retried (the
   /// map around it has usually changed by then) [s]; > 0.
   double unreachable_retry_s = 10.0;
+  /// Input checks (issue 14): a frame whose body pose moved more than max_pose_jump_m + 2 v_max dt
+  /// or turned more than max_yaw_jump_rad + 2 omega_max dt since the previous frame (dt apart) is a
+  /// pose jump: it is not integrated (its pose is not trusted); the next frame consistent with it
+  /// is (a relocalisation is accepted one frame later) [m], [rad]; > 0.
+  double max_pose_jump_m = 0.5;
+  double max_yaw_jump_rad = 0.5;
   void validate() const;
 };
 

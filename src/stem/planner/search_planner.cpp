@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "stem/core/error.h"
 #include "stem/core/timer.h"
@@ -12,6 +13,18 @@
 #include "stem/route/problem.h"
 
 namespace stem::planner {
+
+const char* toString(FrameStatus status) {
+  switch (status) {
+    case FrameStatus::kIntegrated:
+      return "integrated";
+    case FrameStatus::kDepthOnly:
+      return "depth-only";
+    case FrameStatus::kRejected:
+      return "rejected";
+  }
+  return "?";
+}
 
 const char* toString(SearchStatus status) {
   switch (status) {
@@ -77,24 +90,31 @@ SearchPlanner::~SearchPlanner() = default;
 
 namespace {
 
-void checkFrame(const SensorFrame& frame, const CameraIntrinsics& camera) {
-  if (frame.depth == nullptr || frame.labels == nullptr)
-    fail("SensorFrame: missing depth or label image");
-  if (frame.depth->empty() || frame.labels->empty())
-    fail("SensorFrame: empty depth or label image");
+/// The reason a frame cannot be integrated at all ("" = it can).
+std::string frameProblem(const SensorFrame& frame, const CameraIntrinsics& camera) {
+  std::ostringstream out;
+  if (frame.depth == nullptr || frame.depth->empty()) {
+    out << "no depth image";
+  } else if (!frame.depth->sameShape(camera.width, camera.height)) {
+    out << "depth image is " << frame.depth->width() << " x " << frame.depth->height()
+        << " but the camera is " << camera.width << " x " << camera.height;
+  } else if (!std::isfinite(frame.t_s) || !frame.T_W_C.matrix().allFinite() ||
+             !frame.body.isFinite() || !frame.velocity_W.allFinite()) {
+    out << "non-finite time, pose or velocity";
+  }
+  return out.str();
+}
+
+/// The reason the label image cannot be used ("" = it can).
+std::string labelProblem(const SensorFrame& frame) {
+  if (frame.labels == nullptr || frame.labels->empty()) return "no label image";
   if (!frame.depth->sameShape(*frame.labels)) {
-    fail("SensorFrame: depth (", frame.depth->width(), " x ", frame.depth->height(),
-         ") and labels (", frame.labels->width(), " x ", frame.labels->height(),
-         ") differ in size");
+    std::ostringstream out;
+    out << "label image is " << frame.labels->width() << " x " << frame.labels->height()
+        << " but the depth image is " << frame.depth->width() << " x " << frame.depth->height();
+    return out.str();
   }
-  if (!frame.depth->sameShape(camera.width, camera.height)) {
-    fail("SensorFrame: images are ", frame.depth->width(), " x ", frame.depth->height(),
-         " but the camera is ", camera.width, " x ", camera.height);
-  }
-  if (!std::isfinite(frame.t_s) || !frame.T_W_C.matrix().allFinite() || !frame.body.isFinite() ||
-      !frame.velocity_W.allFinite()) {
-    fail("SensorFrame: non-finite time, pose or velocity at t = ", frame.t_s);
-  }
+  return "";
 }
 
 double targetFraction(const LabelImage& labels, SegmentationValue target) {
@@ -106,14 +126,85 @@ double targetFraction(const LabelImage& labels, SegmentationValue target) {
 
 }  // namespace
 
-void SearchPlanner::processFrame(const SensorFrame& frame) {
-  checkFrame(frame, camera_);
+FrameResult SearchPlanner::processFrame(const SensorFrame& frame) {
+  FrameResult result;
+  const auto reject = [&](const std::string& why) {
+    ++rejected_frames_;
+    result.status = FrameStatus::kRejected;
+    std::ostringstream out;
+    out << "frame at t = " << frame.t_s << " s rejected: " << why;
+    result.message = out.str();
+    return result;
+  };
+  if (const std::string problem = frameProblem(frame, camera_); !problem.empty()) {
+    return reject(problem);
+  }
+  if (last_accepted_t_ && !(frame.t_s > *last_accepted_t_)) {
+    std::ostringstream out;
+    out << "out of order (not newer than the last integrated frame at t = " << *last_accepted_t_
+        << " s)";
+    return reject(out.str());
+  }
+  if (last_pose_) {
+    // Plausible motion since the previous frame: the limits plus a margin for estimate noise.
+    const double dt = std::max(0.0, frame.t_s - last_pose_t_);
+    const double moved = (frame.body.position_W - last_pose_->position_W).norm();
+    const double turned = std::abs(wrapAngle(frame.body.yaw_rad - last_pose_->yaw_rad));
+    const double max_moved =
+        config_.loop.max_pose_jump_m + 2.0 * config_.motion.limits.max_speed_m_s * dt;
+    const double max_turned =
+        config_.loop.max_yaw_jump_rad + 2.0 * config_.motion.limits.max_yaw_rate_rad_s * dt;
+    last_pose_ = frame.body;  // a lasting relocalisation is accepted with the next frame
+    last_pose_t_ = frame.t_s;
+    if (moved > max_moved || turned > max_turned) {
+      std::ostringstream out;
+      out << "pose jump of " << moved << " m / " << turned << " rad in " << dt
+          << " s (accepted: " << max_moved << " m / " << max_turned << " rad)";
+      return reject(out.str());
+    }
+  } else {
+    last_pose_ = frame.body;
+    last_pose_t_ = frame.t_s;
+  }
+  last_accepted_t_ = frame.t_s;
+  const std::string label_problem = labelProblem(frame);
+  const bool use_labels = label_problem.empty();
+  if (!use_labels) {
+    ++depth_only_frames_;
+    result.status = FrameStatus::kDepthOnly;
+    std::ostringstream out;
+    out << "frame at t = " << frame.t_s << " s: " << label_problem
+        << "; depth integrated, semantics skipped";
+    result.message = out.str();
+  }
+
   StageTimings timings;
   Stopwatch watch;
   const IndexBox update = occupancy_->integrateDepth(*frame.depth, camera_, frame.T_W_C);
   timings.map_ms = watch.elapsedMs();
 
   watch.restart();
+  if (use_labels) integrateSemantics(frame, update);
+  timings.semantics_ms = watch.elapsedMs();
+
+  // The frontier structure is updated at the start of each planning iteration, as FUEL's
+  // searchFrontiers (fuel_spec.md 2.3); between iterations the map changes accumulate here.
+  pending_update_ = pending_update_.merged(update);
+
+  if (status_ == SearchStatus::kSearching && config_.loop.stop_on_target && target_found_time_) {
+    status_ = SearchStatus::kTargetFoundStop;
+    holdPosition(
+        motion::MotionStart{frame.t_s, frame.body.position_W, Vec3::Zero(), frame.body.yaw_rad});
+  }
+  std::string trigger;
+  if (status_ == SearchStatus::kSearching && shouldReplan(frame.t_s, trigger)) {
+    plan(frame.t_s, frame.body, frame.velocity_W, trigger, timings);
+  }
+  frame_timings_.push_back(timings);
+  return result;
+}
+
+void SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox& update) {
   table_.mask(*frame.labels, mask_);
   BackProjectionConfig projection = BackProjectionConfig::fromOccupancy(config_.map);
   const double map_range_m = projection.max_ray_length_m;
@@ -151,22 +242,6 @@ void SearchPlanner::processFrame(const SensorFrame& frame) {
   if (!target_found_time_ && fraction >= config_.loop.target_pixel_fraction) {
     target_found_time_ = frame.t_s;
   }
-  timings.semantics_ms = watch.elapsedMs();
-
-  // The frontier structure is updated at the start of each planning iteration, as FUEL's
-  // searchFrontiers (fuel_spec.md 2.3); between iterations the map changes accumulate here.
-  pending_update_ = pending_update_.merged(update);
-
-  if (status_ == SearchStatus::kSearching && config_.loop.stop_on_target && target_found_time_) {
-    status_ = SearchStatus::kTargetFoundStop;
-    holdPosition(
-        motion::MotionStart{frame.t_s, frame.body.position_W, Vec3::Zero(), frame.body.yaw_rad});
-  }
-  std::string trigger;
-  if (status_ == SearchStatus::kSearching && shouldReplan(frame.t_s, trigger)) {
-    plan(frame.t_s, frame.body, frame.velocity_W, trigger, timings);
-  }
-  frame_timings_.push_back(timings);
 }
 
 void SearchPlanner::updateFrontiers(StageTimings& timings) {
@@ -272,7 +347,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   } else {
     const double t0 = t_s + config_.loop.start_horizon_s;
     const motion::TrajectorySample s = trajectory_.at(t0);
-    start = {t0, s.position_W, s.velocity_W, s.yaw_rad};
+    start = {t0, s.position_W, s.velocity_W, s.yaw_rad, trajectory_.accelerationAt(t0)};
   }
 
   Stopwatch watch;

@@ -58,6 +58,21 @@ struct SensorFrame {
   Vec3 velocity_W = Vec3::Zero();           ///< body velocity [m/s]
 };
 
+/// What processFrame did with a frame (issue 14: bad input is skipped with a reason, never
+/// integrated into the maps and never a crash).
+enum class FrameStatus {
+  kIntegrated,  ///< depth and labels integrated (non-finite depth pixels are skipped)
+  kDepthOnly,   ///< no usable label image: depth integrated, semantics and detection skipped
+  kRejected,    ///< nothing integrated, no replanning: the current trajectory goes on
+};
+const char* toString(FrameStatus status);
+
+struct FrameResult {
+  FrameStatus status = FrameStatus::kIntegrated;
+  std::string message;  ///< why the frame was (partly) skipped; empty when integrated
+  bool integrated() const { return status != FrameStatus::kRejected; }
+};
+
 enum class SearchStatus {
   kSearching,            ///< still exploring (the target may already be found)
   kExplorationComplete,  ///< no visible frontier for LoopConfig::no_frontier_iterations iterations
@@ -100,9 +115,17 @@ class SearchPlanner {
                 const Transform& T_B_C, PriorityTable priority_table, std::uint64_t seed);
   ~SearchPlanner();
 
-  /// Integrates one frame and replans when a trigger fires. Throws stem::Error for frames with
-  /// missing, empty or mismatched images or a non-finite pose (nothing is integrated then).
-  void processFrame(const SensorFrame& frame);
+  /// Integrates one frame and replans when a trigger fires. Bad input is skipped, never thrown:
+  ///  * no depth image, an empty one or one of another size than the camera, a non-finite time,
+  ///    pose or velocity, a frame not newer than the last accepted one (out of order), a pose jump
+  ///    (LoopConfig::max_pose_jump_m): rejected, nothing is integrated;
+  ///  * no label image, an empty one or one of another size than the depth: depth only;
+  ///  * NaN / -inf / negative depth pixels are skipped by the map (OccupancyGrid::integrateDepth).
+  /// The result says which, with a message naming the problem.
+  FrameResult processFrame(const SensorFrame& frame);
+  /// Frames rejected / integrated as depth only so far.
+  int rejectedFrames() const { return rejected_frames_; }
+  int depthOnlyFrames() const { return depth_only_frames_; }
 
   /// The trajectory to follow (absolute times). Empty before the first plan: hold position.
   const motion::Trajectory& trajectory() const { return trajectory_; }
@@ -129,6 +152,9 @@ class SearchPlanner {
   const PriorityTable& priorityTable() const { return table_; }
 
  private:
+  /// Priority mask, 4D cloud, priority grid, clues, objects and target detection of a frame
+  /// whose label image is usable; `update` is the frame's occupancy update box.
+  void integrateSemantics(const SensorFrame& frame, const IndexBox& update);
   bool shouldReplan(double t_s, std::string& trigger) const;
   /// Object mode: planner nodes for the current object viewpoints (empty when there are none).
   std::vector<gain::PlannerNode> objectNodes();
@@ -181,6 +207,11 @@ class SearchPlanner {
   double max_target_fraction_ = 0.0;
   std::vector<PlanningRecord> records_;
   std::vector<StageTimings> frame_timings_;
+  std::optional<double> last_accepted_t_;  ///< time of the last integrated frame
+  std::optional<Pose> last_pose_;          ///< body pose of the previous well-formed frame
+  double last_pose_t_ = 0.0;
+  int rejected_frames_ = 0;
+  int depth_only_frames_ = 0;
   PriorityMask mask_;                     ///< scratch
   PriorityCloud near_cloud_, far_cloud_;  ///< scratch: semantic points within / beyond map range
 };

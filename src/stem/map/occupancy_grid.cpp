@@ -121,6 +121,10 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
     border_clear_index_box_.min.z() = std::max(border_clear_index_box_.min.z(),
                                                exploration_index_box_.min.z() + inflation_voxels_);
   }
+  if (config_.ceiling_is_solid) {
+    border_clear_index_box_.max.z() = std::min(border_clear_index_box_.max.z(),
+                                               exploration_index_box_.max.z() - inflation_voxels_);
+  }
 
   const auto n = static_cast<std::size_t>(geometry_.numVoxels());
   log_odds_.assign(n, kUnknownLogOdds);

@@ -45,6 +45,12 @@ struct OccupancyConfig {
   /// (a ground surface in the lower part of a voxel can be mapped free by grazing rays, with the
   /// layer below unknown, so no occupied voxel would hold the vehicle off it; docs/results.md).
   bool floor_is_solid = true;
+  /// The exploration box's top is treated like its floor: traversable voxels keep
+  /// inflationVoxels() below it. The box is the volume to explore and fly; above it the map is
+  /// rarely observed, so a ceiling surface in the top layer, grazed from below and mapped free
+  /// with the layer above it unknown, has no occupied voxel that would hold the vehicle off it
+  /// (the floor's mechanism mirrored; the cave-gen ceiling contacts of issue 14).
+  bool ceiling_is_solid = true;
   int pixel_skip = 4;             ///< use every n-th row and column, >= 1
   int border_margin_px = 2;       ///< pixels skipped on each image border, >= 0
   double min_depth_m = 0.2;       ///< depths (z along the optical axis) below are skipped
@@ -130,8 +136,9 @@ class OccupancyGrid {
   const AlignedBox& explorationBox() const { return exploration_box_; }
   const IndexBox& explorationIndexBox() const { return exploration_index_box_; }
   bool inExplorationBox(const Index3& i) const { return exploration_index_box_.contains(i); }
-  /// True when voxel i lies in the map, more than inflationVoxels() from its border and (with
-  /// floor_is_solid) at least inflationVoxels() above the exploration box's floor. Space
+  /// True when voxel i lies in the map, more than inflationVoxels() from its border, (with
+  /// floor_is_solid) at least inflationVoxels() above the exploration box's floor and (with
+  /// ceiling_is_solid) at least inflationVoxels() below the exploration box's top. Space
   /// beyond the map is never observed, so a vehicle of the inflation radius keeps this far from it
   /// (as from an obstacle it cannot see).
   bool clearOfMapBorder(const Index3& i) const { return border_clear_index_box_.contains(i); }

@@ -360,8 +360,9 @@ void BenchConfig::validate() const {
   const std::set<std::string> unique_faults(faults.begin(), faults.end());
   if (unique_faults.size() != faults.size()) fail("--faults lists a fault twice: ", join(faults));
   if (!faults.empty() && (depth_noise_std_per_m2 > 0 || missed_detection_probability > 0)) {
-    fail("--faults and --depth-noise / --missed-detection exclude each other (a fault profile sets "
-         "the noise)");
+    fail(
+        "--faults and --depth-noise / --missed-detection exclude each other (a fault profile sets "
+        "the noise)");
   }
   checkField(episodes * static_cast<double>(std::max<std::size_t>(faults.size(), 1)) <= 1e6,
              "BenchConfig", "scenes x methods x faults x trials", episodes,
@@ -462,8 +463,8 @@ double BenchConfig::timeLimitFor(const std::string& scene) const {
 double defaultTimeLimit(const std::string& /*scene*/) { return 300.0; }
 
 std::vector<std::string> presetNames() {
-  return {"paper-comparison", "paper-ablation", "paper", "generalisation", "semantic-ablation",
-          "robustness"};
+  return {"paper-comparison", "paper-ablation",    "paper",
+          "generalisation",   "semantic-ablation", "robustness"};
 }
 
 namespace {
@@ -983,7 +984,8 @@ void writeReports(const std::string& directory, bool plots) {
          << "| Env | Method | " << (by_fault ? "Faults | " : "")
          << "Episodes | Success % | Time t* (s) | Time t_f (s) | Complete | "
             "Explored | Path (m) | Collisions | Limit violations |\n"
-         << "|---|---|" << (by_fault ? "---|" : "") << "---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         << "|---|---|" << (by_fault ? "---|" : "")
+         << "---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
       for (const auto& scene : config.scenes) {
         for (const auto& method : methods) {
           for (const auto& g : groups) {
@@ -1049,8 +1051,7 @@ void writeReports(const std::string& directory, bool plots) {
           }
           md << "| " << method << " | " << fault << " | " << sum.episodes << " | "
              << percent(sum.found, sum.episodes) << " | " << relative << " | "
-             << meanStd(sum.t_star) << " | " << sum.collisions << " | " << sum.violations
-             << " |\n";
+             << meanStd(sum.t_star) << " | " << sum.collisions << " | " << sum.violations << " |\n";
         }
       }
       md << "\n";

@@ -85,7 +85,9 @@ int runCommand(const BenchOptions& o) {
   }
   if (!o.quiet) {
     std::cerr << "stem bench: " << config.scenes.size() << " scenes x " << config.methods.size()
-              << " methods x " << config.trials << " trials";
+              << " methods x ";
+    if (!config.faults.empty()) std::cerr << config.faults.size() << " fault levels x ";
+    std::cerr << config.trials << " trials";
     if (run.shard.count > 1) std::cerr << ", shard " << run.shard.toString();
     std::cerr << ", " << run.jobs << " jobs -> " << out << "\n";
   }

@@ -35,10 +35,10 @@ TEST_P(SafetyProtocol, NoContactNoLimitViolation) {
   const FaultProfile profile = faultProfile(c.fault);
   options.noise = profile.sensor;
   options.pose_noise = profile.pose;
-  Mission mission(scene, config,
-                  scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave()
-                                                   : PriorityTable::earthquake(),
-                  options);
+  Mission mission(
+      scene, config,
+      scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake(),
+      options);
   const MissionResult& r = mission.run();
   const std::string what = std::string(c.method) + " on " + c.scene + " with faults " + c.fault;
   EXPECT_GT(r.path_length_m, 2.0) << what << ": the vehicle should have flown";
@@ -55,19 +55,21 @@ TEST_P(SafetyProtocol, NoContactNoLimitViolation) {
   EXPECT_EQ(r.rejected_frames, 0) << what << ": the simulator's frames are well formed";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    ShortProtocol, SafetyProtocol,
-    ::testing::Values(Case{"earthquake", "stem", "none"}, Case{"earthquake", "fuel-complete", "none"},
-                      Case{"cave", "stem", "none"}, Case{"cave", "fuel-complete", "none"},
-                      Case{"earthquake", "stem", "all"}, Case{"cave", "fuel-complete", "all"}),
-    [](const ::testing::TestParamInfo<Case>& info) {
-      std::string name = std::string(info.param.scene) + "_" + info.param.method + "_" +
-                         info.param.fault;
-      for (char& ch : name) {
-        if (ch == '-') ch = '_';
-      }
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(ShortProtocol, SafetyProtocol,
+                         ::testing::Values(Case{"earthquake", "stem", "none"},
+                                           Case{"earthquake", "fuel-complete", "none"},
+                                           Case{"cave", "stem", "none"},
+                                           Case{"cave", "fuel-complete", "none"},
+                                           Case{"earthquake", "stem", "all"},
+                                           Case{"cave", "fuel-complete", "all"}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           std::string name = std::string(info.param.scene) + "_" +
+                                              info.param.method + "_" + info.param.fault;
+                           for (char& ch : name) {
+                             if (ch == '-') ch = '_';
+                           }
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace stem::mission

@@ -56,10 +56,10 @@ Recorded fly(const std::string& scene_name, const std::string& method, double ti
     if (!current.empty()) out.switches.push_back({progress.t_s, current, planner.trajectory()});
     current = planner.trajectory();
   };
-  Mission mission(scene, config,
-                  scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave()
-                                                   : PriorityTable::earthquake(),
-                  options);
+  Mission mission(
+      scene, config,
+      scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake(),
+      options);
   mission_ptr = &mission;
   out.result = mission.run();
   return out;
@@ -71,8 +71,9 @@ Recorded fly(const std::string& scene_name, const std::string& method, double ti
 /// analytic check skips it and the 100 Hz check below covers it.
 bool shortInterval(const motion::Trajectory& trajectory, double t) {
   const auto& samples = trajectory.samples();
-  const auto next = std::upper_bound(samples.begin(), samples.end(), t,
-                                     [](double x, const motion::TrajectorySample& s) { return x < s.t_s; });
+  const auto next =
+      std::upper_bound(samples.begin(), samples.end(), t,
+                       [](double x, const motion::TrajectorySample& s) { return x < s.t_s; });
   if (next == samples.begin() || next == samples.end()) return false;
   return next->t_s - (next - 1)->t_s < 1e-3;
 }
@@ -106,7 +107,7 @@ void checkSwitches(const Recorded& r, const std::string& what) {
     for (std::size_t i = 1; i < s.after.samples().size(); ++i) {
       const auto& p = s.after.samples()[i - 1];
       const auto& q = s.after.samples()[i];
-      if (q.t_s <= s.t_s) continue;      // flown before the switch, on the old trajectory
+      if (q.t_s <= s.t_s) continue;        // flown before the switch, on the old trajectory
       if (q.t_s - p.t_s < 1e-3) continue;  // the splice's sub-ulp interval (see shortInterval)
       EXPECT_LE(std::abs(wrapAngle(q.yaw_rad - p.yaw_rad)) / (q.t_s - p.t_s), w_max * 1.0001)
           << what << ": yaw rate between samples " << p.t_s << " (" << p.yaw_rad << ") and "
@@ -116,15 +117,12 @@ void checkSwitches(const Recorded& r, const std::string& what) {
     // (3) The vehicle's reference across the switch at the 100 Hz step: old trajectory up to the
     // switch, the new one after it.
     constexpr double dt = 0.01;
-    auto reference = [&](double t) {
-      return (t <= s.t_s ? s.before : s.after).at(t).position_W;
-    };
+    auto reference = [&](double t) { return (t <= s.t_s ? s.before : s.after).at(t).position_W; };
     for (double t = s.t_s - 0.05; t < s.t_s + 0.5; t += dt) {
       const Vec3 a = (reference(t + dt) - 2 * reference(t) + reference(t - dt)) / (dt * dt);
       peak_a_fd = std::max(peak_a_fd, a.norm());
-      EXPECT_LE(a.norm(), a_max * (1 + 1e-3))
-          << what << ": reference acceleration " << a.norm() << " at t = " << t
-          << " (switch at " << s.t_s << ")";
+      EXPECT_LE(a.norm(), a_max * (1 + 1e-3)) << what << ": reference acceleration " << a.norm()
+                                              << " at t = " << t << " (switch at " << s.t_s << ")";
     }
   }
   EXPECT_GT(moving_switches, 5) << what << ": some switches must happen in flight";

@@ -270,12 +270,13 @@ TEST(PathShortening, FuelRules) {
   EXPECT_EQ(shortenPath(grid, std::vector<Vec3>{line[0]}).size(), 1u);
 }
 
-// The ceiling contacts of the generalisation bench (fuel-complete, cave-gen seeds 15 and 19: vehicle
-// centre at z = 2.40 and 2.60 m under cave rock at the top of a box that ends at z = 2.6 m): the
-// floor's mechanism mirrored. The rock surface lies in the box's top layer [2.5, 2.6), grazed from
-// below and mapped free, the layer above the box unknown, so no occupied voxel holds the vehicle
-// off it. With the ceiling prior the highest traversable voxel keeps inflationVoxels() = 3 layers
-// below the box top: centre z <= 2.25 m, more than the radius below any surface in [2.5, 2.6).
+// The ceiling contacts of the generalisation bench (fuel-complete, cave-gen seeds 15 and 19:
+// vehicle centre at z = 2.40 and 2.60 m under cave rock at the top of a box that ends at z = 2.6
+// m): the floor's mechanism mirrored. The rock surface lies in the box's top layer [2.5, 2.6),
+// grazed from below and mapped free, the layer above the box unknown, so no occupied voxel holds
+// the vehicle off it. With the ceiling prior the highest traversable voxel keeps inflationVoxels()
+// = 3 layers below the box top: centre z <= 2.25 m, more than the radius below any surface in
+// [2.5, 2.6).
 TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
   for (const bool ceiling_is_solid : {false, true}) {
     OccupancyConfig c;
@@ -359,12 +360,13 @@ TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
   }
 }
 
-// The ceiling contacts of the generalisation bench (fuel-complete, cave-gen seeds 15 and 19: vehicle
-// centre at z = 2.40 and 2.60 m under cave rock at the top of a box that ends at z = 2.6 m): the
-// floor's mechanism mirrored. The rock surface lies in the box's top layer [2.5, 2.6), grazed from
-// below and mapped free, the layer above the box unknown, so no occupied voxel holds the vehicle
-// off it. With the ceiling prior the highest traversable voxel keeps inflationVoxels() = 3 layers
-// below the box top: centre z <= 2.25 m, more than the radius below any surface in [2.5, 2.6).
+// The ceiling contacts of the generalisation bench (fuel-complete, cave-gen seeds 15 and 19:
+// vehicle centre at z = 2.40 and 2.60 m under cave rock at the top of a box that ends at z = 2.6
+// m): the floor's mechanism mirrored. The rock surface lies in the box's top layer [2.5, 2.6),
+// grazed from below and mapped free, the layer above the box unknown, so no occupied voxel holds
+// the vehicle off it. With the ceiling prior the highest traversable voxel keeps inflationVoxels()
+// = 3 layers below the box top: centre z <= 2.25 m, more than the radius below any surface in
+// [2.5, 2.6).
 TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
   for (const bool ceiling_is_solid : {false, true}) {
     OccupancyConfig c;

@@ -22,8 +22,8 @@ void PoseNoiseConfig::validate() const {
 }
 
 std::vector<std::string> faultProfileNames() {
-  return {"none",           "depth-noise",    "dropout",    "missed-detection",
-          "label-confusion", "false-positive", "pose-noise", "all"};
+  return {"none",           "depth-noise", "dropout", "missed-detection", "label-confusion",
+          "false-positive", "pose-noise",  "all"};
 }
 
 FaultProfile faultProfile(const std::string& name) {
@@ -38,11 +38,11 @@ FaultProfile faultProfile(const std::string& name) {
   dropout.sensor.dropout_probability = 0.05;
   FaultProfile missed{"missed-detection", "each object missed with p 0.2 per frame", {}, {}};
   missed.sensor.missed_detection_probability = 0.2;
-  FaultProfile confusion{"label-confusion", "2 % of the labelled pixels get a random label", {},
-                         {}};
+  FaultProfile confusion{
+      "label-confusion", "2 % of the labelled pixels get a random label", {}, {}};
   confusion.sensor.label_confusion_probability = 0.02;
-  FaultProfile blob{"false-positive", "a random-label disc of radius 6 px in 10 % of the frames",
-                    {}, {}};
+  FaultProfile blob{
+      "false-positive", "a random-label disc of radius 6 px in 10 % of the frames", {}, {}};
   blob.sensor.false_positive_blob_probability = 0.1;
   blob.sensor.false_positive_blob_radius_px = 6.0;
   FaultProfile pose{"pose-noise",

@@ -48,13 +48,13 @@ struct MissionProgress {
 /// walk, std rate * sqrt(t)) plus a per-frame jitter, exact at the first frame (the estimator's
 /// origin); the vehicle flies the commanded trajectory in the true world.
 struct PoseNoiseConfig {
-  double jitter_position_std_m = 0.0;       ///< per frame and axis [m]
-  double jitter_yaw_std_rad = 0.0;          ///< per frame [rad]
+  double jitter_position_std_m = 0.0;        ///< per frame and axis [m]
+  double jitter_yaw_std_rad = 0.0;           ///< per frame [rad]
   double drift_position_m_per_sqrt_s = 0.0;  ///< random-walk rate per axis [m / sqrt(s)]
   double drift_yaw_rad_per_sqrt_s = 0.0;     ///< random-walk rate of the yaw [rad / sqrt(s)]
   bool enabled() const {
-    return jitter_position_std_m > 0 || jitter_yaw_std_rad > 0 ||
-           drift_position_m_per_sqrt_s > 0 || drift_yaw_rad_per_sqrt_s > 0;
+    return jitter_position_std_m > 0 || jitter_yaw_std_rad > 0 || drift_position_m_per_sqrt_s > 0 ||
+           drift_yaw_rad_per_sqrt_s > 0;
   }
   void validate() const;
 };

@@ -48,8 +48,8 @@ void LoopConfig::validate() const {
              observe_turn_rad, "must be in (0, 2 pi]");
   checkField(std::isfinite(unreachable_retry_s) && unreachable_retry_s > 0, "LoopConfig",
              "unreachable_retry_s", unreachable_retry_s, "must be > 0 s");
-  checkField(std::isfinite(max_pose_jump_m) && max_pose_jump_m > 0, "LoopConfig",
-             "max_pose_jump_m", max_pose_jump_m, "must be finite and > 0 m");
+  checkField(std::isfinite(max_pose_jump_m) && max_pose_jump_m > 0, "LoopConfig", "max_pose_jump_m",
+             max_pose_jump_m, "must be finite and > 0 m");
   checkField(std::isfinite(max_yaw_jump_rad) && max_yaw_jump_rad > 0, "LoopConfig",
              "max_yaw_jump_rad", max_yaw_jump_rad, "must be finite and > 0 rad");
 }

@@ -26,10 +26,10 @@ void EpisodeConfig::validate() const {
              "pose_noise_position_std_m", pose_noise_position_std_m, "must be finite and >= 0 m");
   checkField(std::isfinite(pose_noise_yaw_std_rad) && pose_noise_yaw_std_rad >= 0, kOwner,
              "pose_noise_yaw_std_rad", pose_noise_yaw_std_rad, "must be finite and >= 0 rad");
-  checkField(std::isfinite(pose_drift_position_m_per_sqrt_s) &&
-                 pose_drift_position_m_per_sqrt_s >= 0,
-             kOwner, "pose_drift_position_m_per_sqrt_s", pose_drift_position_m_per_sqrt_s,
-             "must be finite and >= 0 m/sqrt(s)");
+  checkField(
+      std::isfinite(pose_drift_position_m_per_sqrt_s) && pose_drift_position_m_per_sqrt_s >= 0,
+      kOwner, "pose_drift_position_m_per_sqrt_s", pose_drift_position_m_per_sqrt_s,
+      "must be finite and >= 0 m/sqrt(s)");
   checkField(std::isfinite(pose_drift_yaw_rad_per_sqrt_s) && pose_drift_yaw_rad_per_sqrt_s >= 0,
              kOwner, "pose_drift_yaw_rad_per_sqrt_s", pose_drift_yaw_rad_per_sqrt_s,
              "must be finite and >= 0 rad/sqrt(s)");

@@ -85,7 +85,7 @@ struct EpisodeMetrics {
   double sim_time_s = 0.0;
   double path_length_m = 0.0;
   int frames = 0;
-  double max_target_fraction = 0.0;  ///< of the true (noise-free) labels
+  double max_target_fraction = 0.0;        ///< of the true (noise-free) labels
   std::vector<CollisionEvent> collisions;  ///< one per contact (entering collision)
   std::vector<LimitViolation> violations;
   std::vector<std::pair<double, double>> explored_volume;  ///< (t [s], volume [m^3])

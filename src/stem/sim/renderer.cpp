@@ -165,7 +165,6 @@ bool pointQueryCallback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
-
 /// The generator of each fault (the same one for all in Renderer::render's single-stream mode).
 struct NoiseDraws {
   Random& depth;
@@ -194,8 +193,8 @@ void applyNoiseImpl(const SensorNoiseConfig& noise, RenderedFrame& frame, std::s
   const ObjectId* objects = frame.objects.data();
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] != kBackground) {
-      const bool is_missed = noise.missed_detection_probability > 0 &&
-                             objects[i] < missed.size() && missed[objects[i]];
+      const bool is_missed = noise.missed_detection_probability > 0 && objects[i] < missed.size() &&
+                             missed[objects[i]];
       if (rng.independent) {
         if (noise.label_confusion_probability > 0) {
           const bool confuse = rng.confusion.bernoulli(noise.label_confusion_probability);

@@ -897,7 +897,13 @@ void writeReports(const std::string& directory, bool plots) {
       config.faults.empty() ? std::vector<std::string>{""} : config.faults;
   for (const auto& s : config.scenes) {
     for (const auto& m : config.methods) {
-      for (const auto& f : fault_levels) groups.push_back(Group{s, m, f});
+      for (const auto& f : fault_levels) {
+        Group g;
+        g.scene = s;
+        g.method = m;
+        g.fault = f;
+        groups.push_back(std::move(g));
+      }
     }
   }
   for (const auto& r : records) {
@@ -1028,7 +1034,9 @@ void writeReports(const std::string& directory, bool plots) {
       for (const auto& method : config.methods) {
         int base_found = -1, base_episodes = 0;
         for (const auto& fault : config.faults) {
-          Group sum{"", method, fault};
+          Group sum;
+          sum.method = method;
+          sum.fault = fault;
           for (const auto& g : groups) {
             if (g.method != method || g.fault != fault) continue;
             sum.episodes += g.episodes;

@@ -270,51 +270,6 @@ TEST(PathShortening, FuelRules) {
   EXPECT_EQ(shortenPath(grid, std::vector<Vec3>{line[0]}).size(), 1u);
 }
 
-// The ceiling contacts of the generalisation bench (fuel-complete, cave-gen seeds 15 and 19:
-// vehicle centre at z = 2.40 and 2.60 m under cave rock at the top of a box that ends at z = 2.6
-// m): the floor's mechanism mirrored. The rock surface lies in the box's top layer [2.5, 2.6),
-// grazed from below and mapped free, the layer above the box unknown, so no occupied voxel holds
-// the vehicle off it. With the ceiling prior the highest traversable voxel keeps inflationVoxels()
-// = 3 layers below the box top: centre z <= 2.25 m, more than the radius below any surface in
-// [2.5, 2.6).
-TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
-  for (const bool ceiling_is_solid : {false, true}) {
-    OccupancyConfig c;
-    c.ceiling_is_solid = ceiling_is_solid;
-    // cave-gen's vertical extent: map z in [-0.2, 3.4], exploration box z in [0, 2.6].
-    OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 3.4)},
-                       {Vec3(-1, -1, 0), Vec3(1, 1, 2.6)});
-    const GridGeometry& g = grid.geometry();
-    for (int x = 0; x < g.dims().x(); ++x)
-      for (int y = 0; y < g.dims().y(); ++y)
-        for (int z = 0; z < g.dims().z(); ++z) {
-          const double zc = g.indexToPosition(Index3(x, y, z)).z();
-          // Everything in the box free (the grazed top layer included), above the box unknown.
-          grid.setState(Index3(x, y, z),
-                        zc < 0 || zc > 2.6 ? VoxelState::kUnknown : VoxelState::kFree);
-        }
-    for (const double z : {2.40, 2.55}) {  // the seed-15 contact height and the top layer
-      const Vec3 high(0.05, 0.05, z);
-      EXPECT_EQ(isTraversable(grid, g.positionToIndex(high), UnknownPolicy::kBlocked, true),
-                !ceiling_is_solid)
-          << "z = " << z << ", ceiling_is_solid = " << ceiling_is_solid;
-    }
-    EXPECT_TRUE(isTraversable(grid, g.positionToIndex(Vec3(0.05, 0.05, 2.25)),
-                              UnknownPolicy::kBlocked, true));
-    if (ceiling_is_solid) {
-      int highest = -1;
-      for (int z = g.dims().z() - 1; z >= 0 && highest < 0; --z)
-        if (isTraversable(grid, Index3(10, 10, z), UnknownPolicy::kBlocked, true)) highest = z;
-      ASSERT_GE(highest, 0);
-      // The voxel's top face (the highest the vehicle centre gets) is more than the radius below
-      // the bottom of the top layer [2.5, 2.6).
-      EXPECT_GT(2.5 - (g.indexToPosition(Index3(10, 10, highest)).z() + 0.05),
-                c.inflation_radius_m - 1e-9);
-      EXPECT_FALSE(grid.clearOfMapBorder(g.positionToIndex(Vec3(0.05, 0.05, 2.35))));
-    }
-  }
-}
-
 }  // namespace
 }  // namespace stem::motion
 

@@ -31,6 +31,7 @@ endif()
 # Modules in dependency order (ARCHITECTURE.md). A module is added once its directory has a CMakeLists.txt.
 set(STEM_MODULES core semantics map perception frontier gain route motion planner sim mission)
 add_subdirectory(src)
+add_subdirectory(web)
 add_subdirectory(apps)
 if(STEM_BUILD_TESTS)
   add_subdirectory(tests)

@@ -10,6 +10,7 @@ find_package(assimp REQUIRED)
 find_package(sdformat12 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # stem view
 if(STEM_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -8,7 +8,12 @@ foreach(module ${STEM_APP_MODULES})
     target_link_libraries(stem PRIVATE stem::${module})
   endif()
 endforeach()
-target_link_libraries(stem PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::PLPLOT)
+target_link_libraries(stem PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::PLPLOT
+                                   PkgConfig::HTTPLIB)
 target_compile_definitions(stem PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                        STEM_VERSION="${PROJECT_VERSION}")
+                                        STEM_VERSION="${PROJECT_VERSION}"
+                                        STEM_WEB_DIR="${STEM_WEB_DIR}")
 stem_apply_warnings(stem)
+if(TARGET stem_web)
+  add_dependencies(stem stem_web)
+endif()

@@ -22,6 +22,7 @@
 #include "bench_plots.h"
 #include "mission_output.h"
 #include "stem/core/error.h"
+#include "stem/mission/episode_recorder.h"
 #include "stem/mission/mission.h"
 #include "stem/planner/planner_config.h"
 #include "stem/semantics/priority_table.h"
@@ -590,8 +591,15 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
         mo.stop_on_target = config.stop_on_target;
         planner_config.loop.stop_on_target =
             planner_config.loop.stop_on_target || config.stop_on_target;
+        std::unique_ptr<mission::EpisodeRecorder> recorder;
+        if (options.episode_outputs && options.record) {
+          recorder =
+              std::make_unique<mission::EpisodeRecorder>(directory + "/runs/" + e.id() + "/record");
+          mo.observer = recorder->observer();
+        }
         mission::Mission mission(scene, planner_config, *tables.at(e.scene), mo);
         const mission::MissionResult& r = mission.run();
+        if (recorder) recorder->finish(mission);
         nlohmann::json record;
         record["episode"] = {{"id", e.id()},
                              {"scene", e.scene},

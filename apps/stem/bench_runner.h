@@ -90,6 +90,8 @@ struct RunOptions {
   bool progress = true;
   /// Also write the full `stem run` outputs of every episode to runs/<id>/.
   bool episode_outputs = false;
+  /// With episode_outputs: also the per-iteration record for `stem view` (runs/<id>/record/).
+  bool record = false;
   bool plots = true;
 };
 

@@ -32,6 +32,7 @@ struct BenchOptions {
   int max_episodes = 0;
   bool quiet = false;
   bool episode_outputs = false;
+  bool record = false;
   bool no_plots = false;
   bool seed_given = false;
   // merge
@@ -74,6 +75,8 @@ int runCommand(const BenchOptions& o) {
   run.max_episodes = o.max_episodes;
   run.progress = !o.quiet;
   run.episode_outputs = o.episode_outputs;
+  run.record = o.record;
+  if (o.record && !o.episode_outputs) fail("--record needs --episode-outputs");
   run.plots = !o.no_plots;
   std::string out = o.out;
   if (out.empty()) {
@@ -147,6 +150,8 @@ const CommandRegistration registration{Command{
       sub.add_flag("--quiet", o->quiet, "No progress bar");
       sub.add_flag("--episode-outputs", o->episode_outputs,
                    "Also write stem run's outputs per episode (runs/<id>/)");
+      sub.add_flag("--record", o->record,
+                   "With --episode-outputs: also the `stem view` record (runs/<id>/record/)");
       sub.add_flag("--no-plots", o->no_plots, "Skip the PNG plots");
 
       CLI::App* merge =

@@ -7,10 +7,12 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 
 #include "command.h"
 #include "mission_output.h"
 #include "stem/core/error.h"
+#include "stem/mission/episode_recorder.h"
 #include "stem/mission/mission.h"
 #include "stem/planner/planner_config.h"
 #include "stem/semantics/priority_table.h"
@@ -32,6 +34,7 @@ struct RunOptions {
   std::vector<std::string> model_path;
   std::string labels;
   bool strict = false;
+  bool record = false;
 };
 
 /// The priority table of a scene: --priorities (a built-in table name or a YAML file), else the
@@ -83,6 +86,11 @@ int run(const RunOptions& o) {
       std::fflush(stderr);
     };
   }
+  std::unique_ptr<mission::EpisodeRecorder> recorder;
+  if (o.record) {
+    recorder = std::make_unique<mission::EpisodeRecorder>(o.out + "/record");
+    options.observer = recorder->observer();
+  }
   mission::Mission mission(scene, config, priorityTableFor(o, scene), options);
   if (!o.quiet) {
     std::cerr << "stem run: scene " << scene.name << ", method " << config.method << ", seed "
@@ -91,6 +99,7 @@ int run(const RunOptions& o) {
   const mission::MissionResult& r = mission.run();
   if (!o.quiet) std::cerr << "\n";
   writeMissionOutputs(mission, o.out);
+  if (recorder) recorder->finish(mission);
 
   std::cout << "scene " << r.scene << " | method " << r.method << " | seed " << r.seed << "\n"
             << "  target found:          "
@@ -114,7 +123,8 @@ int run(const RunOptions& o) {
             << fmt(r.wall_time_s > 0 ? r.exploration_time_s / r.wall_time_s : 0.0)
             << "x real time)\n"
             << "  outputs: " << o.out
-            << "/{summary.json,trajectory.csv,timings.csv,explored.csv,topdown.png}\n";
+            << "/{summary.json,trajectory.csv,timings.csv,explored.csv,topdown.png"
+            << (recorder ? ",record/" : "") << "}\n";
   return 0;
 }
 
@@ -142,6 +152,8 @@ const CommandRegistration registration{Command{
       sub.add_option("--model-path", o->model_path, "SDF model search path (repeatable)");
       sub.add_option("--labels", o->labels, "SDF label mapping file (YAML)");
       sub.add_flag("--strict", o->strict, "Missing meshes are errors");
+      sub.add_flag("--record", o->record,
+                   "Also write the per-iteration record for `stem view` (OUT/record/)");
       return [o] { return run(*o); };
     }}};
 

@@ -184,7 +184,9 @@ const MissionResult& Mission::run() {
     }
     sim::PlannerCommand command;
     // A new plan is adopted whenever the planner ran an iteration that changed its trajectory.
-    const bool replanned = planner_->planningRecords().size() != last_records || !sent_any;
+    const bool planned = planner_->planningRecords().size() != last_records;
+    if (options_.observer) options_.observer(observation, *planner_, planned);
+    const bool replanned = planned || !sent_any;
     last_records = planner_->planningRecords().size();
     if (replanned && !planner_->trajectory().empty()) {
       command.trajectory = toSimTrajectory(planner_->trajectory());

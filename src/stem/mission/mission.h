@@ -68,6 +68,11 @@ struct MissionOptions {
   bool stop_on_target = false;
   /// Called after every frame (progress display); may be empty.
   std::function<void(const MissionProgress&)> progress;
+  /// Read-only observer of the planner, called after every frame with that frame's observation;
+  /// `planned` is true when a planning iteration ran in it (e.g. the episode recorder). It must
+  /// not change the mission; may be empty.
+  std::function<void(const sim::Observation&, const planner::SearchPlanner&, bool planned)>
+      observer;
 
   void validate() const;
 };

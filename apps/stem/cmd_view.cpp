@@ -19,7 +19,8 @@ struct ViewOptions {
 };
 
 int view(const ViewOptions& o) {
-  if (o.dirs.size() > 2) fail("stem view: give one or two episode directories, not ", o.dirs.size());
+  if (o.dirs.size() > 2)
+    fail("stem view: give one or two episode directories, not ", o.dirs.size());
   ViewServer server(o.dirs, o.web_dir);
   const int port = server.bind(o.port);
   std::cout << "stem view: " << o.dirs.size() << " episode" << (o.dirs.size() > 1 ? "s" : "")

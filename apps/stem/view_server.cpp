@@ -1,6 +1,7 @@
 #include "view_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <fstream>
 #include <iterator>
@@ -98,12 +99,19 @@ ViewServer::ViewServer(const std::vector<std::string>& record_dirs, const std::s
   web_dir_ = fs::canonical(web_dir);
 
   httplib::Server& s = *server_;
+  // httplib's default sets SO_REUSEPORT, which would let a second server share the port; only
+  // SO_REUSEADDR (quick restarts), so a port in use is an error.
+  s.set_socket_options([](httplib::socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   s.set_default_headers({{"Cache-Control", "no-store"},
                          {"X-Content-Type-Options", "nosniff"},
                          {"Referrer-Policy", "no-referrer"}});
   // Read-only: every method but GET and HEAD is refused before routing.
   s.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (req.method == "GET" || req.method == "HEAD") return httplib::Server::HandlerResponse::Unhandled;
+    if (req.method == "GET" || req.method == "HEAD")
+      return httplib::Server::HandlerResponse::Unhandled;
     res.status = 405;
     res.set_header("Allow", "GET, HEAD");
     return httplib::Server::HandlerResponse::Handled;

@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test deps build-release build-test bench asan format clean
+.PHONY: demo test web-test deps build-release build-test bench asan format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -25,6 +25,19 @@ build-test: deps
 
 test: build-test
 	ctest --test-dir build/$(TEST_PRESET) --output-on-failure -j $(JOBS)
+
+# Browser test of `stem view` (docs/viewer.md): records two short missions, serves them on
+# 127.0.0.1 and drives Debian's chromium with puppeteer-core (web/test/).
+WEB_TEST_OUT ?= build/$(TEST_PRESET)/web-test
+web-test: build-test
+	rm -rf $(WEB_TEST_OUT)
+	./build/$(TEST_PRESET)/apps/stem/stem run --scene tests/data/mission/room.yaml --method stem \
+	  --time-limit 30 --quiet --record --out $(WEB_TEST_OUT)/stem >/dev/null
+	./build/$(TEST_PRESET)/apps/stem/stem run --scene tests/data/mission/room.yaml --method fuel-complete \
+	  --time-limit 30 --quiet --record --out $(WEB_TEST_OUT)/fuel-complete >/dev/null
+	STEM_BIN=./build/$(TEST_PRESET)/apps/stem/stem STEM_WEB_DIR=build/$(TEST_PRESET)/web \
+	  WEB_TEST_RECORDS=$(WEB_TEST_OUT)/stem,$(WEB_TEST_OUT)/fuel-complete WEB_TEST_OUT=$(WEB_TEST_OUT) \
+	  node --test --test-concurrency=1 web/test/viewer.test.mjs
 
 bench: deps
 	cmake --preset bench >/dev/null

@@ -5,8 +5,11 @@
 
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "command.h"
+#include "stem/core/error.h"
 #include "view_server.h"
 
 namespace stem::app {

@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -85,23 +86,6 @@ TEST(RecordDirectory, FindsRecordOrNamesTheDirectory) {
   EXPECT_THROW(ViewServer({(tree.root / "run").string()}, (tree.root / "run").string()), Error);
 }
 
-/// A running server on a free loopback port, stopped and joined on destruction.
-struct Running {
-  ViewServer server;
-  int port = 0;
-  std::thread thread;
-  Running(const Tree& tree)
-      : server({(tree.root / "run").string(), (tree.root / "other").string()},
-               (tree.root / "web").string()) {
-    port = server.bind(0);
-    thread = std::thread([this] { server.listen(); });
-  }
-  ~Running() {
-    server.stop();
-    thread.join();
-  }
-};
-
 /// Sends `request` verbatim (no client-side normalisation) and returns the status code.
 int rawStatus(int port, const std::string& request, std::string* body = nullptr) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -128,6 +112,26 @@ int get(int port, const std::string& target, std::string* body = nullptr) {
   return rawStatus(
       port, "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n", body);
 }
+
+/// A running server on a free loopback port, stopped and joined on destruction.
+struct Running {
+  ViewServer server;
+  int port = 0;
+  std::thread thread;
+  Running(const Tree& tree)
+      : server({(tree.root / "run").string(), (tree.root / "other").string()},
+               (tree.root / "web").string()) {
+    port = server.bind(0);
+    thread = std::thread([this] { server.listen(); });
+    // A response proves the accept loop runs (so stop() in the destructor cannot be missed).
+    for (int i = 0; i < 100 && get(port, "/") != 200; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ~Running() {
+    server.stop();
+    thread.join();
+  }
+};
 
 TEST(ViewServer, ServesThePageAndRecordsOnly) {
   const Tree tree;

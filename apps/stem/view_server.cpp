@@ -42,7 +42,7 @@ ServeCheck resolveUnder(const fs::path& root, const std::string& relative, fs::p
 
 fs::path recordDirectoryOf(const std::string& dir) {
   std::error_code ec;
-  for (const fs::path candidate : {fs::path(dir), fs::path(dir) / "record"}) {
+  for (const fs::path& candidate : {fs::path(dir), fs::path(dir) / "record"}) {
     if (fs::is_regular_file(candidate / "record.json", ec)) return fs::canonical(candidate);
   }
   fail(dir, ": no episode record (record.json or record/record.json); write one with `stem run ",

@@ -103,14 +103,17 @@ async function main() {
   const t0 = performance.now();
   const list = await (await fetch('episodes.json')).json();
   const episodes = await Promise.all(list.episodes.map((e) => loadEpisode(e.record.replace(/record\.json$/, ''), e.name)));
+  const tLoaded = performance.now();
   const duration = Math.max(...episodes.map((e) => {
     const tr = e.manifest.trajectory;
     return tr.length ? tr[tr.length - 1][0] : 0;
   }));
 
   const root = document.getElementById('episodes');
+  document.body.classList.toggle('two', episodes.length > 1);
   const views = episodes.map((e, i) => new EpisodeView(root, e, i));
-  document.body.classList.toggle('two', views.length > 1);
+  views.forEach((v) => v.panel.resize());
+  const tBuilt = performance.now();
   const slider = document.getElementById('time');
   slider.max = duration.toFixed(1);
   const label = document.getElementById('time-label');
@@ -167,11 +170,12 @@ async function main() {
 
   api.panels = views.map((v) => ({ name: v.episode.name, iterations: v.episode.iterations.length,
     occupiedSegments: v.episode.occupied.addr.length, frontierSegments: v.episode.frontier.addr.length,
-    bytes: v.episode.bytes, canvas: v.panel.renderer.domElement }));
+    bytes: v.episode.bytes, timing: v.panel.timing, canvas: v.panel.renderer.domElement }));
   api.duration = duration;
   api.setTime = setTime;
   setTime(duration);
   api.loadMs = performance.now() - t0;
+  api.loadBreakdownMs = { fetchAndParse: tLoaded - t0, build: tBuilt - tLoaded, firstRender: performance.now() - tBuilt };
   api.readyAt = performance.now();
   api.ready = true;
   document.body.dataset.ready = '1';

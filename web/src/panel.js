@@ -96,10 +96,12 @@ export class Panel {
     this.episode = episode;
     this.container = container;
     const m = episode.manifest;
+    const t0 = performance.now();
     this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(1);
     this.renderer.setClearColor(0x14161a);
     container.appendChild(this.renderer.domElement);
+    this.timing = { contextMs: performance.now() - t0 };
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(50, 1, 0.05, 500);
     this.camera.up.set(0, 0, 1);
@@ -186,14 +188,14 @@ export class Panel {
 
     this.iteration = -2;
     this.frame = -1;
+    this.timing.buildMs = performance.now() - t0;
     this.resize();
+    this.timing.firstRenderMs = performance.now() - t0 - this.timing.buildMs;
   }
 
   resize() {
     const w = this.container.clientWidth || 640, h = this.container.clientHeight || 420;
     this.renderer.setSize(w, h, false);
-    this.renderer.domElement.style.width = '100%';
-    this.renderer.domElement.style.height = '100%';
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     const scale = 0.5 * h / Math.tan(0.5 * this.camera.fov * Math.PI / 180);

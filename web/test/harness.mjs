@@ -33,7 +33,7 @@ export async function startBrowser() {
   return puppeteer.launch({
     executablePath: CHROMIUM,
     headless: true,
-    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--window-size=1400,1000', '--no-first-run', '--disable-extensions'],
+    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--window-size=1400,1000', '--no-first-run', '--disable-extensions'],
     defaultViewport: { width: 1400, height: 1000 },
   });
 }

@@ -38,6 +38,13 @@ try {
     document.getElementById('play').click();
     return stamps.slice(1).map((t, i) => t - stamps[i]);
   });
+  if (process.env.SCREENSHOT) {
+    // A picture for the docs: the given fraction of the episode (default 0.6), 1100 x 820.
+    await page.setViewport({ width: 1100, height: 820 });
+    await page.evaluate((f) => { window.dispatchEvent(new Event('resize')); window.stemViewer.setTime(f * window.stemViewer.duration); },
+      Number(process.env.SCREENSHOT_AT || 0.6));
+    await page.screenshot({ path: process.env.SCREENSHOT });
+  }
   console.log(JSON.stringify({
     episodes: info,
     load_ms: { median_to_ready: quantile(loads.map((l) => l.readyAt), 0.5), median_parse_and_build: quantile(loads.map((l) => l.loadMs), 0.5), all_to_ready: loads.map((l) => Math.round(l.readyAt)) },

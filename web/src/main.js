@@ -5,7 +5,7 @@ import { loadEpisode, decodeImage } from './record.js';
 import { Panel, LAYERS } from './panel.js';
 import { Plot, EPISODE_COLOURS } from './plot.js';
 
-const api = (window.stemViewer = { ready: false, error: null, time: 0, playing: false, layers: {}, panels: [] });
+const api = (window.stemViewer = { ready: false, error: null, time: 0, playing: false, sharp: true, layers: {}, panels: [] });
 
 function el(tag, attrs = {}, ...children) {
   const e = document.createElement(tag);
@@ -119,8 +119,22 @@ async function main() {
   const label = document.getElementById('time-label');
   const plot = new Plot(document.getElementById('plot'), episodes, duration);
 
-  const setTime = (t) => {
+  // While the clock moves (slider drag, play) the views render at half resolution; 250 ms after
+  // the last change they are drawn again at full resolution.
+  let sharpTimer = null;
+  const sharpen = () => {
+    sharpTimer = null;
+    views.forEach((v) => { v.panel.setResolution(1); v.panel.render(); });
+    api.sharp = true;
+  };
+  const setTime = (t, moving = false) => {
     const start = performance.now();
+    if (moving) {
+      views.forEach((v) => v.panel.setResolution(0.5));
+      api.sharp = false;
+      clearTimeout(sharpTimer);
+      sharpTimer = setTimeout(sharpen, 250);
+    }
     api.time = Math.min(duration, Math.max(0, t));
     slider.value = api.time;
     label.textContent = `${api.time.toFixed(1)} / ${duration.toFixed(1)} s`;
@@ -130,7 +144,7 @@ async function main() {
     api.lastUpdateMs = performance.now() - start;
     return iterations;
   };
-  slider.addEventListener('input', () => setTime(parseFloat(slider.value)));
+  slider.addEventListener('input', () => setTime(parseFloat(slider.value), true));
 
   const layerBox = document.getElementById('layers');
   for (const name of LAYERS) {
@@ -152,7 +166,7 @@ async function main() {
     if (last !== null) {
       let t = api.time + ((now - last) / 1000) * parseFloat(speed.value);
       if (t >= duration) { t = duration; api.playing = false; play.textContent = 'play'; }
-      setTime(t);
+      setTime(t, true);
     }
     last = now;
     if (api.playing) requestAnimationFrame(tick);

@@ -193,14 +193,23 @@ export class Panel {
     this.timing.firstRenderMs = performance.now() - t0 - this.timing.buildMs;
   }
 
+  /// Drawing-buffer scale: 1 = full resolution; the page lowers it while the clock moves (a
+  /// software renderer is fill-rate bound) and restores it when the clock stops.
+  setResolution(ratio) {
+    if (ratio === this.renderer.getPixelRatio()) return;
+    this.renderer.setPixelRatio(ratio);
+    this.resize();
+  }
+
   resize() {
     const w = this.container.clientWidth || 640, h = this.container.clientHeight || 420;
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
-    const scale = 0.5 * h / Math.tan(0.5 * this.camera.fov * Math.PI / 180);
+    const scale = 0.5 * h * this.renderer.getPixelRatio() / Math.tan(0.5 * this.camera.fov * Math.PI / 180);
     this.occupied.material.uniforms.uScale.value = scale;
     this.frontiers.material.uniforms.uScale.value = scale;
+    this.viewpointPoints.material.size = 0.16;
     this.render();
   }
 

@@ -62,8 +62,9 @@ export async function pixelStats(page, pngBase64, background) {
 
 /// Scrubbing cost in the page: setTime to `n` pseudo-random times, each followed by a 1-pixel
 /// readback of every panel's canvas (forces the GPU work to finish). Returns ms per scrub.
-export async function scrubTimes(page, n) {
-  return page.evaluate((count) => {
+/// `moving`: as while dragging the slider (half-resolution views); else full resolution.
+export async function scrubTimes(page, n, moving = true) {
+  const times = await page.evaluate((count, movingNow) => {
     const api = window.stemViewer;
     const times = [];
     let seed = 12345;
@@ -72,7 +73,7 @@ export async function scrubTimes(page, n) {
       seed = (seed * 1103515245 + 12345) % 2147483648;
       const t = (seed / 2147483648) * api.duration;
       const start = performance.now();
-      api.setTime(t);
+      api.setTime(t, movingNow);
       for (const p of api.panels) {
         const gl = p.canvas.getContext('webgl2') || p.canvas.getContext('webgl');
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
@@ -80,7 +81,9 @@ export async function scrubTimes(page, n) {
       times.push(performance.now() - start);
     }
     return times;
-  }, n);
+  }, n, moving);
+  await page.waitForFunction(() => window.stemViewer.sharp);
+  return times;
 }
 
 export function quantile(values, q) {

@@ -25,7 +25,8 @@ try {
     loads.push(r);
   }
   const info = await page.evaluate(() => window.stemViewer.panels.map((p) => ({ name: p.name, iterations: p.iterations, bytes: p.bytes, occupied: p.occupiedSegments, frontier: p.frontierSegments })));
-  const scrub = await scrubTimes(page, 60);
+  const scrub = await scrubTimes(page, 60, true);
+  const sharp = await scrubTimes(page, 20, false);
   const frames = await page.evaluate(async () => {
     const api = window.stemViewer;
     api.setTime(0);
@@ -49,6 +50,7 @@ try {
     episodes: info,
     load_ms: { median_to_ready: quantile(loads.map((l) => l.readyAt), 0.5), median_parse_and_build: quantile(loads.map((l) => l.loadMs), 0.5), all_to_ready: loads.map((l) => Math.round(l.readyAt)) },
     scrub_ms: { median: quantile(scrub, 0.5), p95: quantile(scrub, 0.95), max: Math.max(...scrub) },
+    full_resolution_update_ms: { median: quantile(sharp, 0.5), p95: quantile(sharp, 0.95) },
     play_frame_interval_ms: { median: quantile(frames, 0.5), p95: quantile(frames, 0.95) },
   }, null, 2));
 } finally {

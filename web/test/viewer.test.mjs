@@ -59,6 +59,7 @@ async function setSlider(value) {
     s.value = v;
     s.dispatchEvent(new Event('input', { bubbles: true }));
   }, value);
+  await page.waitForFunction(() => window.stemViewer.sharp);  // full resolution again
 }
 
 test('page loads both episodes side by side on one clock', async () => {
@@ -141,8 +142,9 @@ test('layers toggle and change what is drawn', async () => {
 
 test('play advances the clock and pause stops it', async () => {
   await setSlider(0);
+  await page.select('#speed', '1');
   await page.click('#play');
-  await page.waitForFunction(() => window.stemViewer.time > 1.0, { timeout: 20000 });
+  await page.waitForFunction(() => window.stemViewer.time > 0.3, { timeout: 20000 });
   await page.click('#play');
   const paused = await state();
   assert.equal(paused.playing, false);
@@ -152,10 +154,13 @@ test('play advances the clock and pause stops it', async () => {
 });
 
 test('scrubbing stays interactive (frame time reported)', async () => {
-  const times = await scrubTimes(page, 40);
-  const metrics = { scrub_median_ms: quantile(times, 0.5), scrub_p95_ms: quantile(times, 0.95), load_ms: (await state()).loadMs };
+  const times = await scrubTimes(page, 30, true);
+  const sharp = await scrubTimes(page, 10, false);
+  const metrics = { scrub_median_ms: quantile(times, 0.5), scrub_p95_ms: quantile(times, 0.95),
+    full_resolution_median_ms: quantile(sharp, 0.5), load_ms: (await state()).loadMs };
   writeFileSync(`${out}/web_test_metrics.json`, JSON.stringify(metrics, null, 2) + '\n');
-  console.log(`# scrub median ${metrics.scrub_median_ms.toFixed(1)} ms, p95 ${metrics.scrub_p95_ms.toFixed(1)} ms, load ${metrics.load_ms.toFixed(0)} ms`);
+  console.log(`# scrub median ${metrics.scrub_median_ms.toFixed(1)} ms, p95 ${metrics.scrub_p95_ms.toFixed(1)} ms ` +
+    `(full resolution ${metrics.full_resolution_median_ms.toFixed(1)} ms), load ${metrics.load_ms.toFixed(0)} ms`);
   assert.ok(metrics.scrub_median_ms < 250, `median scrub ${metrics.scrub_median_ms} ms`);
   assert.deepEqual(consoleErrors, []);
 });

@@ -101,7 +101,7 @@ ViewServer::ViewServer(const std::vector<std::string>& record_dirs, const std::s
   httplib::Server& s = *server_;
   // httplib's default sets SO_REUSEPORT, which would let a second server share the port; only
   // SO_REUSEADDR (quick restarts), so a port in use is an error.
-  s.set_socket_options([](httplib::socket_t sock) {
+  s.set_socket_options([](int sock) {  // POSIX: socket_t is int
     int yes = 1;
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });

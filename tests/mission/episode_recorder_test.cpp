@@ -38,18 +38,18 @@ struct Snapshot {
   double t_s = 0;
 };
 
-struct Run {
+struct Episode {
   MissionResult result;
   std::vector<Snapshot> snapshots;
 };
 
-Run runRoom(const std::string& record_dir, double time_limit_s) {
+Episode runRoom(const std::string& record_dir, double time_limit_s) {
   const sim::Scene scene = sim::loadScene(std::string(STEM_TEST_DATA_DIR) + "/mission/room.yaml");
   const planner::PlannerConfig config = planner::loadMethod("stem", scene.name);
   MissionOptions options;
   options.seed = 3;
   options.time_limit_s = time_limit_s;
-  Run run;
+  Episode run;
   std::unique_ptr<EpisodeRecorder> recorder;
   if (!record_dir.empty()) {
     recorder = std::make_unique<EpisodeRecorder>(record_dir);
@@ -104,8 +104,8 @@ class Reader {
 TEST(EpisodeRecorder, RecordingLeavesTheEpisodeBitIdentical) {
   const std::string dir = testing::TempDir() + "/stem_record_identical";
   fs::remove_all(dir);
-  const Run plain = runRoom("", 30.0);
-  const Run recorded = runRoom(dir, 30.0);
+  const Episode plain = runRoom("", 30.0);
+  const Episode recorded = runRoom(dir, 30.0);
   const MissionResult& a = plain.result;
   const MissionResult& b = recorded.result;
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
@@ -127,7 +127,7 @@ TEST(EpisodeRecorder, RecordingLeavesTheEpisodeBitIdentical) {
 TEST(EpisodeRecorder, DeltasReplayToThePlannersVoxelsAtEveryIteration) {
   const std::string dir = testing::TempDir() + "/stem_record_replay";
   fs::remove_all(dir);
-  const Run run = runRoom(dir, 30.0);
+  const Episode run = runRoom(dir, 30.0);
   ASSERT_GT(run.snapshots.size(), 3u);
 
   nlohmann::json manifest;

@@ -184,7 +184,8 @@ TEST(EpisodeRecorder, DeltasReplayToThePlannersVoxelsAtEveryIteration) {
     std::size_t pixels = 0;
     bool labelled = false;
     for (std::uint32_t i = 0; i < runs; ++i) {
-      labelled = labelled || r.get<std::uint8_t>() != 0;
+      const auto value = r.get<std::uint8_t>();  // read before the || (no short circuit)
+      labelled = labelled || value != 0;
       pixels += r.get<std::uint16_t>();
     }
     EXPECT_EQ(pixels, static_cast<std::size_t>(image_w) * image_h) << "iteration " << k;

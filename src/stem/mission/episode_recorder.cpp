@@ -28,9 +28,11 @@ constexpr std::streamoff kCountOffset = 12;  ///< magic (8) + version (4)
 
 template <typename T>
 void put(std::vector<char>& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.insert(out.end(), bytes, bytes + sizeof(T));
+  // resize + memcpy rather than insert(bytes, bytes + n): GCC 12 reports a false -Warray-bounds
+  // for the inlined insert of a small array.
+  const std::size_t at = out.size();
+  out.resize(at + sizeof(T));
+  std::memcpy(out.data() + at, &value, sizeof(T));
 }
 void putF32(std::vector<char>& out, double value) { put(out, static_cast<float>(value)); }
 void putU32(std::vector<char>& out, std::size_t value) {

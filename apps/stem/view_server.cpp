@@ -3,8 +3,10 @@
 #include <httplib.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -68,13 +70,28 @@ bool readFile(const fs::path& file, std::string& out) {
   return !in.bad();
 }
 
+/// Sends `body` through a content provider of known length: httplib compresses `set_content`
+/// bodies of text types on every request when the client accepts it, and Debian's build enables
+/// Brotli, which took about 1 s for the 0.6 MB viewer.js on this machine (docs/viewer.md). A
+/// provider with a length is sent as it is.
+void sendBytes(std::string bytes, const std::string& content_type, httplib::Response& res) {
+  auto body = std::make_shared<const std::string>(std::move(bytes));
+  res.set_content_provider(
+      body->size(), content_type,
+      [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        constexpr std::size_t kChunk = std::size_t{1} << 16;
+        if (offset >= body->size()) return false;
+        return sink.write(body->data() + offset, std::min({length, kChunk, body->size() - offset}));
+      });
+}
+
 void sendFile(const fs::path& file, httplib::Response& res) {
   std::string body;
   if (!readFile(file, body)) {
     res.status = 404;
     return;
   }
-  res.set_content(std::move(body), contentType(file).c_str());
+  sendBytes(std::move(body), contentType(file), res);
 }
 
 }  // namespace
@@ -129,7 +146,7 @@ ViewServer::ViewServer(const std::vector<std::string>& record_dirs, const std::s
                           {"name", names_[k]},
                           {"record", "ep/" + std::to_string(k) + "/record.json"}});
     }
-    res.set_content(nlohmann::json{{"episodes", episodes}}.dump(), "application/json");
+    sendBytes(nlohmann::json{{"episodes", episodes}}.dump(), "application/json", res);
   });
   s.Get(R"(/ep/(\d+)/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
     const std::string index = req.matches[1].str();

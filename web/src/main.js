@@ -5,6 +5,7 @@ import { loadEpisode, decodeImage } from './record.js';
 import { Panel, LAYERS } from './panel.js';
 import { Plot, EPISODE_COLOURS } from './plot.js';
 
+const scriptStartMs = performance.now();
 const api = (window.stemViewer = { ready: false, error: null, time: 0, playing: false, sharp: true, layers: {}, panels: [] });
 
 function el(tag, attrs = {}, ...children) {
@@ -184,12 +185,12 @@ async function main() {
 
   api.panels = views.map((v) => ({ name: v.episode.name, iterations: v.episode.iterations.length,
     occupiedSegments: v.episode.occupied.addr.length, frontierSegments: v.episode.frontier.addr.length,
-    bytes: v.episode.bytes, timing: v.panel.timing, canvas: v.panel.renderer.domElement }));
+    bytes: v.episode.bytes, timing: { ...v.episode.timing, ...v.panel.timing }, canvas: v.panel.renderer.domElement }));
   api.duration = duration;
   api.setTime = setTime;
   setTime(duration);
   api.loadMs = performance.now() - t0;
-  api.loadBreakdownMs = { fetchAndParse: tLoaded - t0, build: tBuilt - tLoaded, firstRender: performance.now() - tBuilt };
+  api.loadBreakdownMs = { scriptStart: scriptStartMs, fetchAndParse: tLoaded - t0, build: tBuilt - tLoaded, firstRender: performance.now() - tBuilt };
   api.readyAt = performance.now();
   api.ready = true;
   document.body.dataset.ready = '1';

@@ -3,7 +3,7 @@
 // trajectory, camera frustum, vehicle and target boxes. World frame: z up, metres.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { iterationAt, frameAt } from './record.js';
+import { iterationAt, frameAt, NEVER } from './record.js';
 
 export const LAYERS = ['occupied', 'frontiers', 'viewpoints', 'tour', 'trajectory', 'frustum', 'target'];
 
@@ -74,7 +74,7 @@ function voxelCloud(episode, intervals, mode) {
     pos[3 * s + 1] = oy + (y + 0.5) * r;
     pos[3 * s + 2] = oz + (z + 0.5) * r;
     born[s] = intervals.born[s];
-    died[s] = intervals.died[s] === Infinity ? 1e9 : intervals.died[s];
+    died[s] = intervals.died[s] === NEVER ? 1e9 : intervals.died[s];
     value[s] = mode === 0 ? (pos[3 * s + 2] - zMin) / Math.max(1e-6, zMax - zMin) : intervals.value[s] / 255;
   }
   const geometry = new THREE.BufferGeometry();

@@ -10,28 +10,73 @@ function fail(where, message) {
 }
 
 /// Interval lists built from add/remove deltas: one segment per life of a voxel (and per D value
-/// for frontiers).
+/// for frontiers), in growable typed arrays (addr, born, died, value; died = NEVER while alive).
+/// The open segment of each voxel is found through a dense per-voxel index (a Map for grids of
+/// more than 2^26 voxels): a 300 s record has 10^5 segments, and Map and boxed arrays made
+/// parsing take 0.3 s.
+export const NEVER = 0x7fffffff;
+const DENSE_LIMIT = 1 << 26;
+
 class Intervals {
-  constructor() {
-    this.addr = [];
-    this.born = [];
-    this.died = [];
-    this.value = [];
-    this.open = new Map();  // address -> segment index
+  constructor(numVoxels) {
+    this.length = 0;
+    this.capacity = 1024;
+    this.addr = new Uint32Array(this.capacity);
+    this.born = new Int32Array(this.capacity);
+    this.died = new Int32Array(this.capacity);
+    this.value = new Uint8Array(this.capacity);
+    if (numVoxels <= DENSE_LIMIT) {
+      this.openDense = new Int32Array(numVoxels).fill(-1);  // address -> segment index
+    } else {
+      this.openMap = new Map();
+    }
+  }
+  grow() {
+    this.capacity *= 2;
+    const copy = (a) => { const b = new a.constructor(this.capacity); b.set(a); return b; };
+    this.addr = copy(this.addr);
+    this.born = copy(this.born);
+    this.died = copy(this.died);
+    this.value = copy(this.value);
+  }
+  openOf(a) {
+    if (this.openDense) return a < this.openDense.length ? this.openDense[a] : -1;
+    const s = this.openMap.get(a);
+    return s === undefined ? -1 : s;
+  }
+  setOpen(a, s) {
+    if (this.openDense) {
+      if (a >= this.openDense.length) throw new Error(`voxel address ${a} outside the grid`);
+      this.openDense[a] = s;
+    } else if (s < 0) {
+      this.openMap.delete(a);
+    } else {
+      this.openMap.set(a, s);
+    }
   }
   set(a, k, value) {
     this.remove(a, k);
-    this.open.set(a, this.addr.length);
-    this.addr.push(a);
-    this.born.push(k);
-    this.died.push(Infinity);
-    this.value.push(value);
+    if (this.length === this.capacity) this.grow();
+    const s = this.length++;
+    this.setOpen(a, s);
+    this.addr[s] = a;
+    this.born[s] = k;
+    this.died[s] = NEVER;
+    this.value[s] = value;
   }
   remove(a, k) {
-    const s = this.open.get(a);
-    if (s === undefined) return;
+    const s = this.openOf(a);
+    if (s < 0) return;
     this.died[s] = k;
-    this.open.delete(a);
+    this.setOpen(a, -1);
+  }
+  /// Drops the per-voxel index and trims the arrays once parsing is done.
+  finish() {
+    this.openDense = this.openMap = null;
+    this.addr = this.addr.slice(0, this.length);
+    this.born = this.born.slice(0, this.length);
+    this.died = this.died.slice(0, this.length);
+    this.value = this.value.slice(0, this.length);
   }
 }
 
@@ -54,8 +99,9 @@ export function parseRecord(manifest, buffer, where = 'record') {
   const f32 = () => { const v = view.getFloat32(o, true); o += 4; return v; };
   const f64 = () => { const v = view.getFloat64(o, true); o += 8; return v; };
 
-  const occupied = new Intervals();
-  const frontier = new Intervals();
+  const [nx, ny, nz] = manifest.grid.dims;
+  const occupied = new Intervals(nx * ny * nz);
+  const frontier = new Intervals(nx * ny * nz);
   const iterations = [];
   for (let k = 0; k < count; ++k) {
     const length = u32();
@@ -106,6 +152,9 @@ export function parseRecord(manifest, buffer, where = 'record') {
     if (o !== end) fail(where, `iteration ${k}: ${o - end} bytes off its length`);
     iterations.push(it);
   }
+  if (o !== buffer.byteLength) fail(where, `iterations.bin has ${buffer.byteLength - o} bytes after the last iteration`);
+  occupied.finish();
+  frontier.finish();
   return { manifest, buffer, iterations, occupied, frontier };
 }
 
@@ -115,11 +164,14 @@ export async function loadEpisode(base, name) {
     if (!response.ok) fail(base + file, `HTTP ${response.status}`);
     return response;
   };
+  const t0 = performance.now();
   const manifest = await (await get('record.json')).json();
   const buffer = await (await get(manifest.iterations_file)).arrayBuffer();
+  const t1 = performance.now();
   const episode = parseRecord(manifest, buffer, base);
   episode.name = name;
   episode.bytes = buffer.byteLength;
+  episode.timing = { fetchMs: t1 - t0, parseMs: performance.now() - t1 };
   return episode;
 }
 

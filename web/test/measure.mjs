@@ -20,7 +20,8 @@ try {
     page = await browser.newPage();
     await page.goto(server.url, { waitUntil: 'load' });
     await page.waitForFunction(() => window.stemViewer.ready || window.stemViewer.error, { timeout: 60000 });
-    const r = await page.evaluate(() => ({ error: window.stemViewer.error, readyAt: window.stemViewer.readyAt, loadMs: window.stemViewer.loadMs }));
+    const r = await page.evaluate(() => ({ error: window.stemViewer.error, readyAt: window.stemViewer.readyAt, loadMs: window.stemViewer.loadMs,
+      breakdown: window.stemViewer.loadBreakdownMs, panels: window.stemViewer.panels.map((p) => p.timing) }));
     if (r.error) throw new Error(r.error);
     loads.push(r);
   }
@@ -48,7 +49,7 @@ try {
   }
   console.log(JSON.stringify({
     episodes: info,
-    load_ms: { median_to_ready: quantile(loads.map((l) => l.readyAt), 0.5), median_parse_and_build: quantile(loads.map((l) => l.loadMs), 0.5), all_to_ready: loads.map((l) => Math.round(l.readyAt)) },
+    load_ms: { median_to_ready: quantile(loads.map((l) => l.readyAt), 0.5), median_parse_and_build: quantile(loads.map((l) => l.loadMs), 0.5), all_to_ready: loads.map((l) => Math.round(l.readyAt)), breakdowns: loads.map((l) => ({ ...l.breakdown, panels: l.panels })) },
     scrub_ms: { median: quantile(scrub, 0.5), p95: quantile(scrub, 0.95), max: Math.max(...scrub) },
     full_resolution_update_ms: { median: quantile(sharp, 0.5), p95: quantile(sharp, 0.95) },
     play_frame_interval_ms: { median: quantile(frames, 0.5), p95: quantile(frames, 0.95) },

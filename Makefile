@@ -35,6 +35,11 @@ web-test: build-test
 	  --time-limit 30 --quiet --record --out $(WEB_TEST_OUT)/stem >/dev/null
 	./build/$(TEST_PRESET)/apps/stem/stem run --scene tests/data/mission/room.yaml --method fuel-complete \
 	  --time-limit 30 --quiet --record --out $(WEB_TEST_OUT)/fuel-complete >/dev/null
+	@# --record must not change the episode: the same run without it flies the same frames.
+	./build/$(TEST_PRESET)/apps/stem/stem run --scene tests/data/mission/room.yaml --method stem \
+	  --time-limit 30 --quiet --out $(WEB_TEST_OUT)/stem-plain >/dev/null
+	cmp $(WEB_TEST_OUT)/stem/trajectory.csv $(WEB_TEST_OUT)/stem-plain/trajectory.csv
+	cmp $(WEB_TEST_OUT)/stem/explored.csv $(WEB_TEST_OUT)/stem-plain/explored.csv
 	STEM_BIN=./build/$(TEST_PRESET)/apps/stem/stem STEM_WEB_DIR=build/$(TEST_PRESET)/web \
 	  WEB_TEST_RECORDS=$(WEB_TEST_OUT)/stem,$(WEB_TEST_OUT)/fuel-complete WEB_TEST_OUT=$(WEB_TEST_OUT) \
 	  node --test --test-concurrency=1 web/test/viewer.test.mjs

@@ -168,6 +168,28 @@ TEST(ViewServer, ServesThePageAndRecordsOnly) {
   EXPECT_EQ(get(port, "/ep/0/%2e%2e/secret.txt"), 403);
 }
 
+TEST(ViewServer, SendsFilesUncompressedWithTheirLength) {
+  // Debian's httplib compresses text bodies with Brotli when the client accepts it, which took
+  // about 1 s for the viewer bundle; files go out as they are (docs/viewer.md).
+  const Tree tree;
+  Running running(tree);
+  std::string response;
+  const std::string accept =
+      " HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept-Encoding: gzip, deflate, br\r\n"
+      "Connection: close\r\n\r\n";
+  for (const char* target : {"/viewer.js", "/", "/episodes.json", "/ep/0/record.json"}) {
+    ASSERT_EQ(rawStatus(running.port, std::string("GET ") + target + accept, &response), 200)
+        << target;
+    EXPECT_EQ(response.find("Content-Encoding"), std::string::npos) << target << ":\n" << response;
+    EXPECT_NE(response.find("Content-Length: "), std::string::npos) << target;
+  }
+  EXPECT_NE(response.find("\r\n\r\n{\"format\":\"stem-episode-record\"}"), std::string::npos)
+      << response;
+  ASSERT_EQ(rawStatus(running.port, "HEAD /ep/0/iterations.bin" + accept, &response), 200);
+  EXPECT_NE(response.find("Content-Length: 7\r\n"), std::string::npos) << response;
+  EXPECT_EQ(response.find("STEMREC"), std::string::npos) << "HEAD sent a body";
+}
+
 TEST(ViewServer, HasNoWriteEndpoints) {
   const Tree tree;
   Running running(tree);

@@ -161,6 +161,7 @@ test('scrubbing stays interactive (frame time reported)', async () => {
   writeFileSync(`${out}/web_test_metrics.json`, JSON.stringify(metrics, null, 2) + '\n');
   console.log(`# scrub median ${metrics.scrub_median_ms.toFixed(1)} ms, p95 ${metrics.scrub_p95_ms.toFixed(1)} ms ` +
     `(full resolution ${metrics.full_resolution_median_ms.toFixed(1)} ms), load ${metrics.load_ms.toFixed(0)} ms`);
-  assert.ok(metrics.scrub_median_ms < 250, `median scrub ${metrics.scrub_median_ms} ms`);
+  // Reported, not asserted (a test asserts behaviour, never a wall time: STYLE.md 14).
+  assert.ok(times.every((t) => Number.isFinite(t) && t > 0));
   assert.deepEqual(consoleErrors, []);
 });

@@ -2,7 +2,7 @@
 // each in a 3D panel with its camera image and state, and drives them all from one clock (slider,
 // play/pause). window.stemViewer exposes the state for the browser test (web/test/).
 import { loadEpisode, decodeImage } from './record.js';
-import { Panel, LAYERS } from './panel.js';
+import { Panel, LAYERS, prepareRenderer } from './panel.js';
 import { Plot, EPISODE_COLOURS } from './plot.js';
 
 const scriptStartMs = performance.now();
@@ -39,7 +39,7 @@ function palette(manifest) {
 function fmt(v, d = 1) { return Number.isFinite(v) ? v.toFixed(d) : '–'; }
 
 class EpisodeView {
-  constructor(root, episode, index) {
+  constructor(root, episode, index, renderer) {
     this.episode = episode;
     const m = episode.manifest;
     this.palette = palette(m);
@@ -52,7 +52,7 @@ class EpisodeView {
     this.element = el('section', { class: 'episode', 'data-index': index }, title,
       el('div', { class: 'body' }, this.view3d, el('div', { class: 'side' }, this.image, this.info)));
     root.append(this.element);
-    this.panel = new Panel(this.view3d, episode);
+    this.panel = new Panel(this.view3d, episode, renderer);
     this.shown = -2;
   }
 
@@ -103,7 +103,12 @@ class EpisodeView {
 async function main() {
   const t0 = performance.now();
   const list = await (await fetch('episodes.json')).json();
-  const episodes = await Promise.all(list.episodes.map((e) => loadEpisode(e.record.replace(/record\.json$/, ''), e.name)));
+  const loading = Promise.all(list.episodes.map((e) => loadEpisode(e.record.replace(/record\.json$/, ''), e.name)));
+  // WebGL contexts and shader programs are made while the records download.
+  const tRenderers = performance.now();
+  const renderers = list.episodes.map(() => prepareRenderer());
+  const renderersMs = performance.now() - tRenderers;
+  const episodes = await loading;
   const tLoaded = performance.now();
   const duration = Math.max(...episodes.map((e) => {
     const tr = e.manifest.trajectory;
@@ -112,7 +117,7 @@ async function main() {
 
   const root = document.getElementById('episodes');
   document.body.classList.toggle('two', episodes.length > 1);
-  const views = episodes.map((e, i) => new EpisodeView(root, e, i));
+  const views = episodes.map((e, i) => new EpisodeView(root, e, i, renderers[i]));
   views.forEach((v) => v.panel.resize());
   const tBuilt = performance.now();
   const slider = document.getElementById('time');
@@ -190,7 +195,7 @@ async function main() {
   api.setTime = setTime;
   setTime(duration);
   api.loadMs = performance.now() - t0;
-  api.loadBreakdownMs = { scriptStart: scriptStartMs, fetchAndParse: tLoaded - t0, build: tBuilt - tLoaded, firstRender: performance.now() - tBuilt };
+  api.loadBreakdownMs = { scriptStart: scriptStartMs, fetchAndParse: tLoaded - t0, renderers: renderersMs, build: tBuilt - tLoaded, firstRender: performance.now() - tBuilt };
   api.readyAt = performance.now();
   api.ready = true;
   document.body.dataset.ready = '1';

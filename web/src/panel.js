@@ -77,6 +77,10 @@ function voxelCloud(episode, intervals, mode) {
     died[s] = intervals.died[s] === NEVER ? 1e9 : intervals.died[s];
     value[s] = mode === 0 ? (pos[3 * s + 2] - zMin) / Math.max(1e-6, zMax - zMin) : intervals.value[s] / 255;
   }
+  return voxelPoints(pos, born, died, value, r * (mode === 0 ? 1.0 : 0.8), mode);
+}
+
+function voxelPoints(pos, born, died, value, size, mode) {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   geometry.setAttribute('born', new THREE.BufferAttribute(born, 1));
@@ -84,22 +88,44 @@ function voxelCloud(episode, intervals, mode) {
   geometry.setAttribute('value', new THREE.BufferAttribute(value, 1));
   const material = new THREE.ShaderMaterial({
     vertexShader, fragmentShader,
-    uniforms: { uIter: { value: -1 }, uSize: { value: r * (mode === 0 ? 1.0 : 0.8) }, uScale: { value: 300 }, uMode: { value: mode } },
+    uniforms: { uIter: { value: -1 }, uSize: { value: size }, uScale: { value: 300 }, uMode: { value: mode } },
   });
   const points = new THREE.Points(geometry, material);
   points.frustumCulled = false;
   return points;
 }
 
+/// A WebGL renderer with the viewer's settings whose shader programs (voxel clouds, lines with
+/// and without vertex colours, points, meshes) are already compiled: the page makes one per
+/// episode while the records are still being fetched, as context creation and program linking
+/// in a software renderer take a few hundred ms (docs/viewer.md).
+export function prepareRenderer() {
+  const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(1);
+  renderer.setClearColor(0x14161a);
+  const one = (n) => new Float32Array(n);
+  const scene = new THREE.Scene();
+  scene.add(voxelPoints(one(3), one(1), one(1), one(1), 0.1, 0));
+  const lines = new THREE.BufferGeometry();
+  lines.setAttribute('position', new THREE.BufferAttribute(one(6), 3));
+  lines.setAttribute('color', new THREE.BufferAttribute(one(6), 3));
+  scene.add(new THREE.Line(lines, new THREE.LineBasicMaterial({ color: 0xffffff })));
+  scene.add(new THREE.LineSegments(lines, new THREE.LineBasicMaterial({ vertexColors: true })));
+  scene.add(new THREE.Points(lines, new THREE.PointsMaterial({ size: 0.16, vertexColors: true })));
+  scene.add(new THREE.Mesh(new THREE.SphereGeometry(0.1, 4, 2), new THREE.MeshBasicMaterial({ color: 0xffffff })));
+  scene.add(new THREE.Box3Helper(new THREE.Box3(new THREE.Vector3(0, 0, 0), new THREE.Vector3(1, 1, 1)), 0xffffff));
+  renderer.compile(scene, new THREE.PerspectiveCamera());
+  return renderer;
+}
+
 export class Panel {
-  constructor(container, episode) {
+  /// `renderer`: from prepareRenderer() (made here when absent).
+  constructor(container, episode, renderer = null) {
     this.episode = episode;
     this.container = container;
     const m = episode.manifest;
     const t0 = performance.now();
-    this.renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(1);
-    this.renderer.setClearColor(0x14161a);
+    this.renderer = renderer || prepareRenderer();
     container.appendChild(this.renderer.domElement);
     this.timing = { contextMs: performance.now() - t0 };
     this.scene = new THREE.Scene();

@@ -26,7 +26,8 @@ class Intervals {
     this.died = new Int32Array(this.capacity);
     this.value = new Uint8Array(this.capacity);
     if (numVoxels <= DENSE_LIMIT) {
-      this.openDense = new Int32Array(numVoxels).fill(-1);  // address -> segment index
+      // address -> segment index + 1 (0 = none; no fill: filling 10^7 entries took 0.2 s)
+      this.openDense = new Int32Array(numVoxels);
     } else {
       this.openMap = new Map();
     }
@@ -40,14 +41,14 @@ class Intervals {
     this.value = copy(this.value);
   }
   openOf(a) {
-    if (this.openDense) return a < this.openDense.length ? this.openDense[a] : -1;
+    if (this.openDense) return a < this.openDense.length ? this.openDense[a] - 1 : -1;
     const s = this.openMap.get(a);
     return s === undefined ? -1 : s;
   }
   setOpen(a, s) {
     if (this.openDense) {
       if (a >= this.openDense.length) throw new Error(`voxel address ${a} outside the grid`);
-      this.openDense[a] = s;
+      this.openDense[a] = s + 1;
     } else if (s < 0) {
       this.openMap.delete(a);
     } else {
@@ -165,8 +166,12 @@ export async function loadEpisode(base, name) {
     return response;
   };
   const t0 = performance.now();
-  const manifest = await (await get('record.json')).json();
-  const buffer = await (await get(manifest.iterations_file)).arrayBuffer();
+  // Both files at once: version 1 always names iterations.bin (checked once the manifest is in).
+  const [manifest, buffer] = await Promise.all([
+    get('record.json').then((r) => r.json()),
+    get('iterations.bin').then((r) => r.arrayBuffer()),
+  ]);
+  if (manifest.iterations_file !== 'iterations.bin') fail(base, `iterations_file is ${manifest.iterations_file}, not iterations.bin`);
   const t1 = performance.now();
   const episode = parseRecord(manifest, buffer, base);
   episode.name = name;

@@ -42,6 +42,7 @@ try {
   });
   if (process.env.SCREENSHOT) {
     // A picture for the docs: the given fraction of the episode (default 0.6), 1100 x 820.
+    if (await page.evaluate(() => window.stemViewer.playing)) await page.click('#play');
     await page.setViewport({ width: 1100, height: 820 });
     await page.evaluate((f) => { window.dispatchEvent(new Event('resize')); window.stemViewer.setTime(f * window.stemViewer.duration); },
       Number(process.env.SCREENSHOT_AT || 0.6));

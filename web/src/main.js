@@ -190,7 +190,10 @@ async function main() {
 
   api.panels = views.map((v) => ({ name: v.episode.name, iterations: v.episode.iterations.length,
     occupiedSegments: v.episode.occupied.addr.length, frontierSegments: v.episode.frontier.addr.length,
-    bytes: v.episode.bytes, timing: { ...v.episode.timing, ...v.panel.timing }, canvas: v.panel.renderer.domElement }));
+    bytes: v.episode.bytes,
+    // Slider positions (0.1 s steps) that show an iteration whose camera saw a labelled object.
+    labelledTimes: v.episode.iterations.map((it, k, all) => [it, Math.ceil(it.t * 10) / 10, all[k + 1]])
+      .filter(([it, t, next]) => it.detections.length > 0 && (!next || next.t > t)).map(([, t]) => t), timing: { ...v.episode.timing, ...v.panel.timing }, canvas: v.panel.renderer.domElement }));
   api.duration = duration;
   api.setTime = setTime;
   setTime(duration);

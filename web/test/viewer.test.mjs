@@ -88,6 +88,14 @@ test('the 3D canvas and the camera image are not blank', async () => {
     assert.ok(stats.nonBackground > 0.02, `panel ${i}: only ${(100 * stats.nonBackground).toFixed(2)}% drawn`);
     assert.ok(stats.colours > 20, `panel ${i}: ${stats.colours} colours`);
   }
+  await page.screenshot({ path: `${out}/viewer.png` });
+  // The camera image at the first iteration whose frame saw a labelled object (the last frame of
+  // a mission may show only background).
+  const labelledAt = (await page.evaluate(() => window.stemViewer.panels[0].labelledTimes))[0];
+  assert.ok(labelledAt !== undefined, 'the first episode never saw a labelled object');
+  await setSlider(labelledAt);
+  const info = (await state()).sections[0].info;
+  assert.doesNotMatch(info, /seen: nothing labelled/, info);
   const camera = await page.evaluate(() => {
     const c = document.querySelector('section.episode canvas.camera');
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
@@ -96,8 +104,8 @@ test('the 3D canvas and the camera image are not blank', async () => {
     return { width: c.width, colours: colours.size };
   });
   assert.ok(camera.width >= 8);
-  assert.ok(camera.colours >= 2, `camera image has ${camera.colours} colour(s)`);
-  await page.screenshot({ path: `${out}/viewer.png` });
+  assert.ok(camera.colours >= 2, `camera image at ${labelledAt} s has ${camera.colours} colour(s)`);
+  await setSlider((await state()).duration);  // back to the end, where the next test starts
 });
 
 test('moving the slider changes the iteration shown, on one clock', async () => {

@@ -214,9 +214,8 @@ export class Panel {
 
     this.iteration = -2;
     this.frame = -1;
-    this.timing.buildMs = performance.now() - t0;
     this.resize();
-    this.timing.firstRenderMs = performance.now() - t0 - this.timing.buildMs;
+    this.timing.buildMs = performance.now() - t0;
   }
 
   /// Drawing-buffer scale: 1 = full resolution; the page lowers it while the clock moves (a
@@ -227,6 +226,8 @@ export class Panel {
     this.resize();
   }
 
+  /// Fits the drawing buffer to the container; the caller renders (each render of ~10^5 voxel
+  /// points costs tens of ms in a software renderer, so none is done twice).
   resize() {
     const w = this.container.clientWidth || 640, h = this.container.clientHeight || 420;
     this.renderer.setSize(w, h, false);
@@ -236,7 +237,6 @@ export class Panel {
     this.occupied.material.uniforms.uScale.value = scale;
     this.frontiers.material.uniforms.uScale.value = scale;
     this.viewpointPoints.material.size = 0.16;
-    this.render();
   }
 
   setLayer(name, on) {

@@ -77,7 +77,20 @@ function voxelCloud(episode, intervals, mode) {
     died[s] = intervals.died[s] === NEVER ? 1e9 : intervals.died[s];
     value[s] = mode === 0 ? (pos[3 * s + 2] - zMin) / Math.max(1e-6, zMax - zMin) : intervals.value[s] / 255;
   }
-  return voxelPoints(pos, born, died, value, r * (mode === 0 ? 1.0 : 0.8), mode);
+  const points = voxelPoints(pos, born, died, value, r * (mode === 0 ? 1.0 : 0.8), mode);
+  points.userData.born = intervals.born;  // ascending: segments are appended as they are born
+  return points;
+}
+
+/// Number of segments born at or before iteration k (a prefix, as `born` is ascending): only
+/// those are drawn, so early iterations cost less.
+function bornBy(born, k) {
+  let lo = 0, hi = born.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (born[mid] <= k) lo = mid + 1; else hi = mid;
+  }
+  return lo;
 }
 
 function voxelPoints(pos, born, died, value, size, mode) {
@@ -250,8 +263,10 @@ export class Panel {
     const f = frameAt(e, time);
     if (k !== this.iteration) {
       this.iteration = k;
-      this.occupied.material.uniforms.uIter.value = k;
-      this.frontiers.material.uniforms.uIter.value = k;
+      for (const cloud of [this.occupied, this.frontiers]) {
+        cloud.material.uniforms.uIter.value = k;
+        cloud.geometry.setDrawRange(0, bornBy(cloud.userData.born, k));
+      }
       this.updateIteration(k >= 0 ? e.iterations[k] : null);
     }
     if (f !== this.frame) {

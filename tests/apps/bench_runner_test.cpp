@@ -339,6 +339,29 @@ TEST(BenchInput, ShardParsingAndSlices) {
   EXPECT_EQ(presetConfig("generalisation").trials, 1);
 }
 
+TEST(BenchInput, RobustnessPresetAddsAFaultDimension) {
+  const BenchConfig c = presetConfig("robustness");
+  ASSERT_EQ(c.faults.size(), 8u);
+  EXPECT_EQ(c.faults.front(), "none");
+  EXPECT_EQ(c.faults.back(), "all");
+  const auto all = episodeList(c);
+  EXPECT_EQ(all.size(), 2u * 2u * 8u * 5u);
+  EXPECT_EQ(all[0].id(), "earthquake__fuel-complete__none__t0");
+  EXPECT_EQ(all[5].id(), "earthquake__fuel-complete__depth-noise__t0");
+  // Round trip, and configs without faults keep their manifest (no "faults" key, ids unchanged).
+  const BenchConfig back = BenchConfig::fromJson(c.toJson());
+  EXPECT_EQ(back.faults, c.faults);
+  const BenchConfig paper = presetConfig("paper");
+  EXPECT_FALSE(paper.toJson().contains("faults"));
+  EXPECT_EQ(episodeList(paper)[0].id(), "earthquake__fuel-original__t0");
+  BenchConfig bad = c;
+  bad.faults.push_back("gremlins");
+  EXPECT_THROW(bad.validate(), Error);
+  bad = c;
+  bad.faults.push_back("none");
+  EXPECT_THROW(bad.validate(), Error);  // twice
+}
+
 TEST(BenchInput, ManifestConfigRoundTrip) {
   BenchConfig c = tinyConfig();
   c.base_seed = 7;

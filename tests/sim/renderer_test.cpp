@@ -274,6 +274,9 @@ TEST(Renderer, PerFaultStreamsAreIndependentAndSeeded) {
     }
   }
   EXPECT_GT(dropped, 0);
+  SensorNoiseConfig missed_all;
+  missed_all.missed_detection_probability = 1.0;
+  EXPECT_EQ(pixelFraction(noisy(missed_all, 4).labels, kBackground), 1.0);
   SensorNoiseConfig none;
   EXPECT_EQ(noisy(none, 4).depth.pixels(), clean.depth.pixels());
   EXPECT_EQ(noisy(none, 4).labels.pixels(), clean.labels.pixels());

@@ -139,5 +139,58 @@ TEST(SearchSwitches, FallbackPlansToFrontiersBelowIMinWhileTheTargetIsMissing) {
   }
 }
 
+// The target fills the first frame: with coverage_after_target the tour is solved as the shortest
+// open path from then on (nothing is left to search); without it, as the WMLP. The expected-time
+// objective weighs the route's end only while the target is missing.
+TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
+  for (const bool coverage : {false, true}) {
+    PlannerConfig config = smallConfig("stem");
+    config.search.coverage_after_target = coverage;
+    const PriorityTable table = PriorityTable::earthquake();
+    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), table, 1);
+    WallFrame target(smallCamera(), 2.5f, static_cast<std::uint16_t>(table.targetValue()), 0.0);
+    for (int k = 0; k < 3; ++k) {
+      target.frame.t_s = 0.1 * k;
+      planner.processFrame(target.frame);
+    }
+    ASSERT_TRUE(planner.targetFound());
+    bool solved = false;
+    for (const PlanningRecord& r : planner.planningRecords()) {
+      if (r.route_objective.empty()) continue;
+      solved = true;
+      EXPECT_EQ(r.route_objective, coverage ? "tsp-open" : "wmlp");
+      if (coverage) EXPECT_EQ(r.route_end_weight, 0.0);
+    }
+    EXPECT_TRUE(solved) << "no tour was solved";
+  }
+}
+
+// Without the target the expected-time objective gives the route's end a weight (much of the box
+// is unknown), stem-paper's WMLP none.
+TEST(SearchSwitches, ExpectedTimeWeighsTheRoutesEndWhileMuchIsUnknown) {
+  for (const char* method : {"stem", "stem-paper"}) {
+    SearchPlanner planner(smallConfig(method), kMap, kBox, smallCamera(), mount(),
+                          PriorityTable::earthquake(), 1);
+    WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
+    for (int k = 0; k < 3; ++k) {
+      open.frame.t_s = 0.1 * k;
+      planner.processFrame(open.frame);
+    }
+    bool solved = false;
+    for (const PlanningRecord& r : planner.planningRecords()) {
+      if (r.route_objective.empty()) continue;
+      solved = true;
+      EXPECT_EQ(r.route_objective, "wmlp") << method;
+      if (std::string(method) == "stem") {
+        EXPECT_GT(r.route_end_weight, 0.5) << "most of the box is unknown";
+        EXPECT_LE(r.route_end_weight, 1.0);
+      } else {
+        EXPECT_EQ(r.route_end_weight, 0.0);
+      }
+    }
+    EXPECT_TRUE(solved) << method;
+  }
+}
+
 }  // namespace
 }  // namespace stem::planner

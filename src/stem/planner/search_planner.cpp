@@ -440,6 +440,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
           .solve(problem, config_.route.stop,
                  seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
   timings.route_ms = watch.elapsedMs();
+  record.route_objective = std::string(route::toString(problem.objective));
+  record.route_end_weight = problem.end_weight;
 
   // Motion to the first reachable node of the tour.
   watch.restart();

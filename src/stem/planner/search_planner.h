@@ -104,6 +104,9 @@ struct PlanningRecord {
   int nodes = 0;         ///< planner nodes after I_min
   std::string outcome;   ///< planned, observe, no-frontier, unreachable
   frontier::ClusterId goal_cluster = frontier::kNoCluster;
+  /// Objective the tour was solved with (route::toString); empty when no tour was solved.
+  std::string route_objective;
+  double route_end_weight = 0.0;  ///< RouteProblem::end_weight of that tour
 };
 
 class SearchPlanner {

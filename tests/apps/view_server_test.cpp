@@ -36,7 +36,11 @@ void write(const fs::path& file, const std::string& text) {
 struct Tree {
   fs::path root;
   Tree() {
-    root = fs::path(testing::TempDir()) / "stem_view_server";
+    // One tree per test and process: ctest runs these tests in parallel processes.
+    const testing::TestInfo* test = testing::UnitTest::GetInstance()->current_test_info();
+    root = fs::path(testing::TempDir()) /
+           ("stem_view_server_" + std::string(test ? test->name() : "none") + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(root);
     write(root / "web/index.html", "<html>viewer</html>");
     write(root / "web/viewer.js", "// js");
@@ -49,6 +53,12 @@ struct Tree {
     fs::create_symlink(root / "run", root / "run/record/dir_out");
     fs::create_symlink(root / "run/record/sub/a.txt", root / "run/record/link_in");
   }
+  ~Tree() {
+    std::error_code ignored;
+    fs::remove_all(root, ignored);
+  }
+  Tree(const Tree&) = delete;
+  Tree& operator=(const Tree&) = delete;
   fs::path record() const { return fs::canonical(root / "run/record"); }
 };
 

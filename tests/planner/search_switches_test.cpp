@@ -159,7 +159,9 @@ TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
       if (r.route_objective.empty()) continue;
       solved = true;
       EXPECT_EQ(r.route_objective, coverage ? "tsp-open" : "wmlp");
-      if (coverage) EXPECT_EQ(r.route_end_weight, 0.0);
+      if (coverage) {
+        EXPECT_EQ(r.route_end_weight, 0.0);
+      }
     }
     EXPECT_TRUE(solved) << "no tour was solved";
   }

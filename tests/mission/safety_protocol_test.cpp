@@ -62,9 +62,9 @@ INSTANTIATE_TEST_SUITE_P(ShortProtocol, SafetyProtocol,
                                            Case{"cave", "fuel-complete", "none"},
                                            Case{"earthquake", "stem", "all"},
                                            Case{"cave", "fuel-complete", "all"}),
-                         [](const ::testing::TestParamInfo<Case>& info) {
-                           std::string name = std::string(info.param.scene) + "_" +
-                                              info.param.method + "_" + info.param.fault;
+                         [](const ::testing::TestParamInfo<Case>& case_info) {
+                           std::string name = std::string(case_info.param.scene) + "_" +
+                                              case_info.param.method + "_" + case_info.param.fault;
                            for (char& ch : name) {
                              if (ch == '-') ch = '_';
                            }

@@ -18,6 +18,21 @@ namespace {
 
 const AlignedBox kMap{Vec3(-6, -6, -3), Vec3(6, 6, 3)};
 
+/// A 2 m cube, every voxel known free.
+OccupancyGrid knownFreeGrid() {
+  const AlignedBox small{Vec3(-1, -1, -1), Vec3(1, 1, 1)};
+  OccupancyGrid grid(OccupancyConfig{}, small, small);
+  const IndexBox all = grid.explorationIndexBox();
+  for (int x = all.min.x(); x < all.max.x(); ++x) {
+    for (int y = all.min.y(); y < all.max.y(); ++y) {
+      for (int z = all.min.z(); z < all.max.z(); ++z) {
+        grid.setState(Index3(x, y, z), VoxelState::kFree);
+      }
+    }
+  }
+  return grid;
+}
+
 /// Volume of the level camera's angular rectangle between ranges r0 and r1 [m^3].
 double frustumVolume(const CameraIntrinsics& camera, double r0, double r1) {
   return 2.0 * camera.halfFovX() * 2.0 * std::sin(camera.halfFovY()) *
@@ -47,15 +62,7 @@ TEST(RevealedUnknownVolume, IsTheFrustumVolumeInUnknownSpaceAndStopsAtObstacles)
 }
 
 TEST(RevealedUnknownVolume, KnownFreeSpaceRevealsNothingAndBadPosesAreErrors) {
-  const AlignedBox small{Vec3(-1, -1, -1), Vec3(1, 1, 1)};
-  OccupancyGrid grid(OccupancyConfig{}, small, small);
-  const IndexBox all = grid.explorationIndexBox();
-  for (int x = all.min.x(); x < all.max.x(); ++x) {
-    for (int y = all.min.y(); y < all.max.y(); ++y) {
-      for (int z = all.min.z(); z < all.max.z(); ++z)
-        grid.setState(Index3(x, y, z), VoxelState::kFree);
-    }
-  }
+  OccupancyGrid grid = knownFreeGrid();
   EXPECT_DOUBLE_EQ(revealedUnknownVolume(grid, CameraIntrinsics{}, Vec3::Zero(), 0.0), 0.0);
   EXPECT_DOUBLE_EQ(unknownVolume(grid), 0.0);
   try {
@@ -102,15 +109,7 @@ TEST(ExpectedTimeWeights, NodesAndTheRouteEndShareOneBelief) {
 }
 
 TEST(ExpectedTimeWeights, NothingLeftToFindFallsBackToTheShortestPath) {
-  const AlignedBox small{Vec3(-1, -1, -1), Vec3(1, 1, 1)};
-  OccupancyGrid grid(OccupancyConfig{}, small, small);
-  const IndexBox all = grid.explorationIndexBox();
-  for (int x = all.min.x(); x < all.max.x(); ++x) {
-    for (int y = all.min.y(); y < all.max.y(); ++y) {
-      for (int z = all.min.z(); z < all.max.z(); ++z)
-        grid.setState(Index3(x, y, z), VoxelState::kFree);
-    }
-  }
+  OccupancyGrid grid = knownFreeGrid();
   const std::vector<PlannerNode> nodes(3);
   const ExpectedTimeWeights w = expectedTimeWeights(grid, CameraIntrinsics{}, nodes, 0.0);
   for (const double x : w.weights) EXPECT_DOUBLE_EQ(x, 0.0);

@@ -9,33 +9,17 @@
 #include <memory>
 #include <string>
 
+#include "planner_test_util.h"
 #include "stem/planner/planner_config.h"
 #include "stem/planner/search_planner.h"
 
 namespace stem::planner {
 namespace {
 
-Transform mount() {
-  Transform T = Transform::Identity();
-  Mat3 R;
-  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  T.linear() = R;
-  return T;
-}
-
-CameraIntrinsics smallCamera() {
-  CameraIntrinsics c;  // D455 intrinsics scaled to 106 x 60 (1/8)
-  c.fx /= 8;
-  c.fy /= 8;
-  c.cx /= 8;
-  c.cy /= 8;
-  c.width = 106;
-  c.height = 60;
-  return c;
-}
-
-const AlignedBox kMap{Vec3(-2, -4, -0.2), Vec3(10, 4, 2.0)};
-const AlignedBox kBox{Vec3(-2, -4, 0), Vec3(10, 4, 1.8)};
+using test::kBox;
+using test::kMap;
+using test::mount;
+using test::smallCamera;
 
 /// A frame of a wall at `depth_m` (labels `label`) seen from `position` looking along +x.
 struct Frame {

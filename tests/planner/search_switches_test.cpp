@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "planner_test_util.h"
 #include "stem/core/error.h"
 #include "stem/planner/planner_config.h"
 #include "stem/planner/search_planner.h"
@@ -13,25 +14,10 @@
 namespace stem::planner {
 namespace {
 
-/// Camera mount: optical frame (z forward, x right, y down) on a body that is x forward, z up.
-Transform mount() {
-  Transform T = Transform::Identity();
-  Mat3 R;
-  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  T.linear() = R;
-  return T;
-}
-
-CameraIntrinsics smallCamera() {
-  CameraIntrinsics c;  // D455 intrinsics scaled to 106 x 60 (1/8), one ray per pixel
-  c.fx /= 8;
-  c.fy /= 8;
-  c.cx /= 8;
-  c.cy /= 8;
-  c.width = 106;
-  c.height = 60;
-  return c;
-}
+using test::kBox;
+using test::kMap;
+using test::mount;
+using test::smallCamera;
 
 PlannerConfig smallConfig(const char* method) {
   PlannerConfig config = loadMethod(method);
@@ -54,9 +40,6 @@ struct WallFrame {
     frame.T_W_C = Transform(Eigen::Translation3d(frame.body.position_W)) * mount();
   }
 };
-
-const AlignedBox kMap{Vec3(-2, -4, -0.2), Vec3(10, 4, 2.0)};
-const AlignedBox kBox{Vec3(-2, -4, 0), Vec3(10, 4, 1.8)};
 
 TEST(SearchSwitches, SemanticRangeMapsCluesBeyondTheOccupancyRange) {
   const PriorityTable table = PriorityTable::earthquake();

@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test web-test deps build-release build-test bench asan fuzz valgrind soak format clean
+.PHONY: demo test web-test slurm-test deps build-release build-test bench asan fuzz valgrind soak format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -43,6 +43,12 @@ web-test: build-test
 	STEM_BIN=./build/$(TEST_PRESET)/apps/stem/stem STEM_WEB_DIR=build/$(TEST_PRESET)/web \
 	  WEB_TEST_RECORDS=$(WEB_TEST_OUT)/stem,$(WEB_TEST_OUT)/fuel-complete WEB_TEST_OUT=$(WEB_TEST_OUT) \
 	  node --test --test-concurrency=1 web/test/viewer.test.mjs
+
+# `stem bench --shard i/n` as a Slurm array job on a private single-node cluster on 127.0.0.1
+# (munged, slurmctld, slurmd started and stopped by the script, as root): the merge of the shards
+# must equal a one-process run of the same episodes bit for bit (docs/bench.md).
+slurm-test: build-test
+	scripts/slurm-test.sh ./build/$(TEST_PRESET)/apps/stem/stem
 
 bench: deps
 	cmake --preset bench >/dev/null

@@ -13,6 +13,7 @@ PACKAGES=(
   libplplot-dev plplot-driver-cairo
   clang libclang-rt-14-dev valgrind
   libcpp-httplib-dev chromium
+  slurm-wlm munge
 )
 # Node.js and npm fetch the GloVe vectors; the machine image ships them (not from Debian,
 # whose nodejs conflicts with that npm), so they are installed only when absent.

@@ -40,8 +40,9 @@ start=$(date +%s)
 SCRATCH="$(mktemp -d "${TMPDIR:-/tmp}/stem-slurm-test.XXXXXX")"
 chmod 755 "$SCRATCH"  # munged wants its socket's directories executable by all
 mkdir -p "$SCRATCH"/{state,spool,log,shards}
+SHOW_LOGS=1  # until the array job has completed
 PIDS=()    # daemons in start order: munged, slurmctld, slurmd
-JOBID=""
+JOBID=""  # set while the array job may be running (the trap cancels it)
 
 stop_pid() {  # SIGTERM, up to 10 s to exit, then SIGKILL
   local pid=$1
@@ -54,7 +55,7 @@ cleanup() {
   local rc=$?
   set +e
   [ -n "$JOBID" ] && [ ${#PIDS[@]} -ge 2 ] && scancel "$JOBID" 2>/dev/null && sleep 1
-  if [ $rc -ne 0 ]; then  # show the daemons' and the tasks' last words
+  if [ $rc -ne 0 ] && [ "$SHOW_LOGS" = 1 ]; then  # the daemons' and the tasks' last words
     for f in "$SCRATCH"/log/*; do [ -s "$f" ] && { echo "--- $f"; tail -n 15 "$f"; }; done >&2
   fi
   for ((k = ${#PIDS[@]} - 1; k >= 0; k--)); do stop_pid "${PIDS[k]}"; done  # slurmd first
@@ -145,10 +146,13 @@ while [ -n "$(squeue -h -j "$JOBID" 2>/dev/null)" ]; do
   sleep 1
 done
 # Every task must have COMPLETED with exit code 0 (the records stay in slurmctld for MinJobAge).
-states="$(scontrol -o show job "$JOBID" | grep -o -E 'ArrayTaskId=[0-9]+|JobState=[A-Z_]+|ExitCode=[0-9:]+' | paste -d' ' - - -)"
+states="$(scontrol -o show job "$JOBID" | grep -o -E 'ArrayTaskId=[0-9]+|JobState=[A-Z_]+|ExitCode=[0-9:]+' | paste -d' ' - - -)" ||
+  die "scontrol cannot show job $JOBID"
 while read -r line; do echo "slurm-test:   $line"; done <<<"$states"
 [ "$(echo "$states" | grep -c 'JobState=COMPLETED ExitCode=0:0')" -eq "$SHARDS" ] ||
   die "not every array task completed with exit code 0"
+JOBID=""
+SHOW_LOGS=0
 echo "slurm-test: array job done in $(($(date +%s) - t0)) s"
 
 # ---- merge, the same episodes in one process, compare --------------------------------------

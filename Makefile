@@ -47,8 +47,10 @@ web-test: build-test
 # `stem bench --shard i/n` as a Slurm array job on a private single-node cluster on 127.0.0.1
 # (munged, slurmctld, slurmd started and stopped by the script, as root): the merge of the shards
 # must equal a one-process run of the same episodes bit for bit (docs/bench.md).
+# `make -o build-test slurm-test SLURM_TEST_STEM=path/to/stem` tests another binary without a build.
+SLURM_TEST_STEM ?= ./build/$(TEST_PRESET)/apps/stem/stem
 slurm-test: build-test
-	scripts/slurm-test.sh ./build/$(TEST_PRESET)/apps/stem/stem
+	scripts/slurm-test.sh $(SLURM_TEST_STEM)
 
 bench: deps
 	cmake --preset bench >/dev/null

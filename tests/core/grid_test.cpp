@@ -13,7 +13,8 @@ TEST(GridGeometry, PositionIndexAddressRoundTrip) {
   EXPECT_EQ(grid.dims(), Index3(40, 40, 15));
   Random random(7);
   for (int n = 0; n < 10000; ++n) {
-    const Index3 i(static_cast<int>(random.uniformInt(0, 39)), static_cast<int>(random.uniformInt(0, 39)),
+    const Index3 i(static_cast<int>(random.uniformInt(0, 39)),
+                   static_cast<int>(random.uniformInt(0, 39)),
                    static_cast<int>(random.uniformInt(0, 14)));
     const VoxelAddress a = grid.indexToAddress(i);
     ASSERT_GE(a, 0);
@@ -59,6 +60,22 @@ TEST(GridGeometry, IndexBoxOfClipsToGrid) {
   const IndexBox box = grid.indexBoxOf(AlignedBox{Vec3(-5, 0.25, 0.25), Vec3(0.35, 0.45, 9)});
   EXPECT_EQ(box.min, Index3(0, 2, 2));
   EXPECT_EQ(box.max, Index3(4, 5, 10));
+}
+
+TEST(GridGeometry, IndexBoxOfIgnoresRoundingAtVoxelBoundaries) {
+  // With the origin at -0.2 m, (2.6 + 0.2) * 10 is 28.000000000000004 and (1.4 + 0.2) * 10 is
+  // 15.999999999999998 in floating point: both edges lie on voxel boundaries and must not add a
+  // layer (cave-gen's box top used to get one).
+  const GridGeometry grid(AlignedBox{Vec3(-0.2, -0.2, -0.2), Vec3(3, 3, 3)}, 0.1);
+  ASSERT_GT((2.6 + 0.2) * 10.0, 28.0);
+  ASSERT_LT((1.4 + 0.2) * 10.0, 16.0);
+  const IndexBox box = grid.indexBoxOf(AlignedBox{Vec3(1.4, 1.4, 1.4), Vec3(2.6, 2.6, 2.6)});
+  EXPECT_EQ(box.min, Index3(16, 16, 16));
+  EXPECT_EQ(box.max, Index3(28, 28, 28));
+  // Off a boundary by more than the tolerance, the overlapping voxel still counts.
+  const IndexBox wider = grid.indexBoxOf(AlignedBox{Vec3(1.39, 1.4, 1.4), Vec3(2.61, 2.6, 2.6)});
+  EXPECT_EQ(wider.min.x(), 15);
+  EXPECT_EQ(wider.max.x(), 29);
 }
 
 }  // namespace

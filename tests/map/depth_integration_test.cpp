@@ -274,6 +274,58 @@ TEST(DepthIntegration, StemOriginalPresetMakesObstaclesSticky) {
   EXPECT_TRUE(probe.grid.isFree(target));
 }
 
+// The wall contact of issue 14 (fuel-complete, Earthquake trial 5): wall_1 is 2.8 cm thick and
+// straddles a voxel boundary. Seen head-on, its voxel is occupied; rays running along the wall a
+// few centimetres off it (the vehicle flying beside it) pass through that voxel without touching
+// the wall and clear it. The state follows the rays; with remember_obstacles the inflation of a
+// confirmed obstacle (hit in two frames; what paths and the collision check avoid) stays.
+TEST(DepthIntegration, GrazingRaysClearAThinWallButNotItsInflation) {
+  AnalyticScene scene;
+  scene.solids.push_back(AlignedBox{Vec3(0.986, -1.0, 0.05), Vec3(1.014, 1.0, 2.0)});
+  const Vec3 wall_voxel(0.95, 0.05, 1.05);  // [0.9, 1.0): the wall fills its last 1.4 cm
+  const Vec3 approach(0.75, 0.05, 1.05);    // where a vehicle flying at the wall would be
+  for (const bool remember : {false, true}) {
+    OccupancyConfig config = probeConfig();
+    config.remember_obstacles = remember;
+    PixelProbe probe(config);
+    probe.T_W_C = levelCamera(Vec3(-0.45, 0.05, 1.05), 0.0);  // head-on, 1.44 m away
+    for (int frame = 0; frame < 2; ++frame) {                 // two frames: a confirmed obstacle
+      probe.grid.integrateDepth(scene.render(probe.intrinsics, probe.T_W_C), probe.intrinsics,
+                                probe.T_W_C);
+    }
+    ASSERT_TRUE(probe.grid.isOccupied(wall_voxel));
+    ASSERT_TRUE(probe.grid.isInflatedOccupied(approach));
+    // Along +y at x = 0.95 m, 3.6 cm off the wall face: the ray never meets the wall and ends
+    // beyond the maximum ray length (a far surface).
+    probe.T_W_C = levelCamera(Vec3(0.95, -1.45, 1.05), kPi / 2);
+    const Vec3 ray_W = probe.T_W_C.linear() * probe.intrinsics.pixelRay(0, 0);
+    ASSERT_FALSE(std::isfinite(scene.intersect(probe.T_W_C.translation(), ray_W)));
+    for (int frame = 0; frame < 2; ++frame) probe.shoot(5.0f);
+    EXPECT_TRUE(probe.grid.isFree(wall_voxel)) << "the grazing mechanism is not reproduced";
+    EXPECT_EQ(probe.grid.isInflatedOccupied(wall_voxel), remember) << "remember " << remember;
+    EXPECT_EQ(probe.grid.isInflatedOccupied(approach), remember) << "remember " << remember;
+    // Seen head-on again and grazed again: the same answer (the bookkeeping neither leaks nor
+    // double counts an inflation).
+    probe.T_W_C = levelCamera(Vec3(-0.45, 0.05, 1.05), 0.0);
+    for (int frame = 0; frame < 2; ++frame) probe.shoot(1.436f);
+    ASSERT_TRUE(probe.grid.isOccupied(wall_voxel));
+    EXPECT_TRUE(probe.grid.isInflatedOccupied(approach));
+    probe.T_W_C = levelCamera(Vec3(0.95, -1.45, 1.05), kPi / 2);
+    for (int frame = 0; frame < 2; ++frame) probe.shoot(5.0f);
+    ASSERT_TRUE(probe.grid.isFree(wall_voxel));
+    EXPECT_EQ(probe.grid.isInflatedOccupied(approach), remember) << "remember " << remember;
+  }
+  // A voxel occupied by one hit only (a single grazing return) is not remembered.
+  PixelProbe probe(probeConfig());
+  probe.T_W_C = levelCamera(Vec3(-0.45, 0.05, 1.05), 0.0);
+  probe.shoot(1.436f);
+  ASSERT_TRUE(probe.grid.isOccupied(wall_voxel));
+  probe.T_W_C = levelCamera(Vec3(0.95, -1.45, 1.05), kPi / 2);
+  for (int frame = 0; frame < 2; ++frame) probe.shoot(5.0f);
+  ASSERT_TRUE(probe.grid.isFree(wall_voxel));
+  EXPECT_FALSE(probe.grid.isInflatedOccupied(approach));
+}
+
 TEST(DepthIntegration, FirstTouchRuleClassifiesAfterOneObservation) {
   PixelProbe probe(probeConfig());
   probe.shoot(2.0f);
@@ -390,37 +442,68 @@ TEST(DepthIntegration, ChangedVoxelsLieInTheUpdateBox) {
 }
 
 TEST(DepthIntegration, IncrementalInflationAndCountsMatchBruteForce) {
-  OccupancyGrid grid({}, kMap, kExplore);
-  const GridGeometry& g = grid.geometry();
-  const CameraIntrinsics intrinsics;
-  const AnalyticScene scene = boxRoom();
-  // Several frames, so voxels turn occupied and back to free (inflation counts go up and down).
-  const Transform poses[] = {
-      levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1), levelCamera(Vec3(0.0, -1.0, 1.2), 1.8),
-      levelCamera(Vec3(0.4, 1.2, 0.8), -2.5), levelCamera(Vec3(-0.95, -0.45, 1.05), 0.4)};
-  for (const Transform& T : poses) grid.integrateDepth(scene.render(intrinsics, T), intrinsics, T);
-  const int k = grid.config().inflationVoxels();
-  ExplorationCounts counts;
-  for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
-    const Index3 i = g.addressToIndex(a);
-    bool near_occupied = false;
-    for (int dx = -k; dx <= k && !near_occupied; ++dx) {
-      for (int dy = -k; dy <= k && !near_occupied; ++dy) {
-        for (int dz = -k; dz <= k && !near_occupied; ++dz) {
-          near_occupied = grid.isOccupied(Index3(i + Index3(dx, dy, dz)));
-        }
+  for (const bool remember : {false, true}) {
+    OccupancyConfig config;
+    config.remember_obstacles = remember;
+    OccupancyGrid grid(config, kMap, kExplore);
+    const GridGeometry& g = grid.geometry();
+    const CameraIntrinsics intrinsics;
+    const AnalyticScene scene = boxRoom();
+    // Several frames, so voxels turn occupied and back to free (inflation counts go up and down,
+    // or stay with remember_obstacles: then a voxel ever at the upper clamp inflates). Each view
+    // twice, so its hits reach the upper clamp (confirmed obstacles).
+    const Transform views[] = {
+        levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1), levelCamera(Vec3(0.0, -1.0, 1.2), 1.8),
+        levelCamera(Vec3(0.4, 1.2, 0.8), -2.5), levelCamera(Vec3(-0.95, -0.45, 1.05), 0.4)};
+    std::vector<Transform> poses;
+    for (const Transform& T : views) poses.insert(poses.end(), {T, T});
+    std::vector<char> ever_confirmed(static_cast<std::size_t>(g.numVoxels()), 0);
+    for (const Transform& T : poses) {
+      grid.integrateDepth(scene.render(intrinsics, T), intrinsics, T);
+      for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
+        // One update per voxel per frame: a confirmed obstacle is at the upper clamp after one.
+        if (grid.logOddsAt(a) >= config.logOddsMax())
+          ever_confirmed[static_cast<std::size_t>(a)] = 1;
       }
     }
-    ASSERT_EQ(grid.isInflatedOccupiedAt(a), near_occupied) << i.transpose();
-    if (grid.inExplorationBox(i)) {
-      counts.free += grid.isFreeAt(a) ? 1 : 0;
-      counts.occupied += grid.isOccupiedAt(a) ? 1 : 0;
+    const auto inflates = [&](const Index3& i) {
+      if (!g.contains(i)) return false;
+      return grid.isOccupied(i) ||
+             (remember && ever_confirmed[static_cast<std::size_t>(g.indexToAddress(i))] != 0);
+    };
+    const int k = grid.config().inflationVoxels();
+    ExplorationCounts counts;
+    int remembered_only = 0;  // inflated by a voxel that is no longer occupied
+    for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
+      const Index3 i = g.addressToIndex(a);
+      bool near_obstacle = false, near_occupied = false;
+      for (int dx = -k; dx <= k; ++dx) {
+        for (int dy = -k; dy <= k; ++dy) {
+          for (int dz = -k; dz <= k; ++dz) {
+            const Index3 j = i + Index3(dx, dy, dz);
+            near_obstacle = near_obstacle || inflates(j);
+            near_occupied = near_occupied || grid.isOccupied(j);
+          }
+        }
+      }
+      ASSERT_EQ(grid.isInflatedOccupiedAt(a), near_obstacle) << i.transpose();
+      remembered_only += near_obstacle && !near_occupied ? 1 : 0;
+      if (grid.inExplorationBox(i)) {
+        counts.free += grid.isFreeAt(a) ? 1 : 0;
+        counts.occupied += grid.isOccupiedAt(a) ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(grid.explorationCounts().free, counts.free);
+    EXPECT_EQ(grid.explorationCounts().occupied, counts.occupied);
+    EXPECT_EQ(grid.explorationCounts().known, counts.free + counts.occupied);
+    EXPECT_GT(counts.occupied, 1000);
+    // The frames do clear once-occupied voxels, so the two settings are both exercised.
+    if (remember) {
+      EXPECT_GT(remembered_only, 0);
+    } else {
+      EXPECT_EQ(remembered_only, 0);
     }
   }
-  EXPECT_EQ(grid.explorationCounts().free, counts.free);
-  EXPECT_EQ(grid.explorationCounts().occupied, counts.occupied);
-  EXPECT_EQ(grid.explorationCounts().known, counts.free + counts.occupied);
-  EXPECT_GT(counts.occupied, 1000);
 }
 
 TEST(DepthIntegration, Deterministic) {

@@ -104,7 +104,7 @@ TEST(OccupancyGrid, StartsUnknownAndRejectsBadBoxes) {
 }
 
 TEST(OccupancyGrid, SetStateKeepsCountsAndInflation) {
-  OccupancyGrid grid = makeGrid();
+  OccupancyGrid grid = makeGrid();  // an exact write: no obstacle memory (remember_obstacles)
   const Index3 c = grid.geometry().positionToIndex(Vec3(0.05, 0.05, 1.05));
   grid.setState(c, VoxelState::kOccupied);
   EXPECT_TRUE(grid.isOccupied(c));

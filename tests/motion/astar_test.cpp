@@ -320,8 +320,8 @@ TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
 // m): the floor's mechanism mirrored. The rock surface lies in the box's top layer [2.5, 2.6),
 // grazed from below and mapped free, the layer above the box unknown, so no occupied voxel holds
 // the vehicle off it. With the ceiling prior the highest traversable voxel keeps inflationVoxels()
-// = 3 layers below the top of the exploration index box (which rounding ends at z = 2.7 here):
-// the vehicle centre stays at z <= 2.4 m, the radius below the box top.
+// = 3 layers below the top of the exploration index box (z = 2.6 m): the vehicle centre stays at
+// z <= 2.3 m, the radius + 1 voxel below the box top.
 TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
   for (const bool ceiling_is_solid : {false, true}) {
     OccupancyConfig c;
@@ -351,12 +351,12 @@ TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
       for (int z = g.dims().z() - 1; z >= 0 && highest < 0; --z)
         if (isTraversable(grid, Index3(10, 10, z), UnknownPolicy::kBlocked, true)) highest = z;
       ASSERT_GE(highest, 0);
-      // The highest voxel's top face (the highest the vehicle centre gets) keeps at least the
-      // radius below the box top. (Not radius + 1 voxel as at the floor: the exploration index box
-      // ends at ceil(2.8 / 0.1) = 29 by rounding, one voxel above the top; see docs/results.md.)
+      // The highest voxel's top face (the highest the vehicle centre gets) keeps the radius + 1
+      // voxel below the box top, as at the floor. (The exploration index box ends at 28, not at
+      // 29, although (2.6 + 0.2) / 0.1 is 28.000000000000004: GridGeometry::indexBoxOf.)
       const double top_face = g.indexToPosition(Index3(10, 10, highest)).z() + 0.05;
-      EXPECT_GE(2.6 - top_face, c.inflation_radius_m - 1e-9);
-      EXPECT_NEAR(top_face, 2.4, 1e-9);
+      EXPECT_GE(2.6 - top_face, c.inflation_radius_m + g.resolution() - 1e-9);
+      EXPECT_NEAR(top_face, 2.3, 1e-9);
       EXPECT_FALSE(grid.clearOfMapBorder(g.positionToIndex(Vec3(0.05, 0.05, 2.45))));
     }
   }

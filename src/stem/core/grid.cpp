@@ -50,8 +50,13 @@ GridGeometry::GridGeometry(const AlignedBox& bounds, double resolution_m) {
 }
 
 IndexBox GridGeometry::indexBoxOf(const AlignedBox& box) const {
-  const Index3 lo = positionToIndex(box.min);
-  const Index3 hi = Index3(((box.max - origin_) * inv_resolution_).array().ceil().cast<int>());
+  // A box edge within kIndexTolerance voxels of a voxel boundary lies on it: 2.8 m / 0.1 m is
+  // 28.000000000000004 in floating point and must give 28 voxels, not 29.
+  constexpr double kIndexTolerance = 1e-9;
+  const Index3 lo = Index3(
+      (((box.min - origin_) * inv_resolution_).array() + kIndexTolerance).floor().cast<int>());
+  const Index3 hi = Index3(
+      (((box.max - origin_) * inv_resolution_).array() - kIndexTolerance).ceil().cast<int>());
   return IndexBox{lo, hi}.intersected(indexBounds());
 }
 

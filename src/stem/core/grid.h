@@ -18,7 +18,9 @@ struct AlignedBox {
   bool contains(const Vec3& p) const {
     return (p.array() >= min.array()).all() && (p.array() < max.array()).all();
   }
-  bool isValid() const { return min.allFinite() && max.allFinite() && (max.array() > min.array()).all(); }
+  bool isValid() const {
+    return min.allFinite() && max.allFinite() && (max.array() > min.array()).all();
+  }
   Vec3 size() const { return max - min; }
   Vec3 center() const { return 0.5 * (min + max); }
 };
@@ -61,7 +63,9 @@ class GridGeometry {
   double resolution() const { return resolution_; }
   const Vec3& origin() const { return origin_; }
   const Index3& dims() const { return dims_; }
-  std::int64_t numVoxels() const { return static_cast<std::int64_t>(dims_.x()) * dims_.y() * dims_.z(); }
+  std::int64_t numVoxels() const {
+    return static_cast<std::int64_t>(dims_.x()) * dims_.y() * dims_.z();
+  }
   /// Metric bounds actually covered (a multiple of the resolution).
   AlignedBox bounds() const { return {origin_, origin_ + dims_.cast<double>() * resolution_}; }
   IndexBox indexBounds() const { return {Index3::Zero(), dims_}; }
@@ -87,7 +91,8 @@ class GridGeometry {
   }
   /// True for finite positions inside the covered bounds.
   bool contains(const Vec3& p_W) const { return p_W.allFinite() && contains(positionToIndex(p_W)); }
-  /// Index box of the voxels overlapping a metric box, clipped to the grid.
+  /// Index box of the voxels overlapping a metric box, clipped to the grid. Edges within 1e-9
+  /// voxels of a voxel boundary count as on it (no extra layer from floating-point rounding).
   IndexBox indexBoxOf(const AlignedBox& box) const;
 
  private:

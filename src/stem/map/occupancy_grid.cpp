@@ -129,6 +129,7 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
   const auto n = static_cast<std::size_t>(geometry_.numVoxels());
   log_odds_.assign(n, kUnknownLogOdds);
   inflation_count_.assign(n, 0);
+  obstacle_flags_.assign(n, 0);
   stamp_.assign(n, 0);
 }
 
@@ -154,15 +155,35 @@ void OccupancyGrid::changeInflation(VoxelAddress a, int delta) {
   }
 }
 
-void OccupancyGrid::setLogOdds(VoxelAddress a, float value) {
+void OccupancyGrid::updateInflation(VoxelAddress a, bool is_occupied, bool remember) {
+  std::uint8_t& flags = obstacle_flags_[static_cast<std::size_t>(a)];
+  if (is_occupied && !(flags & kInflating)) {
+    flags |= kInflating;
+    changeInflation(a, 1);
+  } else if (!is_occupied && (flags & kInflating) && !remember) {
+    flags &= static_cast<std::uint8_t>(~kInflating);
+    changeInflation(a, -1);
+  }
+}
+
+void OccupancyGrid::setLogOdds(VoxelAddress a, float value, bool from_sensor) {
   float& current = log_odds_[static_cast<std::size_t>(a)];
+  std::uint8_t& flags = obstacle_flags_[static_cast<std::size_t>(a)];
+  // Confirmed: hit until the upper clamp (with the first-touch rule, hits in two frames).
+  if (!from_sensor) {
+    flags &= static_cast<std::uint8_t>(~kConfirmed);
+  } else if (value >= l_max_) {
+    flags |= kConfirmed;
+  }
   const VoxelState before = stateAt(a);
   current = value;
   const VoxelState after = stateAt(a);
   if (before == after) return;
   const bool was_occupied = before == VoxelState::kOccupied;
   const bool is_occupied = after == VoxelState::kOccupied;
-  if (was_occupied != is_occupied) changeInflation(a, is_occupied ? 1 : -1);
+  if (was_occupied != is_occupied) {
+    updateInflation(a, is_occupied, config_.remember_obstacles && (flags & kConfirmed));
+  }
   if (!exploration_index_box_.contains(geometry_.addressToIndex(a))) return;
   auto bucket = [this](VoxelState s) -> std::int64_t* {
     switch (s) {
@@ -184,7 +205,7 @@ void OccupancyGrid::applyUpdate(VoxelAddress a, bool hit) {
   float base = old;
   if (old == kUnknownLogOdds) base = config_.first_update_from_occupancy_threshold ? l_occ_ : 0.0f;
   const float value = std::clamp(base + (hit ? l_hit_ : l_miss_), l_min_, l_max_);
-  if (value != old) setLogOdds(a, value);
+  if (value != old) setLogOdds(a, value, /*from_sensor=*/true);
 }
 
 void OccupancyGrid::setState(const Index3& i, VoxelState state) {
@@ -195,13 +216,13 @@ void OccupancyGrid::setState(const Index3& i, VoxelState state) {
   const VoxelAddress a = geometry_.indexToAddress(i);
   switch (state) {
     case VoxelState::kFree:
-      setLogOdds(a, l_min_);
+      setLogOdds(a, l_min_, /*from_sensor=*/false);
       return;
     case VoxelState::kOccupied:
-      setLogOdds(a, l_max_);
+      setLogOdds(a, l_max_, /*from_sensor=*/false);
       return;
     case VoxelState::kUnknown:
-      setLogOdds(a, kUnknownLogOdds);
+      setLogOdds(a, kUnknownLogOdds, /*from_sensor=*/false);
       return;
     case VoxelState::kOutside:
       break;

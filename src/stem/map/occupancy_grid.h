@@ -51,6 +51,14 @@ struct OccupancyConfig {
   /// with the layer above it unknown, has no occupied voxel that would hold the vehicle off it
   /// (the floor's mechanism mirrored; the cave-gen ceiling contacts of issue 14).
   bool ceiling_is_solid = true;
+  /// A confirmed obstacle (a voxel the rays took to the upper clamp p_max: with the first-touch
+  /// rule, a hit in two frames) keeps its inflation (what paths and the collision check avoid)
+  /// when later rays clear it; its occupancy state (frontiers, coverage) still follows the rays.
+  /// Rays grazing a thin wall (2.8 cm inside a 10 cm voxel) pass through the voxels it fills a
+  /// small part of and clear them, which let a vehicle fly into a wall it had mapped (issue 14).
+  /// A voxel occupied by a single hit (a grazing return on a rough surface) is not remembered.
+  /// Assumes a static world, like the rest of the map.
+  bool remember_obstacles = true;
   int pixel_skip = 4;             ///< use every n-th row and column, >= 1
   int border_margin_px = 2;       ///< pixels skipped on each image border, >= 0
   double min_depth_m = 0.2;       ///< depths (z along the optical axis) below are skipped
@@ -226,14 +234,21 @@ class OccupancyGrid {
   double knownVolumeM3() const;
 
   /// Forces a voxel to free (log-odds p_min) or occupied (p_max) or back to unknown, keeping counts
-  /// and inflation consistent. For tests, priors and hand-made maps. Throws for an index outside
+  /// and inflation consistent (an exact write: no obstacle memory, remember_obstacles is for the
+  /// rays). For tests, priors and hand-made maps. Throws for an index outside
   /// the map or kOutside.
   void setState(const Index3& i, VoxelState state);
 
  private:
   void applyUpdate(VoxelAddress a, bool hit);
-  void setLogOdds(VoxelAddress a, float value);
+  /// Sets a voxel's log-odds and keeps counts and inflation. from_sensor: an update of the rays
+  /// (obstacle memory applies, OccupancyConfig::remember_obstacles); else a direct write
+  /// (setState).
+  void setLogOdds(VoxelAddress a, float value, bool from_sensor);
   void changeInflation(VoxelAddress a, int delta);
+  /// Inflation bookkeeping of a voxel whose occupied classification changed; with `remember` a
+  /// voxel leaving occupied keeps its inflation.
+  void updateInflation(VoxelAddress a, bool is_occupied, bool remember);
 
   OccupancyConfig config_;
   GridGeometry geometry_;
@@ -245,6 +260,10 @@ class OccupancyGrid {
 
   std::vector<float> log_odds_;                 ///< per voxel; kUnknownLogOdds when never updated
   std::vector<std::uint16_t> inflation_count_;  ///< occupied voxels within the inflation cube
+  /// Per voxel: kInflating while it adds its inflation, kConfirmed once the rays took it to the
+  /// upper clamp (OccupancyConfig::remember_obstacles).
+  static constexpr std::uint8_t kInflating = 1, kConfirmed = 2;
+  std::vector<std::uint8_t> obstacle_flags_;
   /// Per-voxel frame stamp: (frame << 2) | kStampHit | kStampCast, so per-frame marks need no
   /// clearing.
   std::vector<std::uint32_t> stamp_;

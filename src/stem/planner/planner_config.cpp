@@ -100,6 +100,7 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("inflation_margin_voxels", c.inflation_margin_voxels);
   node.read("floor_is_solid", c.floor_is_solid);
   node.read("ceiling_is_solid", c.ceiling_is_solid);
+  node.read("remember_obstacles", c.remember_obstacles);
   node.read("pixel_skip", c.pixel_skip);
   node.read("border_margin_px", c.border_margin_px);
   node.read("min_depth_m", c.min_depth_m);

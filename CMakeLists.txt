@@ -16,6 +16,7 @@ option(STEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(STEM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(StemWarnings)
 include(StemSanitizers)
 include(StemDependencies)
@@ -34,6 +35,7 @@ set(STEM_MODULES core semantics map perception frontier gain route motion planne
 add_subdirectory(src)
 add_subdirectory(web)
 add_subdirectory(apps)
+include(StemInstall)
 if(STEM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test web-test deps build-release build-test bench asan fuzz valgrind soak format clean
+.PHONY: demo test web-test deps build-release build-test package bench asan fuzz valgrind soak format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -43,6 +43,13 @@ web-test: build-test
 	STEM_BIN=./build/$(TEST_PRESET)/apps/stem/stem STEM_WEB_DIR=build/$(TEST_PRESET)/web \
 	  WEB_TEST_RECORDS=$(WEB_TEST_OUT)/stem,$(WEB_TEST_OUT)/fuel-complete WEB_TEST_OUT=$(WEB_TEST_OUT) \
 	  node --test --test-concurrency=1 web/test/viewer.test.mjs
+
+# A Debian package of the release build installing under PACKAGE_PREFIX (docs/install.md).
+PACKAGE_PREFIX ?= /usr
+package: deps
+	cmake --preset release -DCMAKE_INSTALL_PREFIX=$(PACKAGE_PREFIX) >/dev/null
+	cmake --build --preset release -j $(JOBS)
+	cd build/release && cpack -G DEB
 
 bench: deps
 	cmake --preset bench >/dev/null

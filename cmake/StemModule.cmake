@@ -1,15 +1,23 @@
 # stem_add_module(<name> [DEPS <targets>...] [PRIVATE_DEPS <targets>...])
-#   One static library per module from the .cpp files in src/stem/<name>/, exported as stem::<name>.
-#   Headers are included as "stem/<name>/<file>.h".
+#   One static library per module from the .cpp files in src/stem/<name>/, exported as stem::<name>
+#   (in this build and, installed, through find_package(stem)). Headers are included as
+#   "stem/<name>/<file>.h"; `cmake --install` puts the library in lib/ (libstem_<name>.a) and the
+#   headers in include/stem/<name>/ (cmake/StemInstall.cmake).
 function(stem_add_module name)
   cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   add_library(stem_${name} STATIC ${sources})
   add_library(stem::${name} ALIAS stem_${name})
-  target_include_directories(stem_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  set_target_properties(stem_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(stem_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(stem_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_definitions(stem_${name} PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   stem_apply_warnings(stem_${name})
+  install(TARGETS stem_${name} EXPORT stemTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stem/${name}
+          FILES_MATCHING PATTERN "*.h")
+  set_property(GLOBAL APPEND PROPERTY STEM_INSTALLED_MODULES ${name})
 endfunction()
 
 # stem_add_test(<module> [DEPS <targets>...])

@@ -1,4 +1,4 @@
-foreach(module ${STEM_MODULES} apps)
+foreach(module ${STEM_MODULES} apps install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

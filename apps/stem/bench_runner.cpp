@@ -386,6 +386,8 @@ nlohmann::json BenchConfig::toJson() const {
   j["missed_detection_probability"] = missed_detection_probability;
   j["stop_on_target"] = stop_on_target;
   if (!faults.empty()) j["faults"] = faults;  // absent = no fault dimension (older manifests)
+  if (!search_path.empty()) j["search_path"] = search_path;  // absent = none (older manifests)
+  if (!label_map.empty()) j["label_map"] = label_map;
   return j;
 }
 
@@ -424,6 +426,9 @@ BenchConfig BenchConfig::fromJson(const nlohmann::json& j) {
     c.missed_detection_probability = j.at("missed_detection_probability");
     c.stop_on_target = j.at("stop_on_target");
     if (j.contains("faults")) c.faults = j.at("faults").get<std::vector<std::string>>();
+    if (j.contains("search_path"))
+      c.search_path = j.at("search_path").get<std::vector<std::string>>();
+    if (j.contains("label_map")) c.label_map = j.at("label_map").get<std::string>();
     return c;
   } catch (const nlohmann::json::exception& e) {
     fail("bench manifest: bad or missing config key (", e.what(), ")");
@@ -610,10 +615,13 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
   std::map<std::string, std::unique_ptr<sim::Scene>> scenes;
   std::map<std::string, std::unique_ptr<PriorityTable>> tables;
   std::map<std::pair<std::string, std::string>, planner::PlannerConfig> configs;
+  sim::SceneLoadOptions load;
+  load.search_path = config.search_path;
+  load.label_map_file = config.label_map;
   for (const auto& name : config.scenes) {
     sim::SceneLoadReport report;
     try {
-      scenes[name] = std::make_unique<sim::Scene>(sim::loadScene(name, {}, &report));
+      scenes[name] = std::make_unique<sim::Scene>(sim::loadScene(name, load, &report));
     } catch (const Error& e) {
       fail("scene '", name, "': ", e.what());
     }

@@ -44,6 +44,10 @@ struct BenchConfig {
   /// level. Empty = no fault dimension: the episodes of older versions, with the two noise fields
   /// above. Recorded in the manifest only when not empty.
   std::vector<std::string> faults;
+  /// Scene files only: directories searched for meshes, model:// URIs and includes, and the SDF
+  /// label map (sim::SceneLoadOptions; docs/scenes.md). Recorded in the manifest when not empty.
+  std::vector<std::string> search_path;
+  std::string label_map;
 
   /// Throws stem::Error naming the field (empty lists, trials < 1, negative values).
   void validate() const;

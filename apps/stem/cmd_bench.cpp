@@ -2,6 +2,7 @@
 //   stem bench --preset paper-comparison --jobs 2 --out out/bench/comparison
 //   stem bench --scenes earthquake,cave --methods fuel-original,fuel-complete,stem --trials 20
 //   stem bench --preset paper --shard 3/8 --out out/bench/shard3     (one job of an array)
+//   stem bench --scenes world.sdf --methods stem,greedy --search-path models --label-map labels.yaml
 //   stem bench merge --out out/bench/paper out/bench/shard*
 
 #include <iostream>
@@ -26,6 +27,8 @@ struct BenchOptions {
   double depth_noise = -1.0;
   double missed_detection = -1.0;
   std::vector<std::string> faults;
+  std::vector<std::string> search_path;
+  std::string label_map;
   bool stop_on_target = false;
   std::string out;
   int jobs = 1;
@@ -65,6 +68,8 @@ bench::BenchConfig configFrom(const BenchOptions& o) {
   if (o.depth_noise >= 0) c.depth_noise_std_per_m2 = o.depth_noise;
   if (o.missed_detection >= 0) c.missed_detection_probability = o.missed_detection;
   if (!o.faults.empty()) c.faults = o.faults;
+  c.search_path = o.search_path;
+  c.label_map = o.label_map;
   c.stop_on_target = c.stop_on_target || o.stop_on_target;
   return c;
 }
@@ -149,6 +154,11 @@ const CommandRegistration registration{Command{
           ->delimiter(',');
       sub.add_flag("--stop-on-target", o->stop_on_target,
                    "End each episode when the target is found");
+      sub.add_option("--search-path,--model-path", o->search_path,
+                     "Directories for meshes, model:// URIs and includes of scene files "
+                     "(repeatable)");
+      sub.add_option("--label-map,--labels", o->label_map,
+                     "SDF label mapping YAML (docs/scenes.md); a YAML scene's own label_map wins");
       sub.add_option("--out", o->out, "Output directory (default out/bench/<preset>)");
       sub.add_option("--jobs,-j", o->jobs, "Worker threads (one episode each)")
           ->check(CLI::Range(1, 256));

@@ -1,7 +1,7 @@
 // `stem run`: one simulated search mission, end to end.
 //   stem run                                  built-in earthquake scene, method stem, seed 0
 //   stem run --scene cave --method fuel-complete --seed 3 --out out/cave
-//   stem run --scene world.sdf --model-path models --labels labels.yaml --time-limit 300
+//   stem run --scene world.sdf --search-path models --label-map labels.yaml --time-limit 300
 
 #include <cmath>
 #include <cstdio>
@@ -31,8 +31,8 @@ struct RunOptions {
   double time_limit_s = 0.0;
   bool stop_on_target = false;
   bool quiet = false;
-  std::vector<std::string> model_path;
-  std::string labels;
+  std::vector<std::string> search_path;
+  std::string label_map;
   bool strict = false;
   bool record = false;
 };
@@ -58,8 +58,8 @@ std::string fmt(double v, int precision = 1) {
 
 int run(const RunOptions& o) {
   sim::SceneLoadOptions load;
-  load.search_path = o.model_path;
-  load.label_map_file = o.labels;
+  load.search_path = o.search_path;
+  load.label_map_file = o.label_map;
   load.strict = o.strict;
   sim::SceneLoadReport report;
   const sim::Scene scene = sim::loadScene(o.scene, load, &report);
@@ -149,9 +149,7 @@ const CommandRegistration registration{Command{
       sub.add_flag("--stop-on-target", o->stop_on_target,
                    "End the mission when the target is found");
       sub.add_flag("--quiet", o->quiet, "No progress line");
-      sub.add_option("--model-path", o->model_path, "SDF model search path (repeatable)");
-      sub.add_option("--labels", o->labels, "SDF label mapping file (YAML)");
-      sub.add_flag("--strict", o->strict, "Missing meshes are errors");
+      addSceneFileOptions(sub, o->search_path, o->label_map, o->strict);
       sub.add_flag("--record", o->record,
                    "Also write the per-iteration record for `stem view` (OUT/record/)");
       return [o] { return run(*o); };

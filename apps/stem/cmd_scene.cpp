@@ -1,9 +1,9 @@
 // `stem scene`: list, inspect, render and export simulator scenes (built-in names or files).
 //   stem scene list
 //   stem scene info earthquake
-//   stem scene render cave --pose 0,0,1,0 --out /tmp/cave.png     (writes cave.png +
-//   cave_depth.png) stem scene render world.sdf --search-path models --out DIR     (writes
-//   DIR/labels.png, DIR/depth.png) stem scene export cave-gen:3 --obj /tmp/cave3.obj
+//   stem scene render cave --pose 0,0,1,0 --out /tmp/cave.png   (cave.png + cave_depth.png)
+//   stem scene render world.sdf --search-path models --out DIR   (DIR/labels.png, DIR/depth.png)
+//   stem scene export cave-gen:3 --obj /tmp/cave3.obj
 
 #include <cmath>
 #include <filesystem>
@@ -165,9 +165,7 @@ int runExport(const SceneOptions& o) {
 void addLoadOptions(CLI::App* app, SceneOptions& o) {
   app->add_option("scene", o.scene, "Built-in scene name (stem scene list) or scene file")
       ->required();
-  app->add_option("--search-path", o.search_path, "Directories for meshes and model:// URIs");
-  app->add_flag("--strict", o.strict, "Missing meshes are errors instead of warnings");
-  app->add_option("--label-map", o.label_map, "SDF label mapping YAML (docs/scenes.md)");
+  addSceneFileOptions(*app, o.search_path, o.label_map, o.strict);
   app->add_option("--pcd-voxel", o.pcd_voxel_m, "PCD voxel edge [m]")->capture_default_str();
   app->add_option("--pcd-label", o.pcd_label, "Label of PCD voxels");
 }

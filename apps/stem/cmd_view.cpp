@@ -3,6 +3,7 @@
 //   stem view out/stem out/fuel --port 8080   two episodes side by side on one clock
 // Serves on 127.0.0.1 only and prints the URL; stop it with Ctrl-C.
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -10,15 +11,29 @@
 
 #include "command.h"
 #include "stem/core/error.h"
+#include "stem/core/paths.h"
 #include "view_server.h"
 
 namespace stem::app {
 namespace {
 
+/// The built page: <prefix>/share/stem/web next to an installed `stem`, else the build tree's.
+std::string defaultWebDir() {
+  namespace fs = std::filesystem;
+  const std::string exe = executablePath();
+  std::error_code ec;
+  if (!exe.empty()) {
+    const fs::path installed = fs::path(exe).parent_path() / ".." / "share" / "stem" / "web";
+    if (fs::is_regular_file(installed / "index.html", ec))
+      return installed.lexically_normal().string();
+  }
+  return STEM_WEB_DIR;
+}
+
 struct ViewOptions {
   std::vector<std::string> dirs;
   int port = 8377;
-  std::string web_dir = STEM_WEB_DIR;
+  std::string web_dir = defaultWebDir();
 };
 
 int view(const ViewOptions& o) {

@@ -7,6 +7,7 @@
 
 #include "command.h"
 #include "stem/core/error.h"
+#include "stem/core/paths.h"
 
 namespace stem::app {
 std::vector<Command>& commandRegistry() {
@@ -18,7 +19,16 @@ std::vector<Command>& commandRegistry() {
 int main(int argc, char** argv) {
   using stem::app::commandRegistry;
   CLI::App app{"stem: semantic target search and exploration for micro aerial vehicles"};
-  app.set_version_flag("--version", std::string("stem ") + STEM_VERSION);
+  app.set_version_flag("--version", [] {
+    // The data directory (method presets, built-in scenes) this binary reads.
+    std::string data;
+    try {
+      data = stem::dataDirectory();
+    } catch (const stem::Error& e) {
+      data = std::string("not found: ") + e.what();
+    }
+    return std::string("stem ") + STEM_VERSION + "\ndata directory: " + data;
+  });
   app.require_subcommand(0, 1);
   app.footer("Run 'stem <command> --help' for the options of one command.");
 

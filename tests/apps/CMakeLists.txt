@@ -42,3 +42,55 @@ if(TARGET stem)
                    ${CMAKE_CURRENT_BINARY_DIR}/sigkill_bench)
   set_tests_properties(stem_bench_cli.sigkill_resume PROPERTIES TIMEOUT 600)
 endif()
+
+# Imported worlds (issue 16): one spelling of the scene-file options in run, scene and bench
+# (--search-path, --label-map; --model-path and --labels are aliases), an .sdf world by a relative
+# path, a target bound through the label map, a self-contained YAML scene.
+if(TARGET stem)
+  set(world_dir ${PROJECT_SOURCE_DIR}/tests/data/worlds/rubble_room)
+  set(world_targets "target label 'human' \\(value 1\\), objects: lying_human::body lying_human::marker_1_1 lying_human::marker_1_2")
+  add_test(NAME stem_scene_cli.sdf_relative_path
+           COMMAND stem scene info rubble_room.sdf --search-path models --label-map labels.yaml
+           WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_scene_cli.sdf_relative_path PROPERTIES
+    PASS_REGULAR_EXPRESSION "${world_targets}.*valid for an episode: yes")
+  add_test(NAME stem_scene_cli.old_spelling
+           COMMAND stem scene info rubble_room.sdf --model-path models --labels labels.yaml
+           WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_scene_cli.old_spelling PROPERTIES
+    PASS_REGULAR_EXPRESSION "${world_targets}")
+  add_test(NAME stem_scene_cli.self_contained_yaml
+           COMMAND stem scene info ${world_dir}/rubble_room.yaml)
+  set_tests_properties(stem_scene_cli.self_contained_yaml PROPERTIES
+    PASS_REGULAR_EXPRESSION "${world_targets}.*labels: blood x1 dog x1 human x3 rubble x2")
+  add_test(NAME stem_scene_cli.missing_models
+           COMMAND stem scene info rubble_room.sdf WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_scene_cli.missing_models PROPERTIES
+    PASS_REGULAR_EXPRESSION "stem scene: error: rubble_room.sdf: SDF error")
+  add_test(NAME stem_run_cli.imported_world
+           COMMAND stem run --scene rubble_room.sdf --search-path models --label-map labels.yaml
+                   --time-limit 4 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_world
+           WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_run_cli.imported_world PROPERTIES
+    PASS_REGULAR_EXPRESSION "scene rubble_room \\| method stem \\| seed 0")
+  add_test(NAME stem_run_cli.old_spelling
+           COMMAND stem run --scene rubble_room.sdf --model-path models --labels labels.yaml
+                   --time-limit 2 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_world_old
+           WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_run_cli.old_spelling PROPERTIES
+    PASS_REGULAR_EXPRESSION "scene rubble_room \\| method stem \\| seed 0")
+  add_test(NAME stem_bench_cli.imported_world
+           COMMAND stem bench --scenes rubble_room.sdf --methods stem --trials 1
+                   --time-limit 3 --search-path models --label-map labels.yaml --quiet --no-plots
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bench_world
+           WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_bench_cli.imported_world PROPERTIES
+    PASS_REGULAR_EXPRESSION "0 remaining of 1")
+  add_test(NAME stem_bench_cli.imported_world_old_spelling
+           COMMAND stem bench --scenes rubble_room.sdf --methods stem --trials 1
+                   --time-limit 3 --model-path models --labels labels.yaml --quiet --no-plots
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bench_world_old
+           WORKING_DIRECTORY ${world_dir})
+  set_tests_properties(stem_bench_cli.imported_world_old_spelling PROPERTIES
+    PASS_REGULAR_EXPRESSION "0 remaining of 1")
+endif()

@@ -369,6 +369,39 @@ TEST(BenchInput, ManifestConfigRoundTrip) {
   EXPECT_EQ(back.toJson(), c.toJson());
   c.time_limit_s = 0.0;
   EXPECT_EQ(BenchConfig::fromJson(c.toJson()).toJson(), c.toJson());
+  // The scene-file options are recorded only when given (older manifests stay as they were).
+  EXPECT_FALSE(c.toJson().contains("search_path"));
+  EXPECT_FALSE(c.toJson().contains("label_map"));
+  c.search_path = {"models", "/opt/models"};
+  c.label_map = "labels.yaml";
+  const BenchConfig with_files = BenchConfig::fromJson(c.toJson());
+  EXPECT_EQ(with_files.search_path, c.search_path);
+  EXPECT_EQ(with_files.label_map, c.label_map);
+}
+
+TEST(BenchInput, ImportedWorldWithSearchPathAndLabelMap) {
+  // An SDF world whose models are only found through the search path, with its label map: the
+  // bench loads it (target bound through the label map) and runs one short episode.
+  const std::string world = std::string(STEM_TEST_DATA_DIR) + "/worlds/rubble_room";
+  const fs::path dir =
+      fs::temp_directory_path() / ("stem_test_bench_world_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  BenchConfig c;
+  c.scenes = {world + "/rubble_room.sdf"};
+  c.methods = {"stem"};
+  c.trials = 1;
+  c.time_limit_s = 3.0;
+  EXPECT_THROW(runBench(c, dir.string(), quietOptions()), Error);  // models not found
+  EXPECT_FALSE(fs::exists(dir));
+  c.search_path = {world + "/models"};
+  c.label_map = world + "/labels.yaml";
+  RunOptions options = quietOptions();
+  options.plots = false;
+  const RunStats stats = runBench(c, dir.string(), options);
+  EXPECT_EQ(stats.run, 1);
+  EXPECT_EQ(stats.remaining, 0);
+  EXPECT_NE(readFile(dir / "manifest.json").find("labels.yaml"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -315,6 +316,240 @@ rules:
   setenv("GAZEBO_MODEL_PATH", (dir_ / "models").c_str(), 1);
   EXPECT_NO_THROW(loadSdf(world, options));
   unsetenv("GAZEBO_MODEL_PATH");
+}
+
+/// A small SDF world: two human-named links, a dog marker, a crate with a collision.
+const char* kLabelledWorld = R"(<?xml version="1.0"?>
+<sdf version="1.7">
+  <world name="labelled">
+    <model name="ground"><static>true</static>
+      <link name="l"><visual name="v"><geometry><box><size>8 8 0.1</size></box></geometry></visual></link>
+    </model>
+    <model name="human_a"><static>true</static><pose>2 0 0.2 0 0 0</pose>
+      <link name="body">
+        <visual name="v"><geometry><box><size>0.4 1.2 0.3</size></box></geometry></visual>
+        <collision name="c"><geometry><box><size>0.4 1.2 0.3</size></box></geometry></collision>
+      </link>
+    </model>
+    <model name="human_b"><static>true</static><pose>-2 0 0.2 0 0 0</pose>
+      <link name="body"><visual name="v"><geometry><box><size>0.4 1.2 0.3</size></box></geometry></visual></link>
+    </model>
+    <model name="pet"><static>true</static><pose>0 2 0.2 0 0 0</pose>
+      <link name="body"><visual name="v"><geometry><box><size>0.6 0.3 0.4</size></box></geometry></visual></link>
+    </model>
+  </world>
+</sdf>)";
+
+const char* kHumanLabels = R"(
+rules:
+  - {pattern: "human_*", label: human}
+  - {pattern: "pet::*", label: dog}
+)";
+
+std::vector<std::string> targetNames(const Scene& s) {
+  std::vector<std::string> names;
+  for (ObjectId id : s.targets) names.push_back(s.object(id).name);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST_F(Loaders, TargetObjectsBindToLabelsFromEverySource) {
+  const std::string world = write("world.sdf", kLabelledWorld);
+  const std::string labels = write("labels.yaml", kHumanLabels);
+  // A bare SDF world labelled by the label map: the default target label 'human' binds to the
+  // visible human objects (not to the invisible collision object).
+  SceneLoadOptions options;
+  options.label_map_file = labels;
+  const Scene sdf = loadSceneFile(world, options);
+  EXPECT_EQ(targetNames(sdf), (std::vector<std::string>{"human_a::body", "human_b::body"}));
+  EXPECT_NO_THROW(sdf.validate());
+  // The same through loadScene (the CLI's entry point).
+  EXPECT_EQ(loadScene(world, options).targets.size(), 2u);
+  // A YAML scene that includes the world, names its label map and searches for the dog: the
+  // target binds after the include is labelled, to the dog only.
+  const std::string yaml = write("scene.yaml", R"(
+include: world.sdf
+label_map: labels.yaml
+target: {label: dog}
+)");
+  const Scene dog = loadSceneFile(yaml);
+  EXPECT_EQ(targetNames(dog), (std::vector<std::string>{"pet::body"}));
+  EXPECT_EQ(loadSceneYaml(yaml).targets.size(), 1u);
+  // Explicit target objects are kept as given.
+  const std::string explicit_target = write("explicit.yaml", R"(
+include: world.sdf
+label_map: labels.yaml
+target: {label: human, objects: [human_b::body]}
+)");
+  EXPECT_EQ(targetNames(loadSceneFile(explicit_target)),
+            (std::vector<std::string>{"human_b::body"}));
+  // Without a label map nothing is labelled human: no target object (Mission refuses it).
+  EXPECT_TRUE(loadSceneFile(world).targets.empty());
+  // parseSceneYaml binds too.
+  EXPECT_EQ(
+      parseSceneYaml("include: world.sdf\nlabel_map: labels.yaml\n", "inline.yaml", dir_.string())
+          .targets.size(),
+      2u);
+}
+
+TEST_F(Loaders, SdfByRelativePathDirectlyAndThroughYamlInclude) {
+  write("worlds/models/crate/model.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.7"><model name="crate"><static>true</static>
+  <link name="l"><visual name="v"><geometry><box><size>1 1 1</size></box></geometry></visual></link>
+</model></sdf>)");
+  write(
+      "worlds/models/crate/model.config",
+      R"(<?xml version="1.0"?><model><name>crate</name><sdf version="1.7">model.sdf</sdf></model>)");
+  write("worlds/world.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.7"><world name="rel">
+  <include><uri>model://crate</uri><pose>1 0 0.5 0 0 0</pose></include>
+  <model name="human_a"><static>true</static>
+    <link name="l"><visual name="v"><geometry><box><size>0.4 1.2 0.3</size></box></geometry></visual></link>
+  </model>
+</world></sdf>)");
+  write("worlds/labels.yaml", kHumanLabels);
+  write("worlds/scene.yaml", "include: world.sdf\nsearch_path: models\nlabel_map: labels.yaml\n");
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir_);
+  SceneLoadOptions options;
+  options.search_path = {"worlds/models"};
+  std::size_t direct = 0, included = 0, from_inside = 0;
+  std::vector<std::string> included_targets;
+  try {
+    direct = loadSceneFile("worlds/world.sdf", options).numTriangles();
+    const Scene s = loadSceneFile("worlds/scene.yaml");
+    included = s.numTriangles();
+    included_targets = targetNames(s);
+    fs::current_path(dir_ / "worlds");
+    options.search_path = {"models"};
+    from_inside = loadScene("world.sdf", options).numTriangles();  // the issue's exact case
+  } catch (const Error& e) {
+    ADD_FAILURE() << e.what();
+  }
+  fs::current_path(cwd);
+  EXPECT_EQ(direct, 24u);  // the included crate and the human: two boxes
+  EXPECT_EQ(included, 24u);
+  EXPECT_EQ(from_inside, 24u);
+  EXPECT_EQ(included_targets, (std::vector<std::string>{"human_a::l"}));
+}
+
+TEST_F(Loaders, YamlSearchPathAndLabelMapKeys) {
+  write("assets/meshes/quad.obj", kObj);
+  write("assets/labels.yaml", kHumanLabels);
+  write("world.sdf", kLabelledWorld);
+  // search_path (a string or a list, relative to the file) finds meshes and includes.
+  const std::string path = write("sub/scene.yaml", R"(
+include: world.sdf
+search_path: [../assets, ..]
+label_map: ../assets/labels.yaml
+objects:
+  - name: quad
+    shapes: [{type: mesh, file: meshes/quad.obj}]
+)");
+  SceneLoadReport report;
+  const Scene s = loadSceneYaml(path, {}, &report);
+  EXPECT_TRUE(report.warnings.empty());
+  EXPECT_EQ(s.object(s.findObject("quad")).num_triangles, 2u);
+  EXPECT_EQ(s.targets.size(), 2u);
+  // The file's label map wins over the caller's (the nearest scene file decides).
+  const std::string other = write("other.yaml", "rules: [{pattern: 'pet*', label: human}]\n");
+  SceneLoadOptions options;
+  options.label_map_file = other;
+  EXPECT_EQ(loadSceneYaml(path, options).targets.size(), 2u);
+  // Errors name the file, the key and what was looked for.
+  expectError([&] { loadSceneYaml(write("bad1.yaml", "search_path: nowhere\n")); },
+              {"bad1.yaml", "search_path", "nowhere", "not a directory"});
+  expectError([&] { loadSceneYaml(write("bad2.yaml", "label_map: none.yaml\n")); },
+              {"bad2.yaml", "label_map", "none.yaml", "not found"});
+  expectError([&] { loadSceneYaml(write("bad3.yaml", "search_path: [[a]]\n")); },
+              {"bad3.yaml", "search_path"});
+  expectError([&] { loadSceneYaml(write("bad4.yaml", "label_map: ''\n")); },
+              {"bad4.yaml", "label_map", "must not be empty"});
+}
+
+TEST_F(Loaders, SdfMarkerIdsFromLinkAndMaterialNames) {
+  const std::string world = write("markers.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.7"><world name="markers">
+  <model name="earthquake"><static>true</static>
+    <link name="ground"><visual name="v"><geometry><box><size>8 8 0.1</size></box></geometry></visual></link>
+    <link name="marker_12_1"><pose>1 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
+    <link name="marker_1_3"><pose>2 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
+    <link name="marker_19_1"><pose>3 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry>
+        <material><script><uri>model://aruco_visual_marker_2/materials/scripts</uri>
+          <name>ArucoVisualMarker2/Marker</name></script></material></visual></link>
+    <link name="cube"><pose>4 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry>
+        <material><script><uri>model://aruco_visual_marker_10/materials/scripts</uri><name>ArucoVisualMarker10/Marker</name></script></material></visual></link>
+    <link name="marker_19_2"><pose>5 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
+    <link name="marker_99_1"><pose>6 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
+    <link name="marker_board"><pose>7 0 0.5 0 0 0</pose>
+      <visual name="v"><geometry><box><size>0.2 0.2 0.2</size></box></geometry></visual></link>
+  </model>
+</world></sdf>)");
+  const std::string labels = write("ids.yaml", "marker_ids: {19: rope}\n");
+  SceneLoadOptions options;
+  options.label_map_file = labels;
+  SceneLoadReport report;
+  const Scene s = loadSdf(world, options, &report);
+  auto labelOf = [&](const std::string& link) {
+    const ObjectId id = s.findObject("earthquake::" + link);
+    EXPECT_NE(id, kNoObject) << link;
+    const SegmentationValue v = id == kNoObject ? kBackground : s.object(id).label;
+    return v == kBackground ? std::string("-") : s.labels().name(v - 1u);
+  };
+  EXPECT_EQ(labelOf("marker_12_1"), "dog");     // id 12 from the link name
+  EXPECT_EQ(labelOf("marker_1_3"), "human");    // id 1
+  EXPECT_EQ(labelOf("marker_19_1"), "helmet");  // the material's id 2 wins over the name's 19
+  EXPECT_EQ(labelOf("cube"), "flashlight");     // id 10 from the material alone
+  EXPECT_EQ(labelOf("marker_19_2"), "rope");    // the label map's marker_ids table
+  EXPECT_EQ(labelOf("marker_99_1"), "-");       // out of the label set: warned, unlabelled
+  EXPECT_EQ(labelOf("marker_board"), "-");      // no id in the name
+  EXPECT_EQ(labelOf("ground"), "-");
+  bool warned = false;
+  for (const auto& w : report.warnings)
+    warned |= w.find("marker_99_1") != std::string::npos && w.find("99") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(targetNames(loadSceneFile(world, options)),
+            (std::vector<std::string>{"earthquake::marker_1_3"}));
+  // A bad marker_ids key names the file and the key.
+  options.label_map_file = write("bad_ids.yaml", "marker_ids: {x3: rope}\n");
+  expectError([&] { loadSdf(world, options); }, {"bad_ids.yaml", "x3", "integer >= 0"});
+}
+
+TEST_F(Loaders, GazeboWorldWithAbsoluteIncludePathsFromAnotherMachine) {
+  // tests/data/worlds/rubble_room: includes by /home/alice/gazebo_models/<model>, a mesh by an
+  // absolute file:// URI; the models are found under the search path by their trailing parts.
+  const std::string dir = std::string(STEM_TEST_DATA_DIR) + "/worlds/rubble_room";
+  SceneLoadReport report;
+  const Scene s = loadSceneFile(dir + "/rubble_room.yaml", {}, &report);
+  for (const auto& w : report.warnings) ADD_FAILURE() << "warning: " << w;
+  EXPECT_NO_THROW(s.validate());
+  EXPECT_EQ(targetNames(s),
+            (std::vector<std::string>{"lying_human::body", "lying_human::marker_1_1",
+                                      "lying_human::marker_1_2"}));
+  auto labelOf = [&](const std::string& name) {
+    const ObjectId id = s.findObject(name);
+    EXPECT_NE(id, kNoObject) << name;
+    return id == kNoObject || s.object(id).label == kBackground
+               ? std::string("-")
+               : s.labels().name(s.object(id).label - 1u);
+  };
+  EXPECT_EQ(labelOf("crate_1::body"), "rubble");
+  EXPECT_EQ(labelOf("clues::marker_3_1"), "blood");
+  EXPECT_EQ(labelOf("clues::marker_12_1"), "dog");
+  EXPECT_EQ(labelOf("walls::north"), "-");
+  EXPECT_EQ(s.object(s.findObject("crate_2::body")).num_triangles, 12u);  // the OBJ cube
+  // Without the search path the includes cannot be found: an SDF error naming the world.
+  expectError([&] { loadSceneFile(dir + "/rubble_room.sdf"); }, {"rubble_room.sdf"});
+  SceneLoadOptions options;
+  options.search_path = {dir + "/models"};
+  options.label_map_file = dir + "/labels.yaml";
+  EXPECT_EQ(loadSceneFile(dir + "/rubble_room.sdf", options).targets.size(), 3u);
 }
 
 TEST_F(Loaders, SdfPosesRelativeToOtherFrames) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "stem/core/error.h"
+#include "stem/core/paths.h"
 
 namespace stem::planner {
 
@@ -341,7 +342,7 @@ std::vector<std::string> methodNames() {
 
 std::string configDirectory() {
   if (const char* dir = std::getenv("STEM_CONFIG_DIR"); dir != nullptr && *dir != '\0') return dir;
-  return std::string(STEM_SOURCE_DIR) + "/config";
+  return dataDirectory() + "/config";
 }
 
 PlannerConfig loadMethod(const std::string& name_or_file, const std::string& scene_name) {

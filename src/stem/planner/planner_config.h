@@ -150,7 +150,8 @@ struct PlannerConfig {
 
 /// Names of the built-in methods: stem, fuel-original, fuel-complete, greedy, tsp.
 std::vector<std::string> methodNames();
-/// Directory holding the method presets (config/ of the source tree, or $STEM_CONFIG_DIR).
+/// Directory holding the method presets: $STEM_CONFIG_DIR when set, else dataDirectory()/config
+/// (stem/core/paths.h: the source tree for a build-tree binary, <prefix>/share/stem installed).
 std::string configDirectory();
 /// Loads a built-in method by name (config/<name>.yaml) or a YAML file by path, then applies the
 /// per_scene overrides of `scene_name`. Throws stem::Error naming the method/file and key.

@@ -155,6 +155,17 @@ SegmentationValue Scene::targetValue() const {
   return labels_.value(target_label).value_or(kBackground);
 }
 
+std::size_t Scene::bindTargetObjects() {
+  const SegmentationValue value = targetValue();
+  if (targets.empty() && value != kBackground) {
+    for (std::size_t i = 0; i < objects_.size(); ++i) {
+      if (objects_[i].visible && objects_[i].label == value)
+        targets.push_back(static_cast<ObjectId>(i));
+    }
+  }
+  return targets.size();
+}
+
 void Scene::validate() const {
   const std::string owner = "Scene '" + name + "'";
   if (triangles_.empty()) fail(owner, ": the scene is empty (no triangles)");

@@ -110,6 +110,10 @@ class Scene {
 
   /// Segmentation value of target_label (0 when the label is not in the set).
   SegmentationValue targetValue() const;
+  /// When `targets` is empty, makes every visible object labelled target_label a target object
+  /// (whichever source set the label: YAML, an SDF label map, an ArUco marker name). Explicit
+  /// targets are kept as they are. Returns the number of target objects afterwards.
+  std::size_t bindTargetObjects();
   /// Throws stem::Error naming the scene and the field when the scene cannot run an episode:
   /// no triangles, invalid or non-finite boxes, box outside the map, start pose non-finite or
   /// outside the box, unknown target label or target object ids.

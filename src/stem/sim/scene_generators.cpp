@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "stem/core/error.h"
+#include "stem/core/paths.h"
 #include "stem/core/random.h"
 #include "stem/sim/renderer.h"
 #include "stem/sim/scene_analysis.h"
@@ -315,7 +316,7 @@ bool isBuiltinScene(const std::string& name) {
   return name == "earthquake" || name == "cave";
 }
 
-std::string builtinSceneDirectory() { return std::string(STEM_SOURCE_DIR) + "/scenes"; }
+std::string builtinSceneDirectory() { return dataDirectory() + "/scenes"; }
 
 Scene builtinScene(const std::string& name) {
   std::string base;

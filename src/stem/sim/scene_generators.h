@@ -41,7 +41,7 @@ Scene generateScene(const std::string& type, std::uint64_t seed);
 Scene makeCaveScene();
 Scene makeEarthquakeGen(std::uint64_t seed);
 Scene makeCaveGen(std::uint64_t seed);
-/// Directory of the built-in scene files (<source>/scenes).
+/// Directory of the built-in scene files: dataDirectory()/scenes (stem/core/paths.h).
 std::string builtinSceneDirectory();
 
 }  // namespace stem::sim

@@ -89,8 +89,12 @@ Vec3 readScale(ConfigNode& node, const std::string& key) {
   return scale;
 }
 
+Scene loadNonYaml(const std::string& path, const SceneLoadOptions& options,
+                  SceneLoadReport* report);
+
+/// One YAML file and its includes. `options` are the caller's; a file's own `search_path` and
+/// `label_map` keys change them for that file's meshes and includes (see docs/scenes.md).
 struct Parser {
-  const SceneLoadOptions& options;
   SceneLoadReport* report;
   std::vector<std::string> stack;  // files being parsed (cycle detection)
 
@@ -98,7 +102,11 @@ struct Parser {
     if (report) report->warnings.push_back(message);
   }
 
-  std::string resolve(const std::string& file, const std::string& base_dir) const {
+  /// `file` as given when absolute, else the first of base_dir/file and <search dir>/file that
+  /// exists (base_dir/file when none does). Relative results stay relative to the working
+  /// directory.
+  static std::string resolve(const std::string& file, const std::string& base_dir,
+                             const SceneLoadOptions& options) {
     if (fs::path(file).is_absolute()) return file;
     std::vector<std::string> dirs{base_dir};
     dirs.insert(dirs.end(), options.search_path.begin(), options.search_path.end());
@@ -110,8 +118,54 @@ struct Parser {
     return (fs::path(base_dir) / file).lexically_normal().string();
   }
 
+  /// A string or a list of strings at `key` (empty when absent).
+  static std::vector<std::string> stringList(ConfigNode& node, const std::string& key) {
+    std::vector<std::string> out;
+    const YAML::Node item = node.yaml()[key];
+    if (item.IsDefined() && item.IsScalar()) {
+      out.push_back(node.require<std::string>(key));
+    } else {
+      for (const auto& element : node.list(key)) {
+        if (!element.IsScalar()) fail(node.where(key), ": expected a file name or a list of them");
+        out.push_back(element.as<std::string>());
+      }
+    }
+    for (const auto& text : out) {
+      if (text.empty()) fail(node.where(key), ": file names must not be empty");
+    }
+    return out;
+  }
+
+  /// The options for this file's meshes and includes: its `search_path` directories (relative to
+  /// the file) are searched after the file's own directory and before the caller's; its
+  /// `label_map` (relative to the file) replaces the caller's.
+  static SceneLoadOptions fileOptions(ConfigNode& root, const std::string& base_dir,
+                                      const SceneLoadOptions& caller) {
+    SceneLoadOptions local = caller;
+    std::vector<std::string> dirs;
+    std::error_code ec;
+    for (const auto& dir : stringList(root, "search_path")) {
+      const fs::path p = fs::path(dir).is_absolute() ? fs::path(dir) : fs::path(base_dir) / dir;
+      if (!fs::is_directory(p, ec))
+        fail(root.where("search_path"), ": '", dir, "' is not a directory (looked for '",
+             p.string(), "')");
+      dirs.push_back(p.lexically_normal().string());
+    }
+    local.search_path.insert(local.search_path.begin(), dirs.begin(), dirs.end());
+    std::string label_map;
+    if (root.read("label_map", label_map)) {
+      if (label_map.empty()) fail(root.where("label_map"), ": must not be empty");
+      const std::string path = resolve(label_map, base_dir, SceneLoadOptions{});
+      if (!fs::is_regular_file(path, ec))
+        fail(root.where("label_map"), ": label map '", label_map, "' not found (looked for '", path,
+             "')");
+      local.label_map_file = path;
+    }
+    return local;
+  }
+
   void parseShape(Scene& scene, ObjectId id, ConfigNode node, const Transform& T_W_O,
-                  const std::string& base_dir) {
+                  const std::string& base_dir, const SceneLoadOptions& options) {
     const std::string type = node.require<std::string>("type");
     const Transform T_O_S = readOptionalPose(node, "pose");
     const Transform T_W_S = T_W_O * T_O_S;
@@ -160,7 +214,7 @@ struct Parser {
         fail(node.where("size"), ": must be finite and > 0");
       scene.addMesh(id, makePlane(s), T_W_S);
     } else if (type == "mesh") {
-      const std::string file = resolve(node.require<std::string>("file"), base_dir);
+      const std::string file = resolve(node.require<std::string>("file"), base_dir, options);
       const Vec3 scale = readScale(node, "scale");
       std::string fallback;  // box placeholder for missing meshes: "fallback_size"
       Vec3 fallback_size = Vec3::Zero();
@@ -185,7 +239,8 @@ struct Parser {
     node.finish();
   }
 
-  void parseObject(Scene& scene, ConfigNode node, const std::string& base_dir) {
+  void parseObject(Scene& scene, ConfigNode node, const std::string& base_dir,
+                   const SceneLoadOptions& options) {
     SceneObject object;
     object.name = node.require<std::string>("name");
     std::string label;
@@ -211,7 +266,7 @@ struct Parser {
       parseShape(
           scene, id,
           ConfigNode(shapes[i], node.source(), node.path() + ".shapes[" + std::to_string(i) + "]"),
-          T_W_O, base_dir);
+          T_W_O, base_dir, options);
     }
     const auto markers = node.list("markers");
     for (std::size_t i = 0; i < markers.size(); ++i) {
@@ -238,9 +293,9 @@ struct Parser {
     node.finish();
   }
 
-  Scene parse(ConfigNode root, const std::string& base_dir) {
+  Scene parse(ConfigNode root, const std::string& base_dir, const SceneLoadOptions& caller) {
     Scene scene;
-    bool has_name = false;
+    const SceneLoadOptions options = fileOptions(root, base_dir, caller);
     // 1. A generator or includes provide the base scene; this file's keys override them.
     if (auto gen = root.child("generator")) {
       const std::string type = gen->require<std::string>("type");
@@ -265,8 +320,8 @@ struct Parser {
       }
     }
     for (const auto& file : includes) {
-      const std::string path = resolve(file, base_dir);
-      Scene included = loadFile(path, root.where("include"));
+      const std::string path = resolve(file, base_dir, options);
+      Scene included = loadFile(path, root.where("include"), options);
       const bool first = scene.numTriangles() == 0 && scene.objects().empty();
       if (first) {
         scene = std::move(included);
@@ -281,10 +336,7 @@ struct Parser {
     }
     // 2. This file.
     std::string name;
-    if (root.read("name", name)) {
-      scene.name = name;
-      has_name = true;
-    }
+    if (root.read("name", name)) scene.name = name;
     root.read("description", scene.description);
     for (const auto& item : root.list("labels")) {
       if (!item.IsScalar() || item.Scalar().empty())
@@ -317,7 +369,7 @@ struct Parser {
     for (std::size_t i = 0; i < objects.size(); ++i) {
       parseObject(scene,
                   ConfigNode(objects[i], root.source(), "objects[" + std::to_string(i) + "]"),
-                  base_dir);
+                  base_dir, options);
     }
     for (const auto& object_name : target_objects) {
       const ObjectId id = scene.findObject(object_name);
@@ -326,11 +378,11 @@ struct Parser {
       scene.targets.push_back(id);
     }
     root.finish();
-    (void)has_name;
     return scene;
   }
 
-  Scene loadFile(const std::string& path, const std::string& included_from) {
+  Scene loadFile(const std::string& path, const std::string& included_from,
+                 const SceneLoadOptions& options) {
     std::error_code ec;
     const std::string canonical = fs::weakly_canonical(path, ec).string();
     for (const auto& open : stack) {
@@ -343,30 +395,81 @@ struct Parser {
     const std::string ext = lowerExtension(path);
     if (ext != ".yaml" && ext != ".yml") {
       // Other formats may be included too (SDF, meshes, PCD).
-      return loadSceneFile(path, options, report);
+      return loadNonYaml(path, options, report);
     }
     stack.push_back(canonical);
-    Scene scene = parse(ConfigNode::loadFile(path), fs::path(path).parent_path().string());
+    Scene scene = parse(ConfigNode::loadFile(path), fs::path(path).parent_path().string(), options);
     stack.pop_back();
     return scene;
   }
 };
 
+Scene loadYaml(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
+  Parser parser{report, {}};
+  Scene scene = parser.loadFile(path, "", options);
+  if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
+  return scene;
+}
+
+/// Any supported file by extension, without binding target objects (loadSceneFile does that once
+/// the whole scene, includes and all, is loaded).
+Scene loadAnyFile(const std::string& path, const SceneLoadOptions& options,
+                  SceneLoadReport* report) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) fail(path, ": file not found");
+  const std::string ext = lowerExtension(path);
+  Scene scene;
+  if (ext == ".yaml" || ext == ".yml") {
+    scene = loadYaml(path, options, report);
+  } else {
+    scene = loadNonYaml(path, options, report);
+  }
+  if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
+  setDefaultEpisode(scene);
+  if (report && scene.degenerateDropped() > 0) {
+    report->warnings.push_back(path + ": " + std::to_string(scene.degenerateDropped()) +
+                               " degenerate triangles dropped");
+  }
+  return scene;
+}
+
+Scene loadNonYaml(const std::string& path, const SceneLoadOptions& options,
+                  SceneLoadReport* report) {
+  const std::string ext = lowerExtension(path);
+  Scene scene;
+  if (ext == ".sdf" || ext == ".world") {
+    scene = loadSdf(path, options, report);
+  } else if (ext == ".pcd") {
+    scene = loadPcdScene(path, options.pcd_voxel_m, options.pcd_label);
+  } else if (ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".dae") {
+    scene.name = fs::path(path).stem().string();
+    const ObjectId id = scene.addObject({scene.name});
+    scene.addMesh(id, loadMeshFile(path));
+  } else {
+    fail(path, ": unknown scene file type '", ext,
+         "' (accepted: .yaml .yml .sdf .world .pcd .obj .ply .stl .dae)");
+  }
+  if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
+  setDefaultEpisode(scene);
+  return scene;
+}
+
 }  // namespace
 
 Scene loadSceneYaml(const std::string& path, const SceneLoadOptions& options,
                     SceneLoadReport* report) {
-  Parser parser{options, report, {}};
-  Scene scene = parser.loadFile(path, "");
-  if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
+  Scene scene = loadYaml(path, options, report);
+  scene.bindTargetObjects();
   return scene;
 }
 
 Scene parseSceneYaml(const std::string& text, const std::string& source_name,
                      const std::string& base_dir, const SceneLoadOptions& options,
                      SceneLoadReport* report) {
-  Parser parser{options, report, {}};
-  return parser.parse(ConfigNode::loadString(text, source_name), base_dir);
+  Parser parser{report, {}};
+  Scene scene = parser.parse(ConfigNode::loadString(text, source_name), base_dir, options);
+  scene.bindTargetObjects();
+  return scene;
 }
 
 void setDefaultEpisode(Scene& scene) {
@@ -382,30 +485,8 @@ void setDefaultEpisode(Scene& scene) {
 
 Scene loadSceneFile(const std::string& path, const SceneLoadOptions& options,
                     SceneLoadReport* report) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) fail(path, ": file not found");
-  const std::string ext = lowerExtension(path);
-  Scene scene;
-  if (ext == ".yaml" || ext == ".yml") {
-    scene = loadSceneYaml(path, options, report);
-  } else if (ext == ".sdf" || ext == ".world") {
-    scene = loadSdf(path, options, report);
-  } else if (ext == ".pcd") {
-    scene = loadPcdScene(path, options.pcd_voxel_m, options.pcd_label);
-  } else if (ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".dae") {
-    scene.name = fs::path(path).stem().string();
-    const ObjectId id = scene.addObject({scene.name});
-    scene.addMesh(id, loadMeshFile(path));
-  } else {
-    fail(path, ": unknown scene file type '", ext,
-         "' (accepted: .yaml .yml .sdf .world .pcd .obj .ply .stl .dae)");
-  }
-  if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
-  setDefaultEpisode(scene);
-  if (report && scene.degenerateDropped() > 0) {
-    report->warnings.push_back(path + ": " + std::to_string(scene.degenerateDropped()) +
-                               " degenerate triangles dropped");
-  }
+  Scene scene = loadAnyFile(path, options, report);
+  scene.bindTargetObjects();
   return scene;
 }
 

@@ -11,12 +11,14 @@
 namespace stem::sim {
 
 struct SceneLoadOptions {
-  /// Directories searched for relative mesh paths and model:// URIs (after the including file's
-  /// directory; GAZEBO_MODEL_PATH is appended for SDF).
+  /// Directories searched for includes, relative mesh paths and model:// URIs (after the
+  /// including file's directory and its own `search_path:` directories; GAZEBO_MODEL_PATH is
+  /// appended for SDF). Relative entries are relative to the working directory.
   std::vector<std::string> search_path;
   /// Missing meshes are errors (default: reported in warnings and skipped).
   bool strict = false;
-  /// SDF only: YAML label mapping file (see docs/scenes.md); empty = ArUco markers only.
+  /// SDF only: YAML label mapping file (see docs/scenes.md); empty = ArUco markers only. A YAML
+  /// scene's own `label_map:` replaces it for the files that scene includes.
   std::string label_map_file;
   /// PCD only: voxel edge [m] and label of the occupied voxels.
   double pcd_voxel_m = 0.1;
@@ -35,6 +37,10 @@ Scene loadSceneYaml(const std::string& path, const SceneLoadOptions& options = {
 Scene parseSceneYaml(const std::string& text, const std::string& source_name,
                      const std::string& base_dir, const SceneLoadOptions& options = {},
                      SceneLoadReport* report = nullptr);
+
+/// Every entry point below binds the target objects of the finished scene
+/// (Scene::bindTargetObjects): a scene that names none gets the visible objects carrying its
+/// target label.
 
 /// Loads a file by extension: .yaml/.yml, .sdf/.world, .pcd, or a mesh (.obj .ply .stl .dae).
 /// Non-YAML sources get default episode settings derived from the geometry bounds (map = bounds

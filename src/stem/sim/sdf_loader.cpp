@@ -9,6 +9,7 @@
 #include <sdf/Cylinder.hh>
 #include <sdf/Geometry.hh>
 #include <sdf/Link.hh>
+#include <sdf/Material.hh>
 #include <sdf/Mesh.hh>
 #include <sdf/Model.hh>
 #include <sdf/ParserConfig.hh>
@@ -58,7 +59,7 @@ struct LabelRule {
 
 struct LabelMap {
   std::vector<LabelRule> rules;
-  std::map<int, std::string> marker_ids;  ///< ArUco id -> label name (overrides the default)
+  std::map<long long, std::string> marker_ids;  ///< ArUco id -> label name (overrides the default)
 };
 
 LabelMap loadLabelMap(const std::string& path) {
@@ -81,13 +82,18 @@ LabelMap loadLabelMap(const std::string& path) {
   }
   if (auto ids = root.child("marker_ids")) {
     for (const auto& key : ids->keys()) {
-      int id = -1;
+      long long id = -1;
+      std::size_t used = 0;
       try {
-        id = std::stoi(key);
+        id = std::stoll(key, &used);
       } catch (const std::exception&) {
-        fail(ids->where(key), ": marker id must be an integer");
+        used = 0;
       }
-      map.marker_ids[id] = ids->require<std::string>(key);
+      if (used != key.size() || id < 0)
+        fail(ids->where(key), ": marker id must be an integer >= 0");
+      const std::string label = ids->require<std::string>(key);
+      if (label.empty()) fail(ids->where(key), ": label must not be empty");
+      map.marker_ids[id] = label;
     }
     ids->finish();
   }
@@ -112,6 +118,29 @@ std::vector<std::string> splitPath(const char* value) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+/// `path` under one of `dirs`, "" when none holds it. An absolute path that does not exist (a world
+/// written on another machine: /home/alice/models/human/meshes/h.dae) is looked for by its
+/// trailing parts, longest first: <dir>/human/meshes/h.dae, then <dir>/meshes/h.dae, ...
+std::string findUnder(const fs::path& path, const std::vector<std::string>& dirs) {
+  std::error_code ec;
+  if (path.is_absolute()) {
+    if (fs::exists(path, ec)) return path.string();
+    const std::vector<fs::path> parts(++path.begin(), path.end());  // without the root
+    for (std::size_t first = 0; first < parts.size(); ++first) {
+      fs::path rest;
+      for (std::size_t k = first; k < parts.size(); ++k) rest /= parts[k];
+      for (const auto& dir : dirs) {
+        if (fs::exists(fs::path(dir) / rest, ec)) return (fs::path(dir) / rest).string();
+      }
+    }
+    return "";
+  }
+  for (const auto& dir : dirs) {
+    if (fs::exists(fs::path(dir) / path, ec)) return (fs::path(dir) / path).string();
+  }
+  return "";
 }
 
 struct SdfBuilder {
@@ -145,47 +174,69 @@ struct SdfBuilder {
   std::string resolveUri(const std::string& uri, const std::string& sdf_file) const {
     std::error_code ec;
     if (uri.rfind("model://", 0) == 0) {
-      const std::string rest = uri.substr(8);
-      for (const auto& dir : model_dirs) {
-        const fs::path candidate = fs::path(dir) / rest;
-        if (fs::is_regular_file(candidate, ec)) return candidate.string();
-      }
-      return "";
+      const std::string found = findUnder(fs::path(uri.substr(8)).relative_path(), model_dirs);
+      return fs::is_regular_file(found, ec) ? found : "";
     }
     std::string path = uri;
     if (path.rfind("file://", 0) == 0) path = path.substr(7);
     if (path.find("://") != std::string::npos) return "";  // http(s) and other schemes
     fs::path p(path);
-    if (p.is_relative()) {
-      if (!sdf_file.empty()) {
-        p = fs::path(sdf_file).parent_path() / p;
-      } else if (!model_dirs.empty()) {
-        p = fs::path(model_dirs.front()) / p;
-      }
+    if (p.is_absolute()) {
+      const std::string found = findUnder(p, model_dirs);
+      return fs::is_regular_file(found, ec) ? found : "";
+    }
+    if (!sdf_file.empty()) {
+      p = fs::path(sdf_file).parent_path() / p;
+    } else if (!model_dirs.empty()) {
+      p = fs::path(model_dirs.front()) / p;
     }
     if (fs::is_regular_file(p, ec)) return p.string();
     return "";
   }
 
-  /// Label and mode for a link, from the ArUco naming rule and the mapping rules.
+  /// Label of ArUco id `id` (the mapping's `marker_ids` table, else segmentation value = id);
+  /// unlabelled with a warning naming `what` when the id is outside the label set.
+  SegmentationValue markerLabel(long long id, const std::string& what) {
+    auto it = label_map.marker_ids.find(id);
+    if (it != label_map.marker_ids.end()) return scene.labelValue(it->second);
+    if (id >= 1 && static_cast<std::size_t>(id) <= scene.labels().size())
+      return static_cast<SegmentationValue>(id);
+    warn(source + ": " + what + " has ArUco id " + std::to_string(id) +
+         ", outside the label set [1, " + std::to_string(scene.labels().size()) +
+         "] and absent from the label map's marker_ids: left unlabelled");
+    return kBackground;
+  }
+
+  /// Label and mode for a link: the ArUco id of its markers, else the first matching mapping rule.
+  /// The id comes from, in this order: a visual's material script named ArucoVisualMarker<id>/...
+  /// (the texture the camera sees), the link name marker_<id>[_<k>], the link or model name
+  /// aruco_visual_marker_<id>[_suffix].
   std::pair<SegmentationValue, SegmentationMode> labelOf(const std::string& model_name,
-                                                         const std::string& link_name,
+                                                         const sdf::Link& link,
                                                          const std::string& scoped) {
+    static const std::regex material("ArucoVisualMarker([0-9]+)(/.*)?");
+    static const std::regex marker_link("marker_([0-9]+)(_.*)?");
     static const std::regex aruco("aruco_visual_marker_([0-9]+)(_.*)?");
+    // More than 9 digits cannot be a label id (and would overflow): out of the set.
+    auto idOf = [](const std::smatch& m) {
+      return m[1].length() > 9 ? -1LL : std::stoll(m[1].str());
+    };
+    std::smatch m;
+    for (uint64_t v = 0; v < link.VisualCount(); ++v) {
+      const sdf::Material* mat = link.VisualByIndex(v)->Material();
+      if (mat == nullptr) continue;
+      const std::string name = mat->ScriptName();
+      if (std::regex_match(name, m, material)) {
+        return {markerLabel(idOf(m), "link '" + scoped + "' (material '" + name + "')"),
+                SegmentationMode::kObject};
+      }
+    }
+    const std::string& link_name = link.Name();
+    if (std::regex_match(link_name, m, marker_link))
+      return {markerLabel(idOf(m), "marker link '" + scoped + "'"), SegmentationMode::kObject};
     for (const std::string* name : {&link_name, &model_name}) {
-      std::smatch m;
       if (std::regex_match(*name, m, aruco)) {
-        // More than 9 digits cannot be a label id (and would overflow stoi): out of the set.
-        const int id = m[1].length() > 9 ? -1 : std::stoi(m[1].str());
-        auto it = label_map.marker_ids.find(id);
-        if (it != label_map.marker_ids.end())
-          return {scene.labelValue(it->second), SegmentationMode::kObject};
-        if (id >= 1 && static_cast<std::size_t>(id) <= scene.labels().size()) {
-          return {static_cast<SegmentationValue>(id), SegmentationMode::kObject};
-        }
-        warn(source + ": ArUco marker '" + *name + "' has id " + std::to_string(id) +
-             " outside the label set, left unlabelled");
-        return {kBackground, SegmentationMode::kObject};
+        return {markerLabel(idOf(m), "ArUco marker '" + *name + "'"), SegmentationMode::kObject};
       }
     }
     for (const auto& rule : label_map.rules) {
@@ -254,7 +305,7 @@ struct SdfBuilder {
       const sdf::Link* link = model->LinkByIndex(l);
       const std::string scoped = model_name + "::" + link->Name();
       const Transform T_W_L = T_W_M * poseInParent(link, "link '" + scoped + "'");
-      const auto [label, mode] = labelOf(model->Name(), link->Name(), scoped);
+      const auto [label, mode] = labelOf(model->Name(), *link, scoped);
       const bool has_collisions = link->CollisionCount() > 0;
       if (link->VisualCount() > 0) {
         SceneObject obj{scoped, label, mode};
@@ -296,13 +347,12 @@ Scene loadWith(const std::string& source, const std::string& base_dir,
   const std::vector<std::string> dirs = builder.model_dirs;
   config.SetFindCallback([dirs](const std::string& uri) -> std::string {
     std::string rest = uri;
-    if (rest.rfind("model://", 0) == 0) rest = rest.substr(8);
-    std::error_code ec;
-    for (const auto& dir : dirs) {
-      const fs::path candidate = fs::path(dir) / rest;
-      if (fs::exists(candidate, ec)) return candidate.string();
+    if (rest.rfind("model://", 0) == 0) {
+      rest = fs::path(rest.substr(8)).relative_path().string();
+    } else if (rest.rfind("file://", 0) == 0) {
+      rest = rest.substr(7);
     }
-    return "";
+    return findUnder(rest, dirs);
   });
   sdf::Root root;
   const sdf::Errors errors = load(root, config);
@@ -334,9 +384,15 @@ Scene loadWith(const std::string& source, const std::string& base_dir,
 Scene loadSdf(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail(path, ": SDF file not found");
-  return loadWith(
-      path, fs::path(path).parent_path().string(), options, report,
-      [&](sdf::Root& root, const sdf::ParserConfig& config) { return root.Load(path, config); });
+  // sdformat resolves a relative file name through its own search (SDF_PATH, the find callback),
+  // not against the working directory: hand it the absolute path. Messages keep `path`.
+  fs::path absolute = fs::absolute(path, ec);
+  if (ec) fail(path, ": cannot make the path absolute: ", ec.message());
+  absolute = absolute.lexically_normal();
+  return loadWith(path, absolute.parent_path().string(), options, report,
+                  [&](sdf::Root& root, const sdf::ParserConfig& config) {
+                    return root.Load(absolute.string(), config);
+                  });
 }
 
 Scene loadSdfString(const std::string& sdf_text, const std::string& source_name,

@@ -62,7 +62,7 @@ if(TARGET stem)
   add_test(NAME stem_scene_cli.self_contained_yaml
            COMMAND stem scene info ${world_dir}/rubble_room.yaml)
   set_tests_properties(stem_scene_cli.self_contained_yaml PROPERTIES
-    PASS_REGULAR_EXPRESSION "${world_targets}.*labels: blood x1 dog x1 human x3 rubble x2")
+    PASS_REGULAR_EXPRESSION "${world_targets}.*labels: blood x1 dog x1 human x4 rubble x4")
   add_test(NAME stem_scene_cli.missing_models
            COMMAND stem scene info rubble_room.sdf WORKING_DIRECTORY ${world_dir})
   set_tests_properties(stem_scene_cli.missing_models PROPERTIES

@@ -451,6 +451,8 @@ Scene loadNonYaml(const std::string& path, const SceneLoadOptions& options,
   }
   if (scene.name == "unnamed") scene.name = fs::path(path).stem().string();
   setDefaultEpisode(scene);
+  // These formats cannot state a start pose: start at the centre of the exploration box.
+  if (scene.exploration_box.isValid()) scene.start.position_W = scene.exploration_box.center();
   return scene;
 }
 

@@ -12,6 +12,7 @@ function(stem_add_module name)
   target_include_directories(stem_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(stem_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_features(stem_${name} PUBLIC cxx_std_20)  # the headers need C++20 (std::span ...)
   target_compile_definitions(stem_${name} PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   stem_apply_warnings(stem_${name})
   install(TARGETS stem_${name} EXPORT stemTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -70,7 +70,7 @@ echo "$version"
 
 # 4. pkg-config.
 flags=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs stem)
-c++ -O1 "$source/tests/install/consumer/main.cpp" $flags -o "$work/consumer_pc"
+c++ -O1 "$source/tests/install/consumer/main.cpp" $flags -std=c++20 -o "$work/consumer_pc"
 out=$(STEM_DATA_DIR="$prefix/share/stem" "$work/consumer_pc")
 echo "pkg-config build: $out"
 [[ "$out" == "consumer: scene earthquake, "* ]] || { echo "FAIL: pkg-config consumer"; exit 1; }

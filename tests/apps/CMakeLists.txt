@@ -48,7 +48,7 @@ endif()
 # path, a target bound through the label map, a self-contained YAML scene.
 if(TARGET stem)
   set(world_dir ${PROJECT_SOURCE_DIR}/tests/data/worlds/rubble_room)
-  set(world_targets "target label 'human' \\(value 1\\), objects: lying_human::body lying_human::marker_1_1 lying_human::marker_1_2")
+  set(world_targets "target label: 'human' \\(value 1\\), objects: lying_human::body lying_human::marker_1_1 lying_human::marker_1_2")
   add_test(NAME stem_scene_cli.sdf_relative_path
            COMMAND stem scene info rubble_room.sdf --search-path models --label-map labels.yaml
            WORKING_DIRECTORY ${world_dir})

@@ -27,11 +27,14 @@ else
   deb=$(ls "$work"/cpack/stem_*.deb)
   echo "package: $(basename "$deb"), $(du -h "$deb" | cut -f1)"
   dpkg-deb -f "$deb" Package Version Architecture Depends
-  dpkg-deb -f "$deb" Depends | grep -q "libsdformat-dev" || { echo "FAIL: Depends"; exit 1; }
-  dpkg-deb -f "$deb" Depends | grep -q "libc6" || { echo "FAIL: no shlibdeps in Depends"; exit 1; }
+  # Outputs are captured before grep (grep -q would cut the pipe: SIGPIPE under pipefail).
+  depends=$(dpkg-deb -f "$deb" Depends)
+  [[ "$depends" == *libsdformat-dev* ]] || { echo "FAIL: Depends"; exit 1; }
+  [[ "$depends" == *libc6* ]] || { echo "FAIL: no shlibdeps in Depends"; exit 1; }
   install_prefix=$(sed -n 's/^set(CPACK_PACKAGING_INSTALL_PREFIX "\(.*\)")$/\1/p' \
                    "$build/CPackConfig.cmake")
-  dpkg-deb -c "$deb" | grep -q "\.$install_prefix/bin/stem$" || { echo "FAIL: file list"; exit 1; }
+  dpkg-deb -c "$deb" > "$work/contents.txt"
+  grep -q "\.$install_prefix/bin/stem$" "$work/contents.txt" || { echo "FAIL: file list"; exit 1; }
   dpkg-deb -x "$deb" "$work/root"
   prefix=$work/root$install_prefix
 fi
@@ -65,7 +68,8 @@ version=$("$prefix/bin/stem" --version)
 echo "$version"
 [[ "$version" == *"data directory: $prefix/share/stem"* ]] \
   || { echo "FAIL: the installed stem does not use $prefix/share/stem"; exit 1; }
-"$prefix/bin/stem" scene info earthquake | grep -q "valid for an episode: yes" \
+info=$("$prefix/bin/stem" scene info earthquake)
+[[ "$info" == *"valid for an episode: yes"* ]] \
   || { echo "FAIL: installed stem scene info earthquake"; exit 1; }
 
 # 4. pkg-config.

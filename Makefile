@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test web-test slurm-test deps build-release build-test bench asan fuzz valgrind soak format clean
+.PHONY: demo test web-test slurm-test deps build-release build-test package bench asan fuzz valgrind soak format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -51,6 +51,13 @@ web-test: build-test
 SLURM_TEST_STEM ?= ./build/$(TEST_PRESET)/apps/stem/stem
 slurm-test: build-test
 	scripts/slurm-test.sh $(SLURM_TEST_STEM)
+
+# A Debian package of the release build installing under PACKAGE_PREFIX (docs/install.md).
+PACKAGE_PREFIX ?= /usr
+package: deps
+	cmake --preset release -DCMAKE_INSTALL_PREFIX=$(PACKAGE_PREFIX) >/dev/null
+	cmake --build --preset release -j $(JOBS)
+	cd build/release && cpack -G DEB
 
 bench: deps
 	cmake --preset bench >/dev/null

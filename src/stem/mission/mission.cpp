@@ -114,24 +114,6 @@ LatencySummary summarise(std::vector<double> values_ms) {
   return out;
 }
 
-namespace {
-
-CameraIntrinsics scaledCamera(const CameraIntrinsics& camera, int stride) {
-  if (stride <= 1) return camera;
-  CameraIntrinsics out = camera;
-  const double s = 1.0 / stride;
-  out.width = camera.width / stride;
-  out.height = camera.height / stride;
-  out.fx = camera.fx * s;
-  out.fy = camera.fy * s;
-  // Pixel k of the scaled image samples full-resolution pixel k * stride.
-  out.cx = camera.cx * s;
-  out.cy = camera.cy * s;
-  return out;
-}
-
-}  // namespace
-
 Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
                  PriorityTable priorities, const MissionOptions& options)
     : scene_(scene), options_(options) {
@@ -145,14 +127,10 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
     fail("scene '", scene_.name, "' searches for '", scene_.target_label,
          "' but the priority table's target is '", priorities.target(), "'");
   }
-  planner::PlannerConfig planner_config = config;
   const int stride = options_.render_stride > 0 ? options_.render_stride : config.map.pixel_skip;
-  render_camera_ = scaledCamera(options_.camera, stride);
+  render_camera_ = planner::scaledCamera(options_.camera, stride);
   render_camera_.max_range_m = config.map.max_ray_length_m;
-  if (stride > 1) {
-    planner_config.map.pixel_skip = std::max(1, config.map.pixel_skip / stride);
-    planner_config.map.border_margin_px = (config.map.border_margin_px + stride - 1) / stride;
-  }
+  const planner::PlannerConfig planner_config = planner::configForImageStride(config, stride);
   T_B_C_ = cameraMount(options_.camera_offset_B);
 
   // Start pose, perturbed per trial when asked.

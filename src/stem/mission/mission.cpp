@@ -114,6 +114,38 @@ LatencySummary summarise(std::vector<double> values_ms) {
   return out;
 }
 
+int renderStride(const planner::PlannerConfig& config, const MissionOptions& options) {
+  return options.render_stride > 0 ? options.render_stride : config.map.pixel_skip;
+}
+
+sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
+                                 const MissionOptions& options) {
+  options.validate();
+  sim::EpisodeConfig episode;
+  CameraIntrinsics render_camera =
+      planner::scaledCamera(options.camera, renderStride(config, options));
+  render_camera.max_range_m = config.map.max_ray_length_m;
+  episode.camera_rate_hz = options.camera_rate_hz;
+  episode.time_limit_s =
+      options.time_limit_s > 0 ? options.time_limit_s : options.time_limit_default_s;
+  episode.lambda_min = config.loop.target_pixel_fraction;
+  episode.stop_when_found = options.stop_on_target;
+  episode.seed = options.seed;
+  episode.intrinsics = render_camera;
+  episode.T_B_C = cameraMount(options.camera_offset_B);
+  episode.render.noise = options.noise;
+  episode.pose_noise_position_std_m = options.pose_noise.jitter_position_std_m;
+  episode.pose_noise_yaw_std_rad = options.pose_noise.jitter_yaw_std_rad;
+  episode.pose_drift_position_m_per_sqrt_s = options.pose_noise.drift_position_m_per_sqrt_s;
+  episode.pose_drift_yaw_rad_per_sqrt_s = options.pose_noise.drift_yaw_rad_per_sqrt_s;
+  episode.vehicle.radius_m = options.vehicle_radius_m;
+  episode.vehicle.lag_time_constant_s = options.vehicle_lag_s;
+  episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
+  episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
+  episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
+  return episode;
+}
+
 Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
                  PriorityTable priorities, const MissionOptions& options)
     : scene_(scene), options_(options) {
@@ -127,11 +159,8 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
     fail("scene '", scene_.name, "' searches for '", scene_.target_label,
          "' but the priority table's target is '", priorities.target(), "'");
   }
-  const int stride = options_.render_stride > 0 ? options_.render_stride : config.map.pixel_skip;
-  render_camera_ = planner::scaledCamera(options_.camera, stride);
-  render_camera_.max_range_m = config.map.max_ray_length_m;
-  const planner::PlannerConfig planner_config = planner::configForImageStride(config, stride);
-  T_B_C_ = cameraMount(options_.camera_offset_B);
+  const planner::PlannerConfig planner_config =
+      planner::configForImageStride(config, renderStride(config, options_));
 
   // Start pose, perturbed per trial when asked.
   if (options_.start_disc_radius_m > 0 || options_.start_yaw_range_rad > 0) {
@@ -150,24 +179,9 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
   result_.time_limit_s =
       options_.time_limit_s > 0 ? options_.time_limit_s : options_.time_limit_default_s;
 
-  sim::EpisodeConfig episode;
-  episode.camera_rate_hz = options_.camera_rate_hz;
-  episode.time_limit_s = result_.time_limit_s;
-  episode.lambda_min = config.loop.target_pixel_fraction;
-  episode.stop_when_found = options_.stop_on_target;
-  episode.seed = options_.seed;
-  episode.intrinsics = render_camera_;
-  episode.T_B_C = T_B_C_;
-  episode.render.noise = options_.noise;
-  episode.pose_noise_position_std_m = options_.pose_noise.jitter_position_std_m;
-  episode.pose_noise_yaw_std_rad = options_.pose_noise.jitter_yaw_std_rad;
-  episode.pose_drift_position_m_per_sqrt_s = options_.pose_noise.drift_position_m_per_sqrt_s;
-  episode.pose_drift_yaw_rad_per_sqrt_s = options_.pose_noise.drift_yaw_rad_per_sqrt_s;
-  episode.vehicle.radius_m = options_.vehicle_radius_m;
-  episode.vehicle.lag_time_constant_s = options_.vehicle_lag_s;
-  episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
-  episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
-  episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
+  const sim::EpisodeConfig episode = episodeConfig(config, options_);
+  render_camera_ = episode.intrinsics;
+  T_B_C_ = episode.T_B_C;
   episode_ = std::make_unique<sim::Episode>(scene_, episode);
   if (episode_->collisionChecker().sphereCollides(scene_.start.position_W,
                                                   options_.vehicle_radius_m)) {

@@ -166,6 +166,15 @@ struct MissionResult {
   std::vector<ExploredRow> explored;
 };
 
+/// Render stride of a mission: options.render_stride, or the map's pixel skip when 0.
+int renderStride(const planner::PlannerConfig& config, const MissionOptions& options);
+/// The simulator configuration a Mission runs for `config` and `options`: camera rendered at
+/// 1/renderStride resolution (range = the map's ray length), the method's dynamic limits and
+/// lambda_min, the faults and the time limit. Shared with the ROS simulator node (ros/), so both
+/// fly the same episode. Throws stem::Error for invalid options.
+sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
+                                 const MissionOptions& options);
+
 class Mission {
  public:
   /// Validates the scene (must have a target), the options and the config; throws stem::Error

@@ -153,6 +153,8 @@ class SearchPlanner {
   const frontier::FrontierMap& frontiers() const { return *frontiers_; }
   const gain::SemanticGain& gain() const { return *gain_; }
   const PriorityTable& priorityTable() const { return table_; }
+  /// Semantic objects found so far (SearchConfig::object_viewpoints); nullptr when that is off.
+  const gain::ObjectFinder* objectFinder() const { return objects_.get(); }
 
  private:
   /// Priority mask, 4D cloud, priority grid, clues, objects and target detection of a frame

@@ -1,0 +1,362 @@
+// stem_node: the STEM search planner behind ROS 1 topics. A thin adapter: topics are decoded
+// (conversions.h), paired into frames (frame_assembler.h) and given to one SearchPlanner; its
+// trajectory, tour, markers and status are published. docs/ros.md lists topics and parameters.
+//
+// Subscribes: depth (sensor_msgs/Image 16UC1 mm or 32FC1 m), labels (mono8 / mono16 segmentation
+// values), camera_info (sensor_msgs/CameraInfo, binning = image stride), odometry
+// (nav_msgs/Odometry, pose of the body in the world frame).
+// Publishes: trajectory (trajectory_msgs/MultiDOFJointTrajectory, on every new plan), setpoint
+// (geometry_msgs/PoseStamped at ~setpoint_rate_hz), tour (nav_msgs/Path), markers
+// (visualization_msgs/MarkerArray), status (diagnostic_msgs/DiagnosticArray, one per image stamp:
+// searching / found / complete, what happened to the frame, per-stage timings).
+//
+// Every image stamp is answered by exactly one status message with that stamp (the simulator node
+// steps in lock-step on it). Bad input is dropped with a reason, logged once per kind of problem.
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "conversions.h"
+#include "frame_assembler.h"
+#include "markers.h"
+#include "stem/core/error.h"
+#include "stem/planner/planner_config.h"
+#include "stem/planner/search_planner.h"
+#include "stem/semantics/priority_table.h"
+#include "stem/sim/scene_loader.h"
+
+namespace stem::ros1 {
+namespace {
+
+/// Private parameters of stem_node; any other parameter under ~ is an error.
+const std::set<std::string> kParameters = {
+    "method",          "config",          "scene",
+    "priorities",      "labels_file",     "map_bounds_min",
+    "map_bounds_max",  "exploration_min", "exploration_max",
+    "seed",            "stop_on_target",  "camera_offset_B",
+    "world_frame",     "setpoint_rate_hz", "marker_period_s",
+    "max_odometry_offset_s", "max_odometry_age_s"};
+
+void checkParameterNames(const ros::NodeHandle& pnh) {
+  std::vector<std::string> names;
+  ros::param::getParamNames(names);
+  const std::string prefix = pnh.getNamespace() + "/";
+  for (const auto& name : names) {
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string key = name.substr(prefix.size());
+    if (kParameters.count(key.substr(0, key.find('/'))) == 0) {
+      std::string accepted;
+      for (const auto& k : kParameters) accepted += (accepted.empty() ? "" : ", ") + k;
+      fail("unknown parameter ", name, " (accepted: ", accepted, ")");
+    }
+  }
+}
+
+Vec3 vec3Param(const ros::NodeHandle& pnh, const std::string& name, const Vec3& fallback) {
+  std::vector<double> v;
+  if (!pnh.getParam(name, v)) return fallback;
+  if (v.size() != 3) fail("parameter ~", name, " must be a list of 3 numbers, got ", v.size());
+  return Vec3(v[0], v[1], v[2]);
+}
+
+PriorityTable priorityTable(const std::string& name_or_file, const LabelSet& labels,
+                            const std::string& scene_name) {
+  if (name_or_file.empty()) {
+    return scene_name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake();
+  }
+  const auto names = PriorityTable::builtinNames();
+  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
+    return PriorityTable::builtin(name_or_file);
+  }
+  return PriorityTable::loadFile(name_or_file, labels);
+}
+
+const char* searchState(const planner::SearchPlanner& planner) {
+  if (planner.status() == planner::SearchStatus::kExplorationComplete) return "complete";
+  return planner.targetFound() ? "found" : "searching";
+}
+
+class StemNode {
+ public:
+  StemNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
+    checkParameterNames(pnh);
+    const std::string method = pnh.param<std::string>("method", "stem");
+    const std::string overrides = pnh.param<std::string>("config", "");
+    const std::string scene_name = pnh.param<std::string>("scene", "");
+    const std::string priorities = pnh.param<std::string>("priorities", "");
+    LabelSet labels = LabelSet::defaults();
+    std::string family;
+    if (!scene_name.empty()) {
+      const sim::Scene scene = sim::loadScene(scene_name);
+      map_bounds_ = scene.map_bounds;
+      exploration_box_ = scene.exploration_box;
+      labels = scene.labels();
+      family = scene.name;
+    } else {
+      map_bounds_ = AlignedBox(vec3Param(pnh, "map_bounds_min", Vec3(-10, -10, -0.5)),
+                               vec3Param(pnh, "map_bounds_max", Vec3(10, 10, 3.0)));
+      exploration_box_ = AlignedBox(vec3Param(pnh, "exploration_min", Vec3(-9.5, -9.5, 0.0)),
+                                    vec3Param(pnh, "exploration_max", Vec3(9.5, 9.5, 2.5)));
+      const std::string labels_file = pnh.param<std::string>("labels_file", "");
+      if (!labels_file.empty()) labels = loadLabelFile(labels_file);
+    }
+    table_ = std::make_unique<PriorityTable>(priorityTable(priorities, labels, family));
+    config_ = planner::loadMethod(method, family);
+    if (!overrides.empty()) planner::applyOverridesFile(config_, overrides, family);
+    config_.loop.stop_on_target =
+        config_.loop.stop_on_target || pnh.param<bool>("stop_on_target", false);
+    config_.validate();
+    seed_ = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
+    T_B_C_ = cameraMount(vec3Param(pnh, "camera_offset_B", Vec3(0.065, 0.0, 0.065)));
+    world_frame_ = pnh.param<std::string>("world_frame", "world");
+    marker_period_s_ = pnh.param<double>("marker_period_s", 1.0);
+    AssemblerConfig assembler;
+    assembler.max_odometry_offset_s =
+        pnh.param<double>("max_odometry_offset_s", assembler.max_odometry_offset_s);
+    assembler.max_odometry_age_s =
+        pnh.param<double>("max_odometry_age_s", assembler.max_odometry_age_s);
+    assembler_ = std::make_unique<FrameAssembler>(assembler);
+    const double setpoint_rate_hz = pnh.param<double>("setpoint_rate_hz", 20.0);
+    if (!(setpoint_rate_hz > 0 && setpoint_rate_hz <= 1000)) {
+      fail("parameter ~setpoint_rate_hz must be in (0, 1000] Hz, got ", setpoint_rate_hz);
+    }
+
+    trajectory_pub_ = nh_.advertise<trajectory_msgs::MultiDOFJointTrajectory>("trajectory", 5, true);
+    setpoint_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("setpoint", 10);
+    tour_pub_ = nh_.advertise<nav_msgs::Path>("tour", 2, true);
+    marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2, true);
+    status_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 50);
+    depth_sub_ = nh_.subscribe("depth", 5, &StemNode::onDepth, this);
+    labels_sub_ = nh_.subscribe("labels", 5, &StemNode::onLabels, this);
+    info_sub_ = nh_.subscribe("camera_info", 5, &StemNode::onCameraInfo, this);
+    odom_sub_ = nh_.subscribe("odometry", 50, &StemNode::onOdometry, this);
+    setpoint_timer_ = nh_.createTimer(ros::Duration(1.0 / setpoint_rate_hz),
+                                      &StemNode::onSetpointTimer, this);
+    ROS_INFO("stem_node: method %s, %zu labels, target '%s', waiting for camera info",
+             config_.method.c_str(), labels.size(), table_->target().c_str());
+  }
+
+ private:
+  /// Logs a problem the first time its kind is seen (later ones are counted in the status).
+  void warnOnce(const std::string& kind, const std::string& reason) {
+    if (once_.first(kind)) ROS_WARN("stem_node: %s (further '%s' problems are not logged)",
+                                    reason.c_str(), kind.c_str());
+  }
+
+  void onDepth(const sensor_msgs::ImageConstPtr& msg) {
+    DepthImage depth;
+    const double t = msg->header.stamp.toSec();
+    if (auto why = decodeDepth(*msg, depth); !why.empty()) {
+      assembler_->addBadImage(t, "bad-depth", why);
+    } else {
+      assembler_->addDepth(t, std::move(depth));
+    }
+    process();
+  }
+
+  void onLabels(const sensor_msgs::ImageConstPtr& msg) {
+    LabelImage labels;
+    const double t = msg->header.stamp.toSec();
+    if (auto why = decodeLabels(*msg, labels); !why.empty()) {
+      assembler_->addBadImage(t, "bad-labels", why);
+    } else {
+      assembler_->addLabels(t, std::move(labels));
+    }
+    process();
+  }
+
+  void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& msg) {
+    CameraModel model;
+    if (auto why = decodeCameraInfo(*msg, model); !why.empty()) {
+      warnOnce("bad-camera-info", why);
+      return;
+    }
+    if (planner_) {
+      const CameraIntrinsics& c = model.full;
+      if (model.stride != camera_.stride || c.width != camera_.full.width ||
+          c.height != camera_.full.height || c.fx != camera_.full.fx || c.fy != camera_.full.fy ||
+          c.cx != camera_.full.cx || c.cy != camera_.full.cy) {
+        warnOnce("camera-info-changed", "camera info changed after the planner started; ignored");
+      }
+      return;
+    }
+    camera_ = model;
+    CameraIntrinsics image = model.image();
+    image.max_range_m = config_.map.max_ray_length_m;
+    planner_ = std::make_unique<planner::SearchPlanner>(
+        planner::configForImageStride(config_, model.stride), map_bounds_, exploration_box_, image,
+        T_B_C_, *table_, seed_);
+    assembler_->setCamera(model);
+    ROS_INFO("stem_node: camera %d x %d (binning %d), planner started", image.width, image.height,
+             model.stride);
+    publishStatus(msg->header.stamp.toSec(), "ready", "", nullptr, false);
+    process();
+  }
+
+  void onOdometry(const nav_msgs::OdometryConstPtr& msg) {
+    BodyState state;
+    if (auto why = decodeOdometry(*msg, state); !why.empty()) {
+      ++bad_odometry_;
+      warnOnce("bad-odometry", why);
+      return;
+    }
+    assembler_->addOdometry(state);
+    process();
+  }
+
+  void onSetpointTimer(const ros::TimerEvent&) {
+    if (!planner_ || planner_->trajectory().empty()) return;
+    const double t = ros::Time::now().toSec();
+    setpoint_pub_.publish(encodeSetpoint(planner_->trajectory().at(t), t, world_frame_));
+  }
+
+  void process() {
+    FrameAssembler::Output out = assembler_->poll();
+    for (const auto& drop : out.dropped) {
+      ++dropped_;
+      warnOnce(drop.kind, "frame " + std::to_string(drop.t_s) + " s dropped: " + drop.reason);
+      publishStatus(drop.t_s, "dropped", drop.reason, nullptr, false);
+    }
+    for (auto& frame : out.frames) integrate(frame);
+  }
+
+  void integrate(const AssembledFrame& frame) {
+    planner::SensorFrame sensor;
+    sensor.t_s = frame.t_s;
+    sensor.depth = &frame.depth;
+    sensor.labels = &frame.labels;
+    sensor.T_W_C = frame.body.T_W_B * T_B_C_;
+    sensor.body = frame.body.pose;
+    sensor.velocity_W = frame.body.velocity_W;
+    const planner::FrameResult result = planner_->processFrame(sensor);
+    ++frames_;
+    if (!result.message.empty()) {
+      warnOnce(std::string("planner-") + toString(result.status),
+               "frame " + std::to_string(frame.t_s) + " s " + toString(result.status) + ": " +
+                   result.message);
+    }
+    const bool planned = planner_->planningRecords().size() != last_records_;
+    last_records_ = planner_->planningRecords().size();
+    if ((planned || trajectory_seq_ == 0) && !planner_->trajectory().empty()) {
+      trajectory_pub_.publish(encodeTrajectory(planner_->trajectory().samples(), world_frame_));
+      ++trajectory_seq_;
+      publishTour(frame);
+    }
+    if (marker_period_s_ > 0 && (!last_markers_s_ || frame.t_s - *last_markers_s_ >= marker_period_s_ ||
+                                 frame.t_s < *last_markers_s_)) {
+      marker_pub_.publish(plannerMarkers(*planner_, frame.body.pose, frame.t_s, world_frame_));
+      last_markers_s_ = frame.t_s;
+    }
+    const auto& timings = planner_->frameTimings().back();
+    publishStatus(frame.t_s, toString(result.status), result.message, &timings, planned);
+  }
+
+  void publishTour(const AssembledFrame& frame) {
+    nav_msgs::Path path;
+    path.header.stamp.fromSec(frame.t_s);
+    path.header.frame_id = world_frame_;
+    auto add = [&](const Vec3& p, double yaw) {
+      geometry_msgs::PoseStamped pose;
+      pose.header = path.header;
+      pose.pose.position.x = p.x();
+      pose.pose.position.y = p.y();
+      pose.pose.position.z = p.z();
+      pose.pose.orientation = yawToQuaternion(yaw);
+      path.poses.push_back(pose);
+    };
+    add(frame.body.pose.position_W, frame.body.pose.yaw_rad);
+    for (const auto& node : planner_->tour()) add(node.position_W, node.yaw_rad);
+    tour_pub_.publish(path);
+  }
+
+  void publishStatus(double t_s, const std::string& frame, const std::string& reason,
+                     const planner::StageTimings* timings, bool planned) {
+    diagnostic_msgs::DiagnosticArray array;
+    array.header.stamp.fromSec(t_s);
+    diagnostic_msgs::DiagnosticStatus status;
+    status.name = "stem";
+    status.hardware_id = "stem_node";
+    const bool ok = frame == "integrated";
+    status.level = ok ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN;
+    status.message = planner_ ? searchState(*planner_) : "waiting";
+    auto value = [&](const std::string& key, const std::string& v) {
+      diagnostic_msgs::KeyValue kv;
+      kv.key = key;
+      kv.value = v;
+      status.values.push_back(kv);
+    };
+    auto number = [&](const std::string& key, double v) {
+      std::ostringstream s;
+      s.precision(17);
+      s << v;
+      value(key, s.str());
+    };
+    value("frame", frame);
+    value("reason", reason);
+    number("frames", frames_);
+    number("dropped_frames", dropped_);
+    number("bad_odometry", bad_odometry_);
+    number("trajectory_seq", static_cast<double>(trajectory_seq_));
+    value("planned", planned ? "1" : "0");
+    value("finished", planner_ && planner_->finished() ? "1" : "0");
+    if (planner_) {
+      number("rejected_frames", planner_->rejectedFrames());
+      number("target_found_t_s", planner_->targetFoundTime().value_or(-1.0));
+      number("planning_iterations", static_cast<double>(planner_->planningRecords().size()));
+    }
+    if (timings) {
+      number("map_ms", timings->map_ms);
+      number("semantics_ms", timings->semantics_ms);
+      number("frontier_ms", timings->frontier_ms);
+      number("gain_ms", timings->gain_ms);
+      number("route_ms", timings->route_ms);
+      number("motion_ms", timings->motion_ms);
+    }
+    array.status.push_back(status);
+    status_pub_.publish(array);
+  }
+
+  ros::NodeHandle nh_;
+  planner::PlannerConfig config_;
+  std::unique_ptr<PriorityTable> table_;
+  AlignedBox map_bounds_, exploration_box_;
+  std::uint64_t seed_ = 0;
+  Transform T_B_C_ = Transform::Identity();
+  std::string world_frame_;
+  double marker_period_s_ = 1.0;
+  std::optional<double> last_markers_s_;
+  CameraModel camera_;
+  std::unique_ptr<FrameAssembler> assembler_;
+  std::unique_ptr<planner::SearchPlanner> planner_;
+  OnceFilter once_;
+  std::size_t last_records_ = 0;
+  std::uint64_t trajectory_seq_ = 0;
+  int frames_ = 0, dropped_ = 0, bad_odometry_ = 0;
+  ros::Publisher trajectory_pub_, setpoint_pub_, tour_pub_, marker_pub_, status_pub_;
+  ros::Subscriber depth_sub_, labels_sub_, info_sub_, odom_sub_;
+  ros::Timer setpoint_timer_;
+};
+
+}  // namespace
+}  // namespace stem::ros1
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "stem_node");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  try {
+    stem::ros1::StemNode node(nh, pnh);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("stem_node: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

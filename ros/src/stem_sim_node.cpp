@@ -1,0 +1,256 @@
+// stem_sim_node: the built-in simulator (stem::sim) on the topics of stem_node, so the whole search
+// loop runs over ROS. It runs one sim::Episode configured exactly as `stem run` does
+// (mission::episodeConfig) and, at every camera frame, publishes /clock, odometry, camera_info
+// (full-resolution K, binning = render stride), depth (32FC1 [m]) and labels (mono16); the vehicle
+// tracks the latest trajectory received on `trajectory` (the planner's complete reference; the
+// PoseStamped setpoints are for autopilots such as PX4 via mavros).
+//
+// Lock-step (~lockstep, default on): after publishing frame t the simulator waits (wall clock, at
+// most ~ack_timeout_s) for stem_node's status with stamp t and for every trajectory announced up
+// to it, so an episode is deterministic and independent of CPU load. Without lock-step frames go
+// out at ~real_time_factor x real time and the vehicle follows whatever trajectory has arrived.
+//
+// At the end it prints the ground-truth metrics and writes them to ~result_file (JSON), then exits.
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "conversions.h"
+#include "stem/mission/mission.h"
+#include "stem/motion/trajectory.h"
+#include "stem/planner/planner_config.h"
+#include "stem/sim/episode.h"
+#include "stem/sim/scene_loader.h"
+
+namespace stem::ros1 {
+namespace {
+
+class SimNode {
+ public:
+  SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
+    scene_ = sim::loadScene(pnh.param<std::string>("scene", "earthquake"));
+    planner::PlannerConfig config =
+        planner::loadMethod(pnh.param<std::string>("method", "stem"), scene_.name);
+    const std::string overrides = pnh.param<std::string>("config", "");
+    if (!overrides.empty()) planner::applyOverridesFile(config, overrides, scene_.name);
+    mission::MissionOptions options;
+    options.seed = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
+    options.time_limit_s = pnh.param<double>("time_limit", 0.0);
+    options.stop_on_target = pnh.param<bool>("stop_on_target", false);
+    options.camera_rate_hz = pnh.param<double>("camera_rate_hz", options.camera_rate_hz);
+    episode_config_ = mission::episodeConfig(config, options);
+    stride_ = mission::renderStride(config, options);
+    full_camera_ = options.camera;
+    lockstep_ = pnh.param<bool>("lockstep", true);
+    ack_timeout_s_ = pnh.param<double>("ack_timeout_s", 10.0);
+    start_timeout_s_ = pnh.param<double>("start_timeout_s", 30.0);
+    real_time_factor_ = pnh.param<double>("real_time_factor", 1.0);
+    result_file_ = pnh.param<std::string>("result_file", "");
+    world_frame_ = pnh.param<std::string>("world_frame", "world");
+    body_frame_ = pnh.param<std::string>("body_frame", "base_link");
+    camera_frame_ = pnh.param<std::string>("camera_frame", "camera");
+    method_ = config.method;
+    seed_ = options.seed;
+
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
+    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("camera_info", 10, true);
+    depth_pub_ = nh_.advertise<sensor_msgs::Image>("depth", 5);
+    labels_pub_ = nh_.advertise<sensor_msgs::Image>("labels", 5);
+    trajectory_sub_ = nh_.subscribe("trajectory", 10, &SimNode::onTrajectory, this);
+    status_sub_ = nh_.subscribe("status", 50, &SimNode::onStatus, this);
+  }
+
+  int run() {
+    if (lockstep_ && !waitForPlanner()) return 2;
+    sim::Episode episode(scene_, episode_config_);
+    wall_start_ = ros::WallTime::now();
+    const sim::EpisodeMetrics metrics = episode.run(
+        [this](const sim::Observation& observation) { return onFrame(observation); });
+    report(metrics);
+    return 0;
+  }
+
+ private:
+  void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectoryConstPtr& msg) {
+    std::vector<TrajectorySample> samples;
+    ++trajectories_received_;
+    if (auto why = decodeTrajectory(*msg, samples); !why.empty()) {
+      ROS_WARN("stem_sim_node: trajectory ignored: %s", why.c_str());
+      return;
+    }
+    latest_ = std::make_shared<const motion::Trajectory>(std::move(samples));
+    fresh_ = true;
+  }
+
+  void onStatus(const diagnostic_msgs::DiagnosticArrayConstPtr& msg) {
+    if (msg->status.empty()) return;
+    Ack ack;
+    ack.stamp = msg->header.stamp;
+    for (const auto& kv : msg->status.front().values) {
+      if (kv.key == "trajectory_seq") ack.trajectory_seq = std::stoull(kv.value);
+      if (kv.key == "finished") ack.finished = kv.value == "1";
+      if (kv.key == "frame") ack.frame = kv.value;
+    }
+    last_ack_ = ack;
+  }
+
+  /// Waits for stem_node's subscriptions and publications, then for it to accept the camera info.
+  bool waitForPlanner() {
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(start_timeout_s_);
+    auto connected = [&] {
+      return odom_pub_.getNumSubscribers() > 0 && info_pub_.getNumSubscribers() > 0 &&
+             depth_pub_.getNumSubscribers() > 0 && labels_pub_.getNumSubscribers() > 0 &&
+             status_sub_.getNumPublishers() > 0 && trajectory_sub_.getNumPublishers() > 0;
+    };
+    std_msgs::Header header;
+    header.frame_id = camera_frame_;
+    bool sent_info = false;
+    while (ros::ok() && ros::WallTime::now() < deadline) {
+      ros::spinOnce();
+      if (connected() && !sent_info) {
+        info_pub_.publish(encodeCameraInfo(full_camera_, stride_, header));
+        sent_info = true;
+      }
+      if (last_ack_ && last_ack_->frame == "ready") return true;
+      ros::WallDuration(0.005).sleep();
+    }
+    ROS_ERROR("stem_sim_node: stem_node did not connect and accept the camera info within %.1f s",
+              start_timeout_s_);
+    return false;
+  }
+
+  sim::PlannerCommand onFrame(const sim::Observation& observation) {
+    const double t = observation.t_s;
+    ++frames_;
+    rosgraph_msgs::Clock clock;
+    clock.clock.fromSec(t);
+    clock_pub_.publish(clock);
+    std_msgs::Header header;
+    header.stamp.fromSec(t);
+    header.frame_id = camera_frame_;
+    odom_pub_.publish(encodeOdometry(t, observation.pose, observation.state.velocity_W,
+                                     world_frame_, body_frame_));
+    info_pub_.publish(encodeCameraInfo(full_camera_, stride_, header));
+    depth_pub_.publish(encodeDepth(observation.frame->depth, header));
+    labels_pub_.publish(encodeLabels(observation.frame->labels, header));
+
+    if (lockstep_) {
+      waitForAck(header.stamp);
+    } else {
+      const double wall_t = t / real_time_factor_;
+      const ros::WallTime due = wall_start_ + ros::WallDuration(wall_t);
+      while (ros::ok() && ros::WallTime::now() < due) {
+        ros::spinOnce();
+        ros::WallDuration(0.001).sleep();
+      }
+      ros::spinOnce();
+    }
+    sim::PlannerCommand command;
+    if (fresh_ && latest_) {
+      auto shared = latest_;
+      command.trajectory = sim::Trajectory([shared](double s) { return shared->at(s); },
+                                           shared->startTime(), shared->endTime());
+      fresh_ = false;
+    }
+    command.exploration_finished = last_ack_ && last_ack_->finished;
+    if (!ros::ok()) command.exploration_finished = true;
+    return command;
+  }
+
+  /// Spins until the status of `stamp` and every trajectory it announces have arrived.
+  void waitForAck(const ros::Time& stamp) {
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(ack_timeout_s_);
+    while (ros::ok()) {
+      ros::spinOnce();
+      if (last_ack_ && std::abs((last_ack_->stamp - stamp).toSec()) < 1e-6 &&
+          trajectories_received_ >= last_ack_->trajectory_seq)
+        return;
+      if (ros::WallTime::now() > deadline) {
+        ++ack_timeouts_;
+        ROS_WARN("stem_sim_node: no status for frame %.3f s within %.1f s; going on", stamp.toSec(),
+                 ack_timeout_s_);
+        return;
+      }
+      ros::WallDuration(0.0002).sleep();
+    }
+  }
+
+  void report(const sim::EpisodeMetrics& m) {
+    nlohmann::json j;
+    j["scene"] = scene_.name;
+    j["method"] = method_;
+    j["seed"] = seed_;
+    j["status"] = sim::toString(m.status);
+    j["target_found"] = m.target_found;
+    j["time_to_target_s"] = m.target_found ? nlohmann::json(m.time_to_target_s) : nlohmann::json();
+    j["exploration_finished"] = m.exploration_finished;
+    j["exploration_time_s"] =
+        m.exploration_finished ? nlohmann::json(m.exploration_time_s) : nlohmann::json();
+    j["sim_time_s"] = m.sim_time_s;
+    j["frames"] = m.frames;
+    j["path_length_m"] = m.path_length_m;
+    j["collisions"] = m.collisions.size();
+    j["lockstep"] = lockstep_;
+    j["ack_timeouts"] = ack_timeouts_;
+    j["trajectories_received"] = trajectories_received_;
+    j["wall_time_s"] = (ros::WallTime::now() - wall_start_).toSec();
+    std::cout << j.dump(2) << std::endl;
+    if (!result_file_.empty()) {
+      std::ofstream out(result_file_);
+      out << j.dump(2) << "\n";
+      if (!out) ROS_ERROR("stem_sim_node: cannot write %s", result_file_.c_str());
+    }
+  }
+
+  struct Ack {
+    ros::Time stamp;
+    std::uint64_t trajectory_seq = 0;
+    bool finished = false;
+    std::string frame;
+  };
+
+  ros::NodeHandle nh_;
+  sim::Scene scene_;
+  sim::EpisodeConfig episode_config_;
+  CameraIntrinsics full_camera_;
+  int stride_ = 1;
+  bool lockstep_ = true;
+  double ack_timeout_s_ = 10.0, start_timeout_s_ = 30.0, real_time_factor_ = 1.0;
+  std::string result_file_, world_frame_, body_frame_, camera_frame_, method_;
+  std::uint64_t seed_ = 0;
+  ros::Publisher clock_pub_, odom_pub_, info_pub_, depth_pub_, labels_pub_;
+  ros::Subscriber trajectory_sub_, status_sub_;
+  std::shared_ptr<const motion::Trajectory> latest_;
+  bool fresh_ = false;
+  std::uint64_t trajectories_received_ = 0;
+  std::optional<Ack> last_ack_;
+  int frames_ = 0, ack_timeouts_ = 0;
+  ros::WallTime wall_start_;
+};
+
+}  // namespace
+}  // namespace stem::ros1
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "stem_sim_node");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  try {
+    stem::ros1::SimNode node(nh, pnh);
+    const int rc = node.run();
+    ros::shutdown();
+    return rc;
+  } catch (const std::exception& e) {
+    ROS_FATAL("stem_sim_node: %s", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,9 @@
+# ROS tests. test_ros1: conversion, frame pairing and markers, no roscore (label ros-unit).
+# ros_*: a real roscore on 127.0.0.1 and a free port, started and stopped by the test script by
+# PID (label ros). `make ros-test` runs both labels.
+
+add_executable(test_ros1 conversions_test.cpp frame_assembler_test.cpp markers_test.cpp)
+target_link_libraries(test_ros1 PRIVATE stem_ros1 GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_ros1 PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+stem_apply_warnings(test_ros1)
+gtest_discover_tests(test_ros1 DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros-unit TIMEOUT 120)

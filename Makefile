@@ -6,7 +6,7 @@ TEST_PRESET ?= dev
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test web-test deps build-release build-test bench asan fuzz valgrind soak format clean
+.PHONY: demo test web-test ros-test deps build-release build-test bench asan fuzz valgrind soak format clean
 
 deps:
 	@scripts/install-deps.sh
@@ -24,7 +24,13 @@ build-test: deps
 	cmake --build --preset $(TEST_PRESET) -j $(JOBS)
 
 test: build-test
-	ctest --test-dir build/$(TEST_PRESET) --output-on-failure -j $(JOBS)
+	ctest --test-dir build/$(TEST_PRESET) --output-on-failure -j $(JOBS) -LE '^ros$$'
+
+# ROS 1 interface (docs/ros.md): the conversion unit tests and the tests with a real roscore on
+# 127.0.0.1 (each on its own free port, started and stopped by the test by PID).
+ros-test: build-test
+	@test -x build/$(TEST_PRESET)/ros/stem_node || { echo "ros-test: ros/ was not built (ROS 1 packages missing? see the cmake output)"; exit 1; }
+	ctest --test-dir build/$(TEST_PRESET) --output-on-failure -j $(JOBS) -L '^ros'
 
 # Browser test of `stem view` (docs/viewer.md): records two short missions, serves them on
 # 127.0.0.1 and drives Debian's chromium with puppeteer-core (web/test/).

@@ -7,3 +7,13 @@ target_link_libraries(test_ros1 PRIVATE stem_ros1 GTest::gtest GTest::gtest_main
 target_compile_definitions(test_ros1 PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 stem_apply_warnings(test_ros1)
 gtest_discover_tests(test_ros1 DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros-unit TIMEOUT 120)
+
+add_executable(bad_input_client bad_input_client.cpp)
+target_link_libraries(bad_input_client PRIVATE stem_ros1 GTest::gtest)
+stem_apply_warnings(bad_input_client)
+
+add_test(NAME ros_bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME ros_mission
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mission_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(ros_bad_input ros_mission PROPERTIES LABELS ros TIMEOUT 180)

@@ -1,4 +1,5 @@
 #include "stem/core/camera.h"
+#include "stem/core/scaled_camera.h"
 
 #include <cmath>
 
@@ -34,5 +35,18 @@ bool CameraIntrinsics::isInFrustum(const Vec3& p_C) const {
 
 double CameraIntrinsics::halfFovX() const { return std::atan(0.5 * width / fx); }
 double CameraIntrinsics::halfFovY() const { return std::atan(0.5 * height / fy); }
+
+CameraIntrinsics scaledCamera(const CameraIntrinsics& camera, int stride) {
+  if (stride <= 1) return camera;
+  CameraIntrinsics out = camera;
+  const double s = 1.0 / stride;
+  out.width = camera.width / stride;
+  out.height = camera.height / stride;
+  out.fx = camera.fx * s;
+  out.fy = camera.fy * s;
+  out.cx = camera.cx * s;
+  out.cy = camera.cy * s;
+  return out;
+}
 
 }  // namespace stem

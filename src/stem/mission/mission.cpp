@@ -5,6 +5,7 @@
 
 #include "stem/core/error.h"
 #include "stem/core/random.h"
+#include "stem/core/scaled_camera.h"
 #include "stem/core/timer.h"
 
 namespace stem::mission {
@@ -123,7 +124,7 @@ sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
   options.validate();
   sim::EpisodeConfig episode;
   CameraIntrinsics render_camera =
-      planner::scaledCamera(options.camera, renderStride(config, options));
+      scaledCamera(options.camera, renderStride(config, options));
   render_camera.max_range_m = config.map.max_ray_length_m;
   episode.camera_rate_hz = options.camera_rate_hz;
   episode.time_limit_s =

@@ -352,19 +352,6 @@ PlannerConfig loadMethod(const std::string& name_or_file, const std::string& sce
   return config;
 }
 
-CameraIntrinsics scaledCamera(const CameraIntrinsics& camera, int stride) {
-  if (stride <= 1) return camera;
-  CameraIntrinsics out = camera;
-  const double s = 1.0 / stride;
-  out.width = camera.width / stride;
-  out.height = camera.height / stride;
-  out.fx = camera.fx * s;
-  out.fy = camera.fy * s;
-  out.cx = camera.cx * s;
-  out.cy = camera.cy * s;
-  return out;
-}
-
 PlannerConfig configForImageStride(const PlannerConfig& config, int stride) {
   PlannerConfig out = config;
   if (stride > 1) {

@@ -24,7 +24,6 @@
 #include <string>
 #include <vector>
 
-#include "stem/core/camera.h"
 #include "stem/core/config.h"
 #include "stem/frontier/frontier_map.h"
 #include "stem/gain/semantic_gain.h"
@@ -162,10 +161,6 @@ void applyOverridesFile(PlannerConfig& config, const std::string& path,
 /// Applies a parsed document (for tests and embedded configs).
 void applyOverrides(PlannerConfig& config, ConfigNode& root, const std::string& scene_name = "");
 
-/// Intrinsics of images sampled at 1/stride resolution: pixel k of the small image is pixel
-/// k * stride of the full one (fx, fy, cx, cy scaled by 1/stride, sizes divided). stride <= 1
-/// returns `camera`. Used by the simulator (render stride) and by the ROS node (CameraInfo binning).
-CameraIntrinsics scaledCamera(const CameraIntrinsics& camera, int stride);
 /// `config` for images already sampled at 1/stride: map.pixel_skip / stride (at least 1) and the
 /// border margin rounded up to whole small pixels, so the same rays are integrated.
 PlannerConfig configForImageStride(const PlannerConfig& config, int stride);

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "stem/planner/planner_config.h"
+#include "stem/core/scaled_camera.h"
 
 namespace stem::ros1 {
 namespace {
@@ -111,7 +111,7 @@ sensor_msgs::Image encodeLabels(const LabelImage& labels, const std_msgs::Header
   return encodeRaw(labels, header, enc::MONO16);
 }
 
-CameraIntrinsics CameraModel::image() const { return planner::scaledCamera(full, stride); }
+CameraIntrinsics CameraModel::image() const { return scaledCamera(full, stride); }
 
 std::string decodeCameraInfo(const sensor_msgs::CameraInfo& msg, CameraModel& out) {
   std::ostringstream why;

@@ -40,49 +40,31 @@ std_msgs::ColorRGBA color(double r, double g, double b, double a = 1.0) {
 
 }  // namespace
 
-visualization_msgs::MarkerArray plannerMarkers(const planner::SearchPlanner& planner,
-                                               const Pose& body, double t_s,
+visualization_msgs::MarkerArray plannerMarkers(const PlannerView& view, const Pose& body, double t_s,
                                                const std::string& world_frame) {
   visualization_msgs::MarkerArray out;
-  const OccupancyGrid& grid = planner.occupancy();
-  const GridGeometry& g = grid.geometry();
-  const double r = g.resolution();
+  const double r = view.voxel_m;
 
   Marker occupied = makeMarker("occupied", Marker::CUBE_LIST, t_s, world_frame);
   occupied.scale.x = occupied.scale.y = occupied.scale.z = r;
   occupied.color = color(0.55, 0.55, 0.6);
-  const IndexBox& box = grid.explorationIndexBox();
-  if (!box.empty()) {
-    for (int x = box.min.x(); x < box.max.x(); ++x)
-      for (int y = box.min.y(); y < box.max.y(); ++y)
-        for (int z = box.min.z(); z < box.max.z(); ++z) {
-          const Index3 i(x, y, z);
-          if (grid.isOccupiedAt(g.indexToAddress(i))) {
-            occupied.points.push_back(point(g.indexToPosition(i)));
-          }
-        }
-  }
+  for (const Vec3& p : view.occupied) occupied.points.push_back(point(p));
   out.markers.push_back(std::move(occupied));
 
   Marker frontiers = makeMarker("frontiers", Marker::CUBE_LIST, t_s, world_frame);
   frontiers.scale.x = frontiers.scale.y = frontiers.scale.z = r;
-  const double d_max = std::max(1.0 + 1e-6, static_cast<double>(planner.config().priority.p_max));
-  const auto& diffusion = planner.gain().diffusion();
-  for (const auto& cluster : planner.frontiers().clusters()) {
-    for (const VoxelAddress a : cluster.voxels) {
-      const double d = std::clamp(diffusion.value(a), 1.0, d_max);
-      const double s = (d - 1.0) / (d_max - 1.0);
-      frontiers.points.push_back(point(g.indexToPosition(g.addressToIndex(a))));
-      frontiers.colors.push_back(color(s, 0.2, 1.0 - s));
-    }
+  for (std::size_t i = 0; i < view.frontier.size(); ++i) {
+    const double s = i < view.frontier_d.size() ? view.frontier_d[i] : 0.0;
+    frontiers.points.push_back(point(view.frontier[i]));
+    frontiers.colors.push_back(color(s, 0.2, 1.0 - s));
   }
   out.markers.push_back(std::move(frontiers));
 
   double max_gain = 0.0;
-  for (const auto& node : planner.gain().nodes()) max_gain = std::max(max_gain, node.gain);
+  for (const auto& node : view.nodes) max_gain = std::max(max_gain, node.gain);
   // One sphere per node (a SPHERE_LIST has a single size), diameter 0.08 m + 0.22 m * gain / max.
   int id = 1;
-  for (const auto& node : planner.gain().nodes()) {
+  for (const auto& node : view.nodes) {
     Marker m = makeMarker("viewpoints", Marker::SPHERE, t_s, world_frame);
     m.id = id++;
     const double s = max_gain > 0 ? node.gain / max_gain : 0.0;
@@ -103,25 +85,23 @@ visualization_msgs::MarkerArray plannerMarkers(const planner::SearchPlanner& pla
   tour.scale.x = 0.04;
   tour.color = color(0.1, 0.9, 0.3);
   tour.points.push_back(point(body.position_W));
-  for (const auto& node : planner.tour()) tour.points.push_back(point(node.position_W));
+  for (const auto& node : view.tour) tour.points.push_back(point(node.position_W));
   out.markers.push_back(std::move(tour));
 
   Marker objects = makeMarker("objects", Marker::LINE_LIST, t_s, world_frame);
   objects.scale.x = 0.03;
   objects.color = color(1.0, 0.2, 0.8);
-  if (const gain::ObjectFinder* finder = planner.objectFinder()) {
-    for (const auto& object : finder->objects()) {
-      const Vec3 lo = object.box_W.min(), hi = object.box_W.max();
-      auto corner = [&](int k) {
-        return Vec3(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
-      };
-      for (int a = 0; a < 8; ++a)
-        for (int bit : {1, 2, 4}) {
-          if (a & bit) continue;
-          objects.points.push_back(point(corner(a)));
-          objects.points.push_back(point(corner(a | bit)));
-        }
-    }
+  for (const AlignedBox& box : view.objects) {
+    const Vec3 lo = box.min, hi = box.max;
+    auto corner = [&](int k) {
+      return Vec3(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    };
+    for (int a = 0; a < 8; ++a)
+      for (int bit : {1, 2, 4}) {
+        if (a & bit) continue;
+        objects.points.push_back(point(corner(a)));
+        objects.points.push_back(point(corner(a | bit)));
+      }
   }
   out.markers.push_back(std::move(objects));
   return out;

@@ -10,12 +10,11 @@
 #include <string>
 
 #include "stem/core/pose.h"
-#include "stem/planner/search_planner.h"
+#include "planner_adapter.h"
 
 namespace stem::ros1 {
 
-visualization_msgs::MarkerArray plannerMarkers(const planner::SearchPlanner& planner,
-                                               const Pose& body, double t_s,
+visualization_msgs::MarkerArray plannerMarkers(const PlannerView& view, const Pose& body, double t_s,
                                                const std::string& world_frame);
 
 }  // namespace stem::ros1

@@ -26,11 +26,8 @@
 #include "conversions.h"
 #include "frame_assembler.h"
 #include "markers.h"
+#include "planner_adapter.h"
 #include "stem/core/error.h"
-#include "stem/planner/planner_config.h"
-#include "stem/planner/search_planner.h"
-#include "stem/semantics/priority_table.h"
-#include "stem/sim/scene_loader.h"
 
 namespace stem::ros1 {
 namespace {
@@ -66,55 +63,25 @@ Vec3 vec3Param(const ros::NodeHandle& pnh, const std::string& name, const Vec3& 
   return Vec3(v[0], v[1], v[2]);
 }
 
-PriorityTable priorityTable(const std::string& name_or_file, const LabelSet& labels,
-                            const std::string& scene_name) {
-  if (name_or_file.empty()) {
-    return scene_name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake();
-  }
-  const auto names = PriorityTable::builtinNames();
-  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
-    return PriorityTable::builtin(name_or_file);
-  }
-  return PriorityTable::loadFile(name_or_file, labels);
-}
-
-const char* searchState(const planner::SearchPlanner& planner) {
-  if (planner.status() == planner::SearchStatus::kExplorationComplete) return "complete";
-  return planner.targetFound() ? "found" : "searching";
-}
-
 class StemNode {
  public:
   StemNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
     checkParameterNames(pnh);
-    const std::string method = pnh.param<std::string>("method", "stem");
-    const std::string overrides = pnh.param<std::string>("config", "");
-    const std::string scene_name = pnh.param<std::string>("scene", "");
-    const std::string priorities = pnh.param<std::string>("priorities", "");
-    LabelSet labels = LabelSet::defaults();
-    std::string family;
-    if (!scene_name.empty()) {
-      const sim::Scene scene = sim::loadScene(scene_name);
-      map_bounds_ = scene.map_bounds;
-      exploration_box_ = scene.exploration_box;
-      labels = scene.labels();
-      family = scene.name;
-    } else {
-      map_bounds_ = AlignedBox(vec3Param(pnh, "map_bounds_min", Vec3(-10, -10, -0.5)),
-                               vec3Param(pnh, "map_bounds_max", Vec3(10, 10, 3.0)));
-      exploration_box_ = AlignedBox(vec3Param(pnh, "exploration_min", Vec3(-9.5, -9.5, 0.0)),
-                                    vec3Param(pnh, "exploration_max", Vec3(9.5, 9.5, 2.5)));
-      const std::string labels_file = pnh.param<std::string>("labels_file", "");
-      if (!labels_file.empty()) labels = loadLabelFile(labels_file);
-    }
-    table_ = std::make_unique<PriorityTable>(priorityTable(priorities, labels, family));
-    config_ = planner::loadMethod(method, family);
-    if (!overrides.empty()) planner::applyOverridesFile(config_, overrides, family);
-    config_.loop.stop_on_target =
-        config_.loop.stop_on_target || pnh.param<bool>("stop_on_target", false);
-    config_.validate();
-    seed_ = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
-    T_B_C_ = cameraMount(vec3Param(pnh, "camera_offset_B", Vec3(0.065, 0.0, 0.065)));
+    PlannerParams params;
+    params.method = pnh.param<std::string>("method", params.method);
+    params.config = pnh.param<std::string>("config", "");
+    params.scene = pnh.param<std::string>("scene", "");
+    params.priorities = pnh.param<std::string>("priorities", "");
+    params.labels_file = pnh.param<std::string>("labels_file", "");
+    params.map_bounds = AlignedBox{vec3Param(pnh, "map_bounds_min", params.map_bounds.min),
+                                   vec3Param(pnh, "map_bounds_max", params.map_bounds.max)};
+    params.exploration_box =
+        AlignedBox{vec3Param(pnh, "exploration_min", params.exploration_box.min),
+                   vec3Param(pnh, "exploration_max", params.exploration_box.max)};
+    params.seed = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
+    params.stop_on_target = pnh.param<bool>("stop_on_target", false);
+    params.camera_offset_B = vec3Param(pnh, "camera_offset_B", params.camera_offset_B);
+    planner_ = std::make_unique<PlannerAdapter>(params);
     world_frame_ = pnh.param<std::string>("world_frame", "world");
     marker_period_s_ = pnh.param<double>("marker_period_s", 1.0);
     AssemblerConfig assembler;
@@ -140,7 +107,7 @@ class StemNode {
     setpoint_timer_ = nh_.createTimer(ros::Duration(1.0 / setpoint_rate_hz),
                                       &StemNode::onSetpointTimer, this);
     ROS_INFO("stem_node: method %s, %zu labels, target '%s', waiting for camera info",
-             config_.method.c_str(), labels.size(), table_->target().c_str());
+             planner_->method().c_str(), planner_->labelCount(), planner_->target().c_str());
   }
 
  private:
@@ -178,7 +145,7 @@ class StemNode {
       warnOnce("bad-camera-info", why);
       return;
     }
-    if (planner_) {
+    if (planner_->started()) {
       const CameraIntrinsics& c = model.full;
       if (model.stride != camera_.stride || c.width != camera_.full.width ||
           c.height != camera_.full.height || c.fx != camera_.full.fx || c.fy != camera_.full.fy ||
@@ -188,11 +155,8 @@ class StemNode {
       return;
     }
     camera_ = model;
-    CameraIntrinsics image = model.image();
-    image.max_range_m = config_.map.max_ray_length_m;
-    planner_ = std::make_unique<planner::SearchPlanner>(
-        planner::configForImageStride(config_, model.stride), map_bounds_, exploration_box_, image,
-        T_B_C_, *table_, seed_);
+    const CameraIntrinsics image = model.image();
+    planner_->start(image, model.stride);
     assembler_->setCamera(model);
     ROS_INFO("stem_node: camera %d x %d (binning %d), planner started", image.width, image.height,
              model.stride);
@@ -212,9 +176,9 @@ class StemNode {
   }
 
   void onSetpointTimer(const ros::TimerEvent&) {
-    if (!planner_ || planner_->trajectory().empty()) return;
+    if (planner_->trajectory().empty()) return;
     const double t = ros::Time::now().toSec();
-    setpoint_pub_.publish(encodeSetpoint(planner_->trajectory().at(t), t, world_frame_));
+    setpoint_pub_.publish(encodeSetpoint(planner_->trajectoryAt(t), t, world_frame_));
   }
 
   void process() {
@@ -228,37 +192,34 @@ class StemNode {
   }
 
   void integrate(const AssembledFrame& frame) {
-    planner::SensorFrame sensor;
-    sensor.t_s = frame.t_s;
-    sensor.depth = &frame.depth;
-    sensor.labels = &frame.labels;
-    sensor.T_W_C = frame.body.T_W_B * T_B_C_;
-    sensor.body = frame.body.pose;
-    sensor.velocity_W = frame.body.velocity_W;
-    const planner::FrameResult result = planner_->processFrame(sensor);
+    PlannerFrame input;
+    input.t_s = frame.t_s;
+    input.depth = &frame.depth;
+    input.labels = &frame.labels;
+    input.T_W_B = frame.body.T_W_B;
+    input.body = frame.body.pose;
+    input.velocity_W = frame.body.velocity_W;
+    const PlannerOutcome outcome = planner_->process(input);
     ++frames_;
-    if (!result.message.empty()) {
-      warnOnce(std::string("planner-") + toString(result.status),
-               "frame " + std::to_string(frame.t_s) + " s " + toString(result.status) + ": " +
-                   result.message);
+    if (!outcome.message.empty()) {
+      warnOnce("planner-" + outcome.frame,
+               "frame " + std::to_string(frame.t_s) + " s " + outcome.frame + ": " + outcome.message);
     }
-    const bool planned = planner_->planningRecords().size() != last_records_;
-    last_records_ = planner_->planningRecords().size();
-    if ((planned || trajectory_seq_ == 0) && !planner_->trajectory().empty()) {
-      trajectory_pub_.publish(encodeTrajectory(planner_->trajectory().samples(), world_frame_));
+    // A new plan is published whenever a planning iteration ran (as `stem run` hands it over).
+    if ((outcome.planned || trajectory_seq_ == 0) && !planner_->trajectory().empty()) {
+      trajectory_pub_.publish(encodeTrajectory(planner_->trajectory(), world_frame_));
       ++trajectory_seq_;
-      publishTour(frame);
+      publishTour(frame, planner_->view());
     }
     if (marker_period_s_ > 0 && (!last_markers_s_ || frame.t_s - *last_markers_s_ >= marker_period_s_ ||
                                  frame.t_s < *last_markers_s_)) {
-      marker_pub_.publish(plannerMarkers(*planner_, frame.body.pose, frame.t_s, world_frame_));
+      marker_pub_.publish(plannerMarkers(planner_->view(), frame.body.pose, frame.t_s, world_frame_));
       last_markers_s_ = frame.t_s;
     }
-    const auto& timings = planner_->frameTimings().back();
-    publishStatus(frame.t_s, toString(result.status), result.message, &timings, planned);
+    publishStatus(frame.t_s, outcome.frame, outcome.message, &outcome.timings, outcome.planned);
   }
 
-  void publishTour(const AssembledFrame& frame) {
+  void publishTour(const AssembledFrame& frame, const PlannerView& view) {
     nav_msgs::Path path;
     path.header.stamp.fromSec(frame.t_s);
     path.header.frame_id = world_frame_;
@@ -272,12 +233,12 @@ class StemNode {
       path.poses.push_back(pose);
     };
     add(frame.body.pose.position_W, frame.body.pose.yaw_rad);
-    for (const auto& node : planner_->tour()) add(node.position_W, node.yaw_rad);
+    for (const auto& node : view.tour) add(node.position_W, node.yaw_rad);
     tour_pub_.publish(path);
   }
 
   void publishStatus(double t_s, const std::string& frame, const std::string& reason,
-                     const planner::StageTimings* timings, bool planned) {
+                     const StageTimes* timings, bool planned) {
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp.fromSec(t_s);
     diagnostic_msgs::DiagnosticStatus status;
@@ -285,7 +246,7 @@ class StemNode {
     status.hardware_id = "stem_node";
     const bool ok = frame == "integrated";
     status.level = ok ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN;
-    status.message = planner_ ? searchState(*planner_) : "waiting";
+    status.message = planner_->searchState();
     auto value = [&](const std::string& key, const std::string& v) {
       diagnostic_msgs::KeyValue kv;
       kv.key = key;
@@ -305,38 +266,27 @@ class StemNode {
     number("bad_odometry", bad_odometry_);
     number("trajectory_seq", static_cast<double>(trajectory_seq_));
     value("planned", planned ? "1" : "0");
-    value("finished", planner_ && planner_->finished() ? "1" : "0");
-    if (planner_) {
-      number("rejected_frames", planner_->rejectedFrames());
-      number("target_found_t_s", planner_->targetFoundTime().value_or(-1.0));
-      number("planning_iterations", static_cast<double>(planner_->planningRecords().size()));
-    }
+    value("finished", planner_->finished() ? "1" : "0");
+    number("rejected_frames", planner_->rejectedFrames());
+    number("target_found_t_s", planner_->targetFoundTime().value_or(-1.0));
+    number("planning_iterations", static_cast<double>(planner_->planningIterations()));
     if (timings) {
-      number("map_ms", timings->map_ms);
-      number("semantics_ms", timings->semantics_ms);
-      number("frontier_ms", timings->frontier_ms);
-      number("gain_ms", timings->gain_ms);
-      number("route_ms", timings->route_ms);
-      number("motion_ms", timings->motion_ms);
+      for (std::size_t k = 0; k < kStageNames.size(); ++k) {
+        number(std::string(kStageNames[k]) + "_ms", (*timings)[k]);
+      }
     }
     array.status.push_back(status);
     status_pub_.publish(array);
   }
 
   ros::NodeHandle nh_;
-  planner::PlannerConfig config_;
-  std::unique_ptr<PriorityTable> table_;
-  AlignedBox map_bounds_, exploration_box_;
-  std::uint64_t seed_ = 0;
-  Transform T_B_C_ = Transform::Identity();
   std::string world_frame_;
   double marker_period_s_ = 1.0;
   std::optional<double> last_markers_s_;
   CameraModel camera_;
   std::unique_ptr<FrameAssembler> assembler_;
-  std::unique_ptr<planner::SearchPlanner> planner_;
+  std::unique_ptr<PlannerAdapter> planner_;
   OnceFilter once_;
-  std::size_t last_records_ = 0;
   std::uint64_t trajectory_seq_ = 0;
   int frames_ = 0, dropped_ = 0, bad_odometry_ = 0;
   ros::Publisher trajectory_pub_, setpoint_pub_, tour_pub_, marker_pub_, status_pub_;

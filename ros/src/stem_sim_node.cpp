@@ -24,11 +24,7 @@
 #include <optional>
 
 #include "conversions.h"
-#include "stem/mission/mission.h"
-#include "stem/motion/trajectory.h"
-#include "stem/planner/planner_config.h"
-#include "stem/sim/episode.h"
-#include "stem/sim/scene_loader.h"
+#include "sim_adapter.h"
 
 namespace stem::ros1 {
 namespace {
@@ -36,19 +32,16 @@ namespace {
 class SimNode {
  public:
   SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
-    scene_ = sim::loadScene(pnh.param<std::string>("scene", "earthquake"));
-    planner::PlannerConfig config =
-        planner::loadMethod(pnh.param<std::string>("method", "stem"), scene_.name);
-    const std::string overrides = pnh.param<std::string>("config", "");
-    if (!overrides.empty()) planner::applyOverridesFile(config, overrides, scene_.name);
-    mission::MissionOptions options;
-    options.seed = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
-    options.time_limit_s = pnh.param<double>("time_limit", 0.0);
-    options.stop_on_target = pnh.param<bool>("stop_on_target", false);
-    options.camera_rate_hz = pnh.param<double>("camera_rate_hz", options.camera_rate_hz);
-    episode_config_ = mission::episodeConfig(config, options);
-    stride_ = mission::renderStride(config, options);
-    full_camera_ = options.camera;
+    SimParams params;
+    params.scene = pnh.param<std::string>("scene", params.scene);
+    params.method = pnh.param<std::string>("method", params.method);
+    params.config = pnh.param<std::string>("config", "");
+    params.seed = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
+    params.time_limit_s = pnh.param<double>("time_limit", 0.0);
+    params.stop_on_target = pnh.param<bool>("stop_on_target", false);
+    params.camera_rate_hz = pnh.param<double>("camera_rate_hz", params.camera_rate_hz);
+    sim_ = std::make_unique<SimAdapter>(params);
+    seed_ = params.seed;
     lockstep_ = pnh.param<bool>("lockstep", true);
     ack_timeout_s_ = pnh.param<double>("ack_timeout_s", 10.0);
     start_timeout_s_ = pnh.param<double>("start_timeout_s", 30.0);
@@ -57,8 +50,6 @@ class SimNode {
     world_frame_ = pnh.param<std::string>("world_frame", "world");
     body_frame_ = pnh.param<std::string>("body_frame", "base_link");
     camera_frame_ = pnh.param<std::string>("camera_frame", "camera");
-    method_ = config.method;
-    seed_ = options.seed;
 
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
@@ -71,11 +62,9 @@ class SimNode {
 
   int run() {
     if (lockstep_ && !waitForPlanner()) return 2;
-    sim::Episode episode(scene_, episode_config_);
     wall_start_ = ros::WallTime::now();
-    const sim::EpisodeMetrics metrics = episode.run(
-        [this](const sim::Observation& observation) { return onFrame(observation); });
-    report(metrics);
+    const SimResult result = sim_->run([this](const SimFrame& frame) { return onFrame(frame); });
+    report(result);
     return 0;
   }
 
@@ -87,8 +76,7 @@ class SimNode {
       ROS_WARN("stem_sim_node: trajectory ignored: %s", why.c_str());
       return;
     }
-    latest_ = std::make_shared<const motion::Trajectory>(std::move(samples));
-    fresh_ = true;
+    latest_ = std::move(samples);
   }
 
   void onStatus(const diagnostic_msgs::DiagnosticArrayConstPtr& msg) {
@@ -117,7 +105,7 @@ class SimNode {
     while (ros::ok() && ros::WallTime::now() < deadline) {
       ros::spinOnce();
       if (connected() && !sent_info) {
-        info_pub_.publish(encodeCameraInfo(full_camera_, stride_, header));
+        info_pub_.publish(encodeCameraInfo(sim_->fullCamera(), sim_->stride(), header));
         sent_info = true;
       }
       if (last_ack_ && last_ack_->frame == "ready") return true;
@@ -128,8 +116,8 @@ class SimNode {
     return false;
   }
 
-  sim::PlannerCommand onFrame(const sim::Observation& observation) {
-    const double t = observation.t_s;
+  SimCommand onFrame(const SimFrame& frame) {
+    const double t = frame.t_s;
     ++frames_;
     rosgraph_msgs::Clock clock;
     clock.clock.fromSec(t);
@@ -137,11 +125,10 @@ class SimNode {
     std_msgs::Header header;
     header.stamp.fromSec(t);
     header.frame_id = camera_frame_;
-    odom_pub_.publish(encodeOdometry(t, observation.pose, observation.state.velocity_W,
-                                     world_frame_, body_frame_));
-    info_pub_.publish(encodeCameraInfo(full_camera_, stride_, header));
-    depth_pub_.publish(encodeDepth(observation.frame->depth, header));
-    labels_pub_.publish(encodeLabels(observation.frame->labels, header));
+    odom_pub_.publish(encodeOdometry(t, frame.pose, frame.velocity_W, world_frame_, body_frame_));
+    info_pub_.publish(encodeCameraInfo(sim_->fullCamera(), sim_->stride(), header));
+    depth_pub_.publish(encodeDepth(*frame.depth, header));
+    labels_pub_.publish(encodeLabels(*frame.labels, header));
 
     if (lockstep_) {
       waitForAck(header.stamp);
@@ -154,15 +141,13 @@ class SimNode {
       }
       ros::spinOnce();
     }
-    sim::PlannerCommand command;
-    if (fresh_ && latest_) {
-      auto shared = latest_;
-      command.trajectory = sim::Trajectory([shared](double s) { return shared->at(s); },
-                                           shared->startTime(), shared->endTime());
-      fresh_ = false;
+    SimCommand command;
+    if (latest_) {
+      command.trajectory = std::move(latest_);
+      latest_.reset();
     }
-    command.exploration_finished = last_ack_ && last_ack_->finished;
-    if (!ros::ok()) command.exploration_finished = true;
+    command.finished = last_ack_ && last_ack_->finished;
+    if (!ros::ok()) command.finished = true;
     return command;
   }
 
@@ -184,21 +169,21 @@ class SimNode {
     }
   }
 
-  void report(const sim::EpisodeMetrics& m) {
+  void report(const SimResult& m) {
     nlohmann::json j;
-    j["scene"] = scene_.name;
-    j["method"] = method_;
+    j["scene"] = sim_->sceneName();
+    j["method"] = sim_->method();
     j["seed"] = seed_;
-    j["status"] = sim::toString(m.status);
+    j["status"] = m.status;
     j["target_found"] = m.target_found;
-    j["time_to_target_s"] = m.target_found ? nlohmann::json(m.time_to_target_s) : nlohmann::json();
+    j["time_to_target_s"] = m.time_to_target_s ? nlohmann::json(*m.time_to_target_s) : nlohmann::json();
     j["exploration_finished"] = m.exploration_finished;
     j["exploration_time_s"] =
-        m.exploration_finished ? nlohmann::json(m.exploration_time_s) : nlohmann::json();
+        m.exploration_time_s ? nlohmann::json(*m.exploration_time_s) : nlohmann::json();
     j["sim_time_s"] = m.sim_time_s;
     j["frames"] = m.frames;
     j["path_length_m"] = m.path_length_m;
-    j["collisions"] = m.collisions.size();
+    j["collisions"] = m.collisions;
     j["lockstep"] = lockstep_;
     j["ack_timeouts"] = ack_timeouts_;
     j["trajectories_received"] = trajectories_received_;
@@ -219,18 +204,14 @@ class SimNode {
   };
 
   ros::NodeHandle nh_;
-  sim::Scene scene_;
-  sim::EpisodeConfig episode_config_;
-  CameraIntrinsics full_camera_;
-  int stride_ = 1;
+  std::unique_ptr<SimAdapter> sim_;
   bool lockstep_ = true;
   double ack_timeout_s_ = 10.0, start_timeout_s_ = 30.0, real_time_factor_ = 1.0;
-  std::string result_file_, world_frame_, body_frame_, camera_frame_, method_;
+  std::string result_file_, world_frame_, body_frame_, camera_frame_;
   std::uint64_t seed_ = 0;
   ros::Publisher clock_pub_, odom_pub_, info_pub_, depth_pub_, labels_pub_;
   ros::Subscriber trajectory_sub_, status_sub_;
-  std::shared_ptr<const motion::Trajectory> latest_;
-  bool fresh_ = false;
+  std::optional<std::vector<TrajectorySample>> latest_;  ///< received, not yet handed over
   std::uint64_t trajectories_received_ = 0;
   std::optional<Ack> last_ack_;
   int frames_ = 0, ack_timeouts_ = 0;

@@ -4,12 +4,14 @@
 
 add_executable(test_ros1 conversions_test.cpp frame_assembler_test.cpp markers_test.cpp)
 target_link_libraries(test_ros1 PRIVATE stem_ros1 GTest::gtest GTest::gtest_main)
+set_target_properties(test_ros1 PROPERTIES CXX_STANDARD 17)
 target_compile_definitions(test_ros1 PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 stem_apply_warnings(test_ros1)
 gtest_discover_tests(test_ros1 DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros-unit TIMEOUT 120)
 
 add_executable(bad_input_client bad_input_client.cpp)
 target_link_libraries(bad_input_client PRIVATE stem_ros1 GTest::gtest)
+set_target_properties(bad_input_client PROPERTIES CXX_STANDARD 17)
 stem_apply_warnings(bad_input_client)
 
 add_test(NAME ros_bad_input

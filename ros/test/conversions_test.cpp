@@ -9,7 +9,7 @@
 #include <cstring>
 #include <limits>
 
-#include "stem/planner/planner_config.h"
+#include "stem/core/scaled_camera.h"
 
 namespace stem::ros1 {
 namespace {
@@ -89,7 +89,7 @@ TEST(CameraInfo, RoundTripWithBinningMatchesTheSimulatorScaling) {
   CameraModel model;
   ASSERT_EQ(decodeCameraInfo(msg, model), "");
   EXPECT_EQ(model.stride, 4);
-  const CameraIntrinsics a = model.image(), b = planner::scaledCamera(full, 4);
+  const CameraIntrinsics a = model.image(), b = scaledCamera(full, 4);
   EXPECT_EQ(a.width, 212);
   EXPECT_EQ(a.height, 120);
   EXPECT_EQ(a.fx, b.fx);

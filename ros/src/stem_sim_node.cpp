@@ -47,6 +47,12 @@ class SimNode {
     start_timeout_s_ = pnh.param<double>("start_timeout_s", 30.0);
     real_time_factor_ = pnh.param<double>("real_time_factor", 1.0);
     result_file_ = pnh.param<std::string>("result_file", "");
+    const std::string trajectory_file = pnh.param<std::string>("trajectory_file", "");
+    if (!trajectory_file.empty()) {
+      trajectory_out_.open(trajectory_file);
+      trajectory_out_.precision(9);
+      trajectory_out_ << "t_s,x_m,y_m,z_m,yaw_rad,vx_m_s,vy_m_s,vz_m_s\n";
+    }
     world_frame_ = pnh.param<std::string>("world_frame", "world");
     body_frame_ = pnh.param<std::string>("body_frame", "base_link");
     camera_frame_ = pnh.param<std::string>("camera_frame", "camera");
@@ -88,7 +94,11 @@ class SimNode {
       if (kv.key == "finished") ack.finished = kv.value == "1";
       if (kv.key == "frame") ack.frame = kv.value;
     }
-    last_ack_ = ack;
+    if (ack.frame == "ready") {
+      ready_ = true;  // the camera info was accepted; not the answer to a frame
+    } else {
+      last_ack_ = ack;
+    }
   }
 
   /// Waits for stem_node's subscriptions and publications, then for it to accept the camera info.
@@ -108,7 +118,7 @@ class SimNode {
         info_pub_.publish(encodeCameraInfo(sim_->fullCamera(), sim_->stride(), header));
         sent_info = true;
       }
-      if (last_ack_ && last_ack_->frame == "ready") return true;
+      if (ready_) return true;
       ros::WallDuration(0.005).sleep();
     }
     ROS_ERROR("stem_sim_node: stem_node did not connect and accept the camera info within %.1f s",
@@ -119,6 +129,12 @@ class SimNode {
   SimCommand onFrame(const SimFrame& frame) {
     const double t = frame.t_s;
     ++frames_;
+    if (trajectory_out_.is_open()) {
+      const Vec3& p = frame.pose.position_W;
+      const Vec3& v = frame.velocity_W;
+      trajectory_out_ << t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ','
+                      << frame.pose.yaw_rad << ',' << v.x() << ',' << v.y() << ',' << v.z() << '\n';
+    }
     rosgraph_msgs::Clock clock;
     clock.clock.fromSec(t);
     clock_pub_.publish(clock);
@@ -214,8 +230,10 @@ class SimNode {
   std::optional<std::vector<TrajectorySample>> latest_;  ///< received, not yet handed over
   std::uint64_t trajectories_received_ = 0;
   std::optional<Ack> last_ack_;
+  bool ready_ = false;
   int frames_ = 0, ack_timeouts_ = 0;
   ros::WallTime wall_start_;
+  std::ofstream trajectory_out_;  ///< ~trajectory_file: the flown pose per frame (as stem run)
 };
 
 }  // namespace

@@ -66,13 +66,21 @@ class Client {
   }
 
   void camera(double t_s) { info_.publish(encodeCameraInfo(CameraIntrinsics{}, kStride, header(t_s))); }
+  /// Odometry goes over its own connection; settle() lets it arrive before the images (a real
+  /// odometry stream at 100 Hz has no such gap).
   void odometry(double t_s, double x = -2.2) {
     odom_.publish(encodeOdometry(t_s, Pose{Vec3(x, -1.2, 0.8), 0.0}, Vec3::Zero(), "world", "base_link"));
+    settle();
+  }
+  void settle() {
+    ros::WallDuration(0.1).sleep();
+    ros::spinOnce();
   }
   void nanOdometry(double t_s) {
     auto msg = encodeOdometry(t_s, Pose{Vec3(-2.2, -1.2, 0.8), 0.0}, Vec3::Zero(), "world", "base_link");
     msg.pose.pose.position.x = std::numeric_limits<double>::quiet_NaN();
     odom_.publish(msg);
+    settle();
   }
   void images(double t_s, int w = 212, int h = 120, int lw = 212, int lh = 120) {
     depth_.publish(encodeDepth(DepthImage(w, h, 1.5f), header(t_s)));

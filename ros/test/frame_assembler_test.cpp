@@ -36,11 +36,11 @@ struct Fixture : ::testing::Test {
 
 TEST_F(Fixture, PairsImagesWithTheNearestOdometryInAnyArrivalOrder) {
   assembler.setCamera(smallCamera());
-  assembler.addOdometry(odometryAt(0.99));
+  assembler.addOdometry(odometryAt(0.95));
   assembler.addLabels(1.0, LabelImage(4, 3, 2));
   EXPECT_TRUE(assembler.poll().frames.empty());  // depth still missing
   assembler.addDepth(1.0, DepthImage(4, 3, 1.0f));
-  EXPECT_TRUE(assembler.poll().frames.empty());  // odometry 10 ms off: may still come
+  EXPECT_TRUE(assembler.poll().frames.empty());  // odometry 50 ms off: a closer one may come
   assembler.addOdometry(odometryAt(1.0));
   const auto out = assembler.poll();
   ASSERT_EQ(out.frames.size(), 1u);

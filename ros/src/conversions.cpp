@@ -287,7 +287,10 @@ std::string decodeTrajectory(const trajectory_msgs::MultiDOFJointTrajectory& msg
       return "trajectory: non-finite point";
     }
     if (!samples.empty() && !(s.t_s > samples.back().t_s)) {
-      return "trajectory: point times are not strictly increasing";
+      // Points closer than the nanosecond resolution of the message (the planner splices plans
+      // at sub-nanosecond offsets) collapse onto one time: keep the first.
+      if (samples.back().t_s - s.t_s < 1e-6) continue;
+      return "trajectory: point times are decreasing";
     }
     samples.push_back(s);
   }

@@ -74,7 +74,8 @@ Transform bodyTransform(const geometry_msgs::Pose& pose);
 /// (twist.linear, twist.angular.z) [W, SI units], time_from_start.
 trajectory_msgs::MultiDOFJointTrajectory encodeTrajectory(
     const std::vector<TrajectorySample>& samples, const std::string& world_frame);
-/// Inverse of encodeTrajectory; rejects empty, non-finite or non-increasing trajectories.
+/// Inverse of encodeTrajectory; rejects empty, non-finite or decreasing trajectories. Points that
+/// the message's nanosecond times put at (or within 1 us before) the previous point are dropped.
 std::string decodeTrajectory(const trajectory_msgs::MultiDOFJointTrajectory& msg,
                              std::vector<TrajectorySample>& out);
 /// A position setpoint (PoseStamped, stamp t_s) of one trajectory sample.

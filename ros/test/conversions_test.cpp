@@ -176,13 +176,29 @@ TEST(Trajectory, RoundTripWithinNanosecondsAndUlps) {
   }
 }
 
-TEST(Trajectory, RejectsEmptyAndNonIncreasingTimes) {
+TEST(Trajectory, RejectsEmptyAndDecreasingTimes) {
   std::vector<TrajectorySample> out;
   EXPECT_EQ(decodeTrajectory(encodeTrajectory({}, "world"), out), "trajectory: no points");
   std::vector<TrajectorySample> in(2);
-  in[0].t_s = in[1].t_s = 1.0;
+  in[0].t_s = 1.0;
+  in[1].t_s = 0.5;
   EXPECT_EQ(decodeTrajectory(encodeTrajectory(in, "world"), out),
-            "trajectory: point times are not strictly increasing");
+            "trajectory: point times are decreasing");
+}
+
+TEST(Trajectory, PointsWithinOneNanosecondCollapse) {
+  // The planner splices plans at sub-nanosecond offsets; the message's nanosecond times make
+  // such points equal. The first is kept, the trajectory stays usable.
+  std::vector<TrajectorySample> in(3);
+  in[0].t_s = 2.0;
+  in[1].t_s = 2.0 + 1e-12;
+  in[1].position_W = Vec3(5, 5, 5);
+  in[2].t_s = 2.05;
+  std::vector<TrajectorySample> out;
+  ASSERT_EQ(decodeTrajectory(encodeTrajectory(in, "world"), out), "");
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].position_W, Vec3::Zero());
+  EXPECT_NEAR(out[1].t_s, 2.05, 1e-9);
 }
 
 }  // namespace

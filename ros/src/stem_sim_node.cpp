@@ -16,6 +16,7 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -104,19 +105,18 @@ class SimNode {
   /// Waits for stem_node's subscriptions and publications, then for it to accept the camera info.
   bool waitForPlanner() {
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(start_timeout_s_);
-    auto connected = [&] {
-      return odom_pub_.getNumSubscribers() > 0 && info_pub_.getNumSubscribers() > 0 &&
-             depth_pub_.getNumSubscribers() > 0 && labels_pub_.getNumSubscribers() > 0 &&
-             status_sub_.getNumPublishers() > 0 && trajectory_sub_.getNumPublishers() > 0;
-    };
     std_msgs::Header header;
     header.frame_id = camera_frame_;
     bool sent_info = false;
+    ros::WallTime next_check;
     while (ros::ok() && ros::WallTime::now() < deadline) {
       ros::spinOnce();
-      if (connected() && !sent_info) {
-        info_pub_.publish(encodeCameraInfo(sim_->fullCamera(), sim_->stride(), header));
-        sent_info = true;
+      if (!sent_info && ros::WallTime::now() >= next_check) {
+        next_check = ros::WallTime::now() + ros::WallDuration(0.05);
+        if (plannerConnected()) {
+          info_pub_.publish(encodeCameraInfo(sim_->fullCamera(), sim_->stride(), header));
+          sent_info = true;
+        }
       }
       if (ready_) return true;
       ros::WallDuration(0.005).sleep();
@@ -124,6 +124,35 @@ class SimNode {
     ROS_ERROR("stem_sim_node: stem_node did not connect and accept the camera info within %.1f s",
               start_timeout_s_);
     return false;
+  }
+
+  /// True when the node publishing `status` (stem_node) subscribes to every sensor topic and every
+  /// subscriber the master lists is connected to us (another subscriber, e.g. rosbag record,
+  /// must not stand in for stem_node), and its status and trajectory reach us.
+  bool plannerConnected() {
+    if (status_sub_.getNumPublishers() == 0 || trajectory_sub_.getNumPublishers() == 0) return false;
+    XmlRpc::XmlRpcValue args, result, payload;
+    args[0] = ros::this_node::getName();
+    if (!ros::master::execute("getSystemState", args, result, payload, true)) return false;
+    auto nodesOf = [&](int kind, const std::string& topic) {
+      std::vector<std::string> nodes;
+      for (int i = 0; i < payload[kind].size(); ++i) {
+        if (static_cast<std::string>(payload[kind][i][0]) != topic) continue;
+        for (int j = 0; j < payload[kind][i][1].size(); ++j) {
+          nodes.push_back(static_cast<std::string>(payload[kind][i][1][j]));
+        }
+      }
+      return nodes;
+    };
+    const std::vector<std::string> planners = nodesOf(0, status_sub_.getTopic());
+    for (const ros::Publisher* pub : {&odom_pub_, &info_pub_, &depth_pub_, &labels_pub_}) {
+      const std::vector<std::string> subscribers = nodesOf(1, pub->getTopic());
+      const bool has_planner = std::any_of(subscribers.begin(), subscribers.end(), [&](const auto& n) {
+        return std::find(planners.begin(), planners.end(), n) != planners.end();
+      });
+      if (!has_planner || pub->getNumSubscribers() < subscribers.size()) return false;
+    }
+    return true;
   }
 
   SimCommand onFrame(const SimFrame& frame) {

@@ -49,6 +49,9 @@ if not ros.get("target_found") or t_ros is None:
     print("FAIL: the ROS mission did not find the target"); ok = False
 if ros["ack_timeouts"] != 0:
     print("FAIL: the lock-step lost frames"); ok = False
+for k in (1, 2):
+    if "trajectory ignored" in open(f"{d}/sim{k}.log").read():
+        print("FAIL: the simulator ignored a trajectory"); ok = False
 a = open(f"{d}/ros_trajectory1.csv").read()
 if a != open(f"{d}/ros_trajectory2.csv").read():
     print("FAIL: two lock-step runs flew different trajectories"); ok = False

@@ -22,3 +22,6 @@ set_tests_properties(ros_bad_input ros_mission PROPERTIES LABELS ros TIMEOUT 180
 add_test(NAME ros_rosbag
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(ros_rosbag PROPERTIES LABELS ros TIMEOUT 180)
+add_test(NAME ros_launch
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(ros_launch PROPERTIES LABELS ros TIMEOUT 180)

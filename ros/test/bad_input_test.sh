@@ -5,8 +5,8 @@
 # logged each kind of problem exactly once (a repeated bad encoding is not logged again).
 # Usage: bad_input_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
-BUILD="$1"
-SRC="$2"
+BUILD="$(cd "$1" && pwd)"
+SRC="$(cd "$2" && pwd)"
 source "$SRC/ros/test/ros_env.sh"
 ros_start_master
 ros_start stem_node "$BUILD/ros/stem_node" _scene:="$SRC/tests/data/mission/room.yaml" _method:=stem

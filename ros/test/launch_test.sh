@@ -3,8 +3,8 @@
 # the copied package.xml) runs a mission on the room scene to the target and shuts down.
 # Usage: launch_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
-BUILD="$1"
-SRC="$2"
+BUILD="$(cd "$1" && pwd)"
+SRC="$(cd "$2" && pwd)"
 source "$SRC/ros/test/ros_env.sh"
 ros_start_master
 export ROS_PACKAGE_PATH="$BUILD/ros"

@@ -6,8 +6,8 @@
 # one frame period (0.1 s at 10 Hz; not asserted, docs/ros.md says why).
 # Usage: mission_test.sh BUILD_DIR SOURCE_DIR [METHOD]
 set -euo pipefail
-BUILD="$1"
-SRC="$2"
+BUILD="$(cd "$1" && pwd)"
+SRC="$(cd "$2" && pwd)"
 METHOD="${3:-stem}"
 SCENE="$SRC/tests/data/mission/room.yaml"
 LIMIT=60

@@ -4,8 +4,8 @@
 # publish the same sequence of trajectories (every point equal) as in the recorded run.
 # Usage: rosbag_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
-BUILD="$1"
-SRC="$2"
+BUILD="$(cd "$1" && pwd)"
+SRC="$(cd "$2" && pwd)"
 SCENE="$SRC/tests/data/mission/room.yaml"
 source "$SRC/ros/test/ros_env.sh"
 ros_start_master

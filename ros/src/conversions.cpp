@@ -116,8 +116,8 @@ CameraIntrinsics CameraModel::image() const { return scaledCamera(full, stride);
 std::string decodeCameraInfo(const sensor_msgs::CameraInfo& msg, CameraModel& out) {
   std::ostringstream why;
   const auto& K = msg.K;
-  if (!std::all_of(K.begin(), K.end(), [](double k) { return std::isfinite(k); }) ||
-      !(K[0] > 0) || !(K[4] > 0)) {
+  if (!std::all_of(K.begin(), K.end(), [](double k) { return std::isfinite(k); }) || !(K[0] > 0) ||
+      !(K[4] > 0)) {
     return "camera info: K must be finite with fx, fy > 0";
   }
   if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1) {

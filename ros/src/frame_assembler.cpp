@@ -12,8 +12,7 @@ void AssemblerConfig::validate() const {
   checkField(std::isfinite(max_odometry_offset_s) && max_odometry_offset_s >= 0, kOwner,
              "max_odometry_offset_s", max_odometry_offset_s, "must be >= 0 s");
   checkField(std::isfinite(max_odometry_age_s) && max_odometry_age_s >= max_odometry_offset_s,
-             kOwner, "max_odometry_age_s", max_odometry_age_s,
-             "must be >= max_odometry_offset_s");
+             kOwner, "max_odometry_age_s", max_odometry_age_s, "must be >= max_odometry_offset_s");
   checkField(odometry_buffer >= 1, kOwner, "odometry_buffer", odometry_buffer, "must be >= 1");
   checkField(max_pending >= 1, kOwner, "max_pending", max_pending, "must be >= 1");
 }
@@ -120,7 +119,8 @@ FrameAssembler::Output FrameAssembler::poll() {
       continue;
     }
     const bool stale = !odometry_.empty() && odometry_.back().t_s < t - config_.max_odometry_age_s;
-    const bool passed = !odometry_.empty() && odometry_.back().t_s > t + config_.max_odometry_offset_s;
+    const bool passed =
+        !odometry_.empty() && odometry_.back().t_s > t + config_.max_odometry_offset_s;
     if (stale || passed) {
       why << "stale odometry: the nearest odometry stamp is " << std::abs(nearest->t_s - t)
           << " s from the image stamp " << t << " s (at most " << config_.max_odometry_offset_s

@@ -40,8 +40,8 @@ std_msgs::ColorRGBA color(double r, double g, double b, double a = 1.0) {
 
 }  // namespace
 
-visualization_msgs::MarkerArray plannerMarkers(const PlannerView& view, const Pose& body, double t_s,
-                                               const std::string& world_frame) {
+visualization_msgs::MarkerArray plannerMarkers(const PlannerView& view, const Pose& body,
+                                               double t_s, const std::string& world_frame) {
   visualization_msgs::MarkerArray out;
   const double r = view.voxel_m;
 

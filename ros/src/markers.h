@@ -9,12 +9,12 @@
 
 #include <string>
 
-#include "stem/core/pose.h"
 #include "planner_adapter.h"
+#include "stem/core/pose.h"
 
 namespace stem::ros1 {
 
-visualization_msgs::MarkerArray plannerMarkers(const PlannerView& view, const Pose& body, double t_s,
-                                               const std::string& world_frame);
+visualization_msgs::MarkerArray plannerMarkers(const PlannerView& view, const Pose& body,
+                                               double t_s, const std::string& world_frame);
 
 }  // namespace stem::ros1

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "stem/core/camera.h"
+#include "stem/core/grid.h"
 #include "stem/core/image.h"
 #include "stem/core/pose.h"
 #include "stem/core/trajectory_sample.h"
-#include "stem/core/grid.h"
 #include "stem/core/types.h"
 
 namespace stem::ros1 {
@@ -30,7 +30,7 @@ struct PlannerParams {
   std::string scene;
   std::string priorities;  ///< built-in table or YAML file; empty = by scene family
   std::string labels_file;
-  AlignedBox map_bounds{Vec3(-10, -10, -0.5), Vec3(10, 10, 3.0)};         ///< [m, W]
+  AlignedBox map_bounds{Vec3(-10, -10, -0.5), Vec3(10, 10, 3.0)};          ///< [m, W]
   AlignedBox exploration_box{Vec3(-9.5, -9.5, 0.0), Vec3(9.5, 9.5, 2.5)};  ///< [m, W]
   std::uint64_t seed = 0;
   bool stop_on_target = false;
@@ -53,8 +53,8 @@ inline const std::array<const char*, 6> kStageNames = {"map",  "semantics", "fro
                                                        "gain", "route",     "motion"};
 
 struct PlannerOutcome {
-  std::string frame;    ///< integrated, depth_only or rejected (planner::FrameStatus)
-  std::string message;  ///< why, when not integrated
+  std::string frame;     ///< integrated, depth_only or rejected (planner::FrameStatus)
+  std::string message;   ///< why, when not integrated
   bool planned = false;  ///< a planning iteration ran in this frame
   StageTimes timings{};
 };
@@ -62,16 +62,16 @@ struct PlannerOutcome {
 /// Planner state for visualisation, world frame W [m].
 struct PlannerView {
   double voxel_m = 0.1;
-  std::vector<Vec3> occupied;  ///< centres of occupied voxels in the exploration box
-  std::vector<Vec3> frontier;  ///< centres of the frontier voxels of the clusters
+  std::vector<Vec3> occupied;      ///< centres of occupied voxels in the exploration box
+  std::vector<Vec3> frontier;      ///< centres of the frontier voxels of the clusters
   std::vector<double> frontier_d;  ///< their diffusion value D normalised to [0, 1]
   struct Node {
     Vec3 position_W;
     double yaw_rad;
     double gain;
   };
-  std::vector<Node> nodes;  ///< planner nodes (viewpoints) with their gain
-  std::vector<Node> tour;   ///< the tour in visiting order
+  std::vector<Node> nodes;          ///< planner nodes (viewpoints) with their gain
+  std::vector<Node> tour;           ///< the tour in visiting order
   std::vector<AlignedBox> objects;  ///< semantic objects (object_viewpoints on), else empty
 };
 

@@ -30,8 +30,8 @@ struct SimParams {
 /// A rendered camera frame; pointers valid during the callback only.
 struct SimFrame {
   double t_s = 0.0;
-  Pose pose;                       ///< body pose (ground truth)
-  Vec3 velocity_W = Vec3::Zero();  ///< [m/s]
+  Pose pose;                          ///< body pose (ground truth)
+  Vec3 velocity_W = Vec3::Zero();     ///< [m/s]
   const DepthImage* depth = nullptr;  ///< [m], at 1/stride resolution
   const LabelImage* labels = nullptr;
 };

@@ -33,13 +33,23 @@ namespace stem::ros1 {
 namespace {
 
 /// Private parameters of stem_node; any other parameter under ~ is an error.
-const std::set<std::string> kParameters = {
-    "method",          "config",          "scene",
-    "priorities",      "labels_file",     "map_bounds_min",
-    "map_bounds_max",  "exploration_min", "exploration_max",
-    "seed",            "stop_on_target",  "camera_offset_B",
-    "world_frame",     "setpoint_rate_hz", "marker_period_s",
-    "max_odometry_offset_s", "max_odometry_age_s"};
+const std::set<std::string> kParameters = {"method",
+                                           "config",
+                                           "scene",
+                                           "priorities",
+                                           "labels_file",
+                                           "map_bounds_min",
+                                           "map_bounds_max",
+                                           "exploration_min",
+                                           "exploration_max",
+                                           "seed",
+                                           "stop_on_target",
+                                           "camera_offset_B",
+                                           "world_frame",
+                                           "setpoint_rate_hz",
+                                           "marker_period_s",
+                                           "max_odometry_offset_s",
+                                           "max_odometry_age_s"};
 
 void checkParameterNames(const ros::NodeHandle& pnh) {
   std::vector<std::string> names;
@@ -95,7 +105,8 @@ class StemNode {
       fail("parameter ~setpoint_rate_hz must be in (0, 1000] Hz, got ", setpoint_rate_hz);
     }
 
-    trajectory_pub_ = nh_.advertise<trajectory_msgs::MultiDOFJointTrajectory>("trajectory", 5, true);
+    trajectory_pub_ =
+        nh_.advertise<trajectory_msgs::MultiDOFJointTrajectory>("trajectory", 5, true);
     setpoint_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("setpoint", 10);
     tour_pub_ = nh_.advertise<nav_msgs::Path>("tour", 2, true);
     marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2, true);
@@ -104,8 +115,8 @@ class StemNode {
     labels_sub_ = nh_.subscribe("labels", 5, &StemNode::onLabels, this);
     info_sub_ = nh_.subscribe("camera_info", 5, &StemNode::onCameraInfo, this);
     odom_sub_ = nh_.subscribe("odometry", 50, &StemNode::onOdometry, this);
-    setpoint_timer_ = nh_.createTimer(ros::Duration(1.0 / setpoint_rate_hz),
-                                      &StemNode::onSetpointTimer, this);
+    setpoint_timer_ =
+        nh_.createTimer(ros::Duration(1.0 / setpoint_rate_hz), &StemNode::onSetpointTimer, this);
     ROS_INFO("stem_node: method %s, %zu labels, target '%s', waiting for camera info",
              planner_->method().c_str(), planner_->labelCount(), planner_->target().c_str());
   }
@@ -113,8 +124,9 @@ class StemNode {
  private:
   /// Logs a problem the first time its kind is seen (later ones are counted in the status).
   void warnOnce(const std::string& kind, const std::string& reason) {
-    if (once_.first(kind)) ROS_WARN("stem_node: %s (further '%s' problems are not logged)",
-                                    reason.c_str(), kind.c_str());
+    if (once_.first(kind))
+      ROS_WARN("stem_node: %s (further '%s' problems are not logged)", reason.c_str(),
+               kind.c_str());
   }
 
   void onDepth(const sensor_msgs::ImageConstPtr& msg) {
@@ -202,8 +214,8 @@ class StemNode {
     const PlannerOutcome outcome = planner_->process(input);
     ++frames_;
     if (!outcome.message.empty()) {
-      warnOnce("planner-" + outcome.frame,
-               "frame " + std::to_string(frame.t_s) + " s " + outcome.frame + ": " + outcome.message);
+      warnOnce("planner-" + outcome.frame, "frame " + std::to_string(frame.t_s) + " s " +
+                                               outcome.frame + ": " + outcome.message);
     }
     // A new plan is published whenever a planning iteration ran (as `stem run` hands it over).
     if ((outcome.planned || trajectory_seq_ == 0) && !planner_->trajectory().empty()) {
@@ -211,9 +223,11 @@ class StemNode {
       ++trajectory_seq_;
       publishTour(frame, planner_->view());
     }
-    if (marker_period_s_ > 0 && (!last_markers_s_ || frame.t_s - *last_markers_s_ >= marker_period_s_ ||
-                                 frame.t_s < *last_markers_s_)) {
-      marker_pub_.publish(plannerMarkers(planner_->view(), frame.body.pose, frame.t_s, world_frame_));
+    if (marker_period_s_ > 0 &&
+        (!last_markers_s_ || frame.t_s - *last_markers_s_ >= marker_period_s_ ||
+         frame.t_s < *last_markers_s_)) {
+      marker_pub_.publish(
+          plannerMarkers(planner_->view(), frame.body.pose, frame.t_s, world_frame_));
       last_markers_s_ = frame.t_s;
     }
     publishStatus(frame.t_s, outcome.frame, outcome.message, &outcome.timings, outcome.planned);
@@ -245,7 +259,8 @@ class StemNode {
     status.name = "stem";
     status.hardware_id = "stem_node";
     const bool ok = frame == "integrated";
-    status.level = ok ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN;
+    status.level =
+        ok ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN;
     status.message = planner_->searchState();
     auto value = [&](const std::string& key, const std::string& v) {
       diagnostic_msgs::KeyValue kv;

@@ -130,7 +130,8 @@ class SimNode {
   /// subscriber the master lists is connected to us (another subscriber, e.g. rosbag record,
   /// must not stand in for stem_node), and its status and trajectory reach us.
   bool plannerConnected() {
-    if (status_sub_.getNumPublishers() == 0 || trajectory_sub_.getNumPublishers() == 0) return false;
+    if (status_sub_.getNumPublishers() == 0 || trajectory_sub_.getNumPublishers() == 0)
+      return false;
     XmlRpc::XmlRpcValue args, result, payload;
     args[0] = ros::this_node::getName();
     if (!ros::master::execute("getSystemState", args, result, payload, true)) return false;
@@ -147,9 +148,10 @@ class SimNode {
     const std::vector<std::string> planners = nodesOf(0, status_sub_.getTopic());
     for (const ros::Publisher* pub : {&odom_pub_, &info_pub_, &depth_pub_, &labels_pub_}) {
       const std::vector<std::string> subscribers = nodesOf(1, pub->getTopic());
-      const bool has_planner = std::any_of(subscribers.begin(), subscribers.end(), [&](const auto& n) {
-        return std::find(planners.begin(), planners.end(), n) != planners.end();
-      });
+      const bool has_planner =
+          std::any_of(subscribers.begin(), subscribers.end(), [&](const auto& n) {
+            return std::find(planners.begin(), planners.end(), n) != planners.end();
+          });
       if (!has_planner || pub->getNumSubscribers() < subscribers.size()) return false;
     }
     return true;
@@ -221,7 +223,8 @@ class SimNode {
     j["seed"] = seed_;
     j["status"] = m.status;
     j["target_found"] = m.target_found;
-    j["time_to_target_s"] = m.time_to_target_s ? nlohmann::json(*m.time_to_target_s) : nlohmann::json();
+    j["time_to_target_s"] =
+        m.time_to_target_s ? nlohmann::json(*m.time_to_target_s) : nlohmann::json();
     j["exploration_finished"] = m.exploration_finished;
     j["exploration_time_s"] =
         m.exploration_time_s ? nlohmann::json(*m.exploration_time_s) : nlohmann::json();

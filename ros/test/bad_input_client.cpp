@@ -65,11 +65,14 @@ class Client {
     return std::nullopt;
   }
 
-  void camera(double t_s) { info_.publish(encodeCameraInfo(CameraIntrinsics{}, kStride, header(t_s))); }
+  void camera(double t_s) {
+    info_.publish(encodeCameraInfo(CameraIntrinsics{}, kStride, header(t_s)));
+  }
   /// Odometry goes over its own connection; settle() lets it arrive before the images (a real
   /// odometry stream at 100 Hz has no such gap).
   void odometry(double t_s, double x = -2.2) {
-    odom_.publish(encodeOdometry(t_s, Pose{Vec3(x, -1.2, 0.8), 0.0}, Vec3::Zero(), "world", "base_link"));
+    odom_.publish(
+        encodeOdometry(t_s, Pose{Vec3(x, -1.2, 0.8), 0.0}, Vec3::Zero(), "world", "base_link"));
     settle();
   }
   void settle() {
@@ -77,7 +80,8 @@ class Client {
     ros::spinOnce();
   }
   void nanOdometry(double t_s) {
-    auto msg = encodeOdometry(t_s, Pose{Vec3(-2.2, -1.2, 0.8), 0.0}, Vec3::Zero(), "world", "base_link");
+    auto msg =
+        encodeOdometry(t_s, Pose{Vec3(-2.2, -1.2, 0.8), 0.0}, Vec3::Zero(), "world", "base_link");
     msg.pose.pose.position.x = std::numeric_limits<double>::quiet_NaN();
     odom_.publish(msg);
     settle();
@@ -161,7 +165,8 @@ TEST(StemNodeBadInput, DropsBadFramesWithTheReasonAndKeepsRunning) {
 
   c.odometry(5.0);
   c.images(5.0, 100, 50, 100, 50);
-  EXPECT_TRUE(droppedFor(c.await(5.0), "depth image is 100 x 50 but the camera info gives 212 x 120"));
+  EXPECT_TRUE(
+      droppedFor(c.await(5.0), "depth image is 100 x 50 but the camera info gives 212 x 120"));
 
   c.odometry(6.0);
   c.images(6.0, 212, 120, 100, 50);

@@ -31,7 +31,8 @@ sensor_msgs::Image rawImage(int w, int h, const std::string& encoding, std::vect
 }
 
 TEST(DecodeDepth, Mono16MillimetresWithRowPadding) {
-  const auto msg = rawImage<std::uint16_t>(3, 2, enc::TYPE_16UC1, {0, 1000, 2500, 1, 65535, 300}, 2);
+  const auto msg =
+      rawImage<std::uint16_t>(3, 2, enc::TYPE_16UC1, {0, 1000, 2500, 1, 65535, 300}, 2);
   DepthImage depth;
   ASSERT_EQ(decodeDepth(msg, depth), "");
   ASSERT_TRUE(depth.sameShape(3, 2));

@@ -45,7 +45,7 @@ TEST(PlannerMarkers, ShowsTheWallAndEveryNamespace) {
   EXPECT_EQ(points["occupied"], view.occupied.size());
   EXPECT_GT(view.occupied.size(), 50u);
   EXPECT_EQ(points["frontiers"], view.frontier.size());
-  EXPECT_EQ(points["tour"], view.tour.size() + 1);  // starts at the body
+  EXPECT_EQ(points["tour"], view.tour.size() + 1);                            // starts at the body
   for (const Vec3& p : view.occupied) EXPECT_NEAR(p.x(), 2.0 + 0.065, 0.25);  // the wall
 }
 

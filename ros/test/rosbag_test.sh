@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # rosbag record / replay: a lock-step mission is recorded (sensor topics, /clock and stem_node's
-# trajectories); a fresh stem_node is then fed the recorded sensor topics by `rosbag play` and must
+# trajectories); a fresh stem_node is then fed the recorded sensor topics (replay_lockstep.py) and must
 # publish the same sequence of trajectories (every point equal) as in the recorded run.
 # Usage: rosbag_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -25,9 +25,11 @@ for _ in $(seq 100); do [ -f "$D/run.bag" ] && ! kill -0 "$ROS_PID_rec_a" 2>/dev
 ros_start node_b "$BUILD/ros/stem_node" _scene:="$SCENE" _seed:=0 _stop_on_target:=true
 ros_start rec_b rosbag record -O "$D/replay.bag" /trajectory
 sleep 2
-# A quarter of the recorded rate: stem_node keeps up without the simulator's lock-step.
-rosbag play -q -r 0.25 "$D/run.bag" --topics /depth /labels /camera_info /odometry /clock \
-  >"$D/play.log" 2>&1
+# Frame by frame through the rosbag API, each frame after stem_node answered the previous one
+# (`rosbag play` paces by wall time, and a loaded machine would drop frames).
+/usr/bin/python3 "$SRC/ros/test/replay_lockstep.py" "$D/run.bag" >"$D/play.log" 2>&1 ||
+  { echo "replay failed"; cat "$D/play.log"; exit 1; }
+cat "$D/play.log"
 sleep 2
 kill -INT "$ROS_PID_rec_b"
 for _ in $(seq 100); do [ -f "$D/replay.bag" ] && ! kill -0 "$ROS_PID_rec_b" 2>/dev/null && break; sleep 0.1; done

@@ -14,6 +14,7 @@ option(STEM_BUILD_BENCH "Build the google-benchmark targets (bench_*)" OFF)
 option(STEM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" OFF)
 option(STEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STEM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
+option(STEM_BUILD_ROS "Build the ROS 1 nodes of ros/ (off with a message when the ROS packages are absent)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -35,6 +36,23 @@ set(STEM_MODULES core semantics map perception frontier gain route motion planne
 add_subdirectory(src)
 add_subdirectory(web)
 add_subdirectory(apps)
+# ROS 1 interface (docs/ros.md): Debian's ROS 1 packages through pkg-config, no catkin.
+if(STEM_BUILD_ROS)
+  set(STEM_ROS1_MODULES roscpp std_msgs sensor_msgs nav_msgs geometry_msgs trajectory_msgs
+      visualization_msgs diagnostic_msgs rosgraph_msgs)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(STEM_ROS1 QUIET IMPORTED_TARGET ${STEM_ROS1_MODULES})
+  endif()
+  if(STEM_ROS1_FOUND)
+    message(STATUS "stem: building the ROS 1 nodes (ros/)")
+    add_subdirectory(ros)
+  else()
+    message(STATUS "stem: ROS 1 packages not found by pkg-config (${STEM_ROS1_MODULES}): ros/ is "
+                   "not built. scripts/install-deps.sh installs them; -DSTEM_BUILD_ROS=OFF hides this.")
+  endif()
+endif()
+
 include(StemInstall)
 if(STEM_BUILD_TESTS)
   add_subdirectory(tests)

@@ -5,6 +5,7 @@
 
 #include "stem/core/error.h"
 #include "stem/core/random.h"
+#include "stem/core/scaled_camera.h"
 #include "stem/core/timer.h"
 
 namespace stem::mission {
@@ -114,23 +115,37 @@ LatencySummary summarise(std::vector<double> values_ms) {
   return out;
 }
 
-namespace {
-
-CameraIntrinsics scaledCamera(const CameraIntrinsics& camera, int stride) {
-  if (stride <= 1) return camera;
-  CameraIntrinsics out = camera;
-  const double s = 1.0 / stride;
-  out.width = camera.width / stride;
-  out.height = camera.height / stride;
-  out.fx = camera.fx * s;
-  out.fy = camera.fy * s;
-  // Pixel k of the scaled image samples full-resolution pixel k * stride.
-  out.cx = camera.cx * s;
-  out.cy = camera.cy * s;
-  return out;
+int renderStride(const planner::PlannerConfig& config, const MissionOptions& options) {
+  return options.render_stride > 0 ? options.render_stride : config.map.pixel_skip;
 }
 
-}  // namespace
+sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
+                                 const MissionOptions& options) {
+  options.validate();
+  sim::EpisodeConfig episode;
+  CameraIntrinsics render_camera =
+      scaledCamera(options.camera, renderStride(config, options));
+  render_camera.max_range_m = config.map.max_ray_length_m;
+  episode.camera_rate_hz = options.camera_rate_hz;
+  episode.time_limit_s =
+      options.time_limit_s > 0 ? options.time_limit_s : options.time_limit_default_s;
+  episode.lambda_min = config.loop.target_pixel_fraction;
+  episode.stop_when_found = options.stop_on_target;
+  episode.seed = options.seed;
+  episode.intrinsics = render_camera;
+  episode.T_B_C = cameraMount(options.camera_offset_B);
+  episode.render.noise = options.noise;
+  episode.pose_noise_position_std_m = options.pose_noise.jitter_position_std_m;
+  episode.pose_noise_yaw_std_rad = options.pose_noise.jitter_yaw_std_rad;
+  episode.pose_drift_position_m_per_sqrt_s = options.pose_noise.drift_position_m_per_sqrt_s;
+  episode.pose_drift_yaw_rad_per_sqrt_s = options.pose_noise.drift_yaw_rad_per_sqrt_s;
+  episode.vehicle.radius_m = options.vehicle_radius_m;
+  episode.vehicle.lag_time_constant_s = options.vehicle_lag_s;
+  episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
+  episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
+  episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
+  return episode;
+}
 
 Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
                  PriorityTable priorities, const MissionOptions& options)
@@ -145,15 +160,8 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
     fail("scene '", scene_.name, "' searches for '", scene_.target_label,
          "' but the priority table's target is '", priorities.target(), "'");
   }
-  planner::PlannerConfig planner_config = config;
-  const int stride = options_.render_stride > 0 ? options_.render_stride : config.map.pixel_skip;
-  render_camera_ = scaledCamera(options_.camera, stride);
-  render_camera_.max_range_m = config.map.max_ray_length_m;
-  if (stride > 1) {
-    planner_config.map.pixel_skip = std::max(1, config.map.pixel_skip / stride);
-    planner_config.map.border_margin_px = (config.map.border_margin_px + stride - 1) / stride;
-  }
-  T_B_C_ = cameraMount(options_.camera_offset_B);
+  const planner::PlannerConfig planner_config =
+      planner::configForImageStride(config, renderStride(config, options_));
 
   // Start pose, perturbed per trial when asked.
   if (options_.start_disc_radius_m > 0 || options_.start_yaw_range_rad > 0) {
@@ -172,24 +180,9 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
   result_.time_limit_s =
       options_.time_limit_s > 0 ? options_.time_limit_s : options_.time_limit_default_s;
 
-  sim::EpisodeConfig episode;
-  episode.camera_rate_hz = options_.camera_rate_hz;
-  episode.time_limit_s = result_.time_limit_s;
-  episode.lambda_min = config.loop.target_pixel_fraction;
-  episode.stop_when_found = options_.stop_on_target;
-  episode.seed = options_.seed;
-  episode.intrinsics = render_camera_;
-  episode.T_B_C = T_B_C_;
-  episode.render.noise = options_.noise;
-  episode.pose_noise_position_std_m = options_.pose_noise.jitter_position_std_m;
-  episode.pose_noise_yaw_std_rad = options_.pose_noise.jitter_yaw_std_rad;
-  episode.pose_drift_position_m_per_sqrt_s = options_.pose_noise.drift_position_m_per_sqrt_s;
-  episode.pose_drift_yaw_rad_per_sqrt_s = options_.pose_noise.drift_yaw_rad_per_sqrt_s;
-  episode.vehicle.radius_m = options_.vehicle_radius_m;
-  episode.vehicle.lag_time_constant_s = options_.vehicle_lag_s;
-  episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
-  episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
-  episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
+  const sim::EpisodeConfig episode = episodeConfig(config, options_);
+  render_camera_ = episode.intrinsics;
+  T_B_C_ = episode.T_B_C;
   episode_ = std::make_unique<sim::Episode>(scene_, episode);
   if (episode_->collisionChecker().sphereCollides(scene_.start.position_W,
                                                   options_.vehicle_radius_m)) {

@@ -354,4 +354,13 @@ PlannerConfig loadMethod(const std::string& name_or_file, const std::string& sce
   return config;
 }
 
+PlannerConfig configForImageStride(const PlannerConfig& config, int stride) {
+  PlannerConfig out = config;
+  if (stride > 1) {
+    out.map.pixel_skip = std::max(1, config.map.pixel_skip / stride);
+    out.map.border_margin_px = (config.map.border_margin_px + stride - 1) / stride;
+  }
+  return out;
+}
+
 }  // namespace stem::planner

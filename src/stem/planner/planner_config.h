@@ -162,4 +162,8 @@ void applyOverridesFile(PlannerConfig& config, const std::string& path,
 /// Applies a parsed document (for tests and embedded configs).
 void applyOverrides(PlannerConfig& config, ConfigNode& root, const std::string& scene_name = "");
 
+/// `config` for images already sampled at 1/stride: map.pixel_skip / stride (at least 1) and the
+/// border margin rounded up to whole small pixels, so the same rays are integrated.
+PlannerConfig configForImageStride(const PlannerConfig& config, int stride);
+
 }  // namespace stem::planner

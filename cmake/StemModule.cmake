@@ -12,7 +12,10 @@ function(stem_add_module name)
   target_include_directories(stem_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(stem_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  target_compile_features(stem_${name} PUBLIC cxx_std_20)  # the headers need C++20 (std::span ...)
+  # The headers need C++20 (std::span ...). Installed consumers inherit it; in this build every
+  # target is C++20 (CMAKE_CXX_STANDARD) except the ROS 1 adapter's C++17 side (ros/CMakeLists.txt),
+  # which includes only headers that compile as C++17.
+  target_compile_features(stem_${name} PUBLIC $<INSTALL_INTERFACE:cxx_std_20>)
   target_compile_definitions(stem_${name} PRIVATE STEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   stem_apply_warnings(stem_${name})
   install(TARGETS stem_${name} EXPORT stemTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

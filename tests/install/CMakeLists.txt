@@ -3,6 +3,11 @@
 if(NOT TARGET stem OR NOT TARGET stem_mission)
   return()
 endif()
+# A sanitizer build installs instrumented libraries that a plain consumer cannot link (they need
+# the sanitizer runtimes); packaging is tested by the ordinary builds (dev, ci).
+if(STEM_SANITIZE)
+  return()
+endif()
 # cmake --install, and the CPack .deb unpacked (dpkg-deb -x): the same checks on both trees.
 foreach(mode install deb)
   add_test(NAME install.consumer_project_${mode}

@@ -315,6 +315,18 @@ TEST(DepthIntegration, GrazingRaysClearAThinWallButNotItsInflation) {
     ASSERT_TRUE(probe.grid.isFree(wall_voxel));
     EXPECT_EQ(probe.grid.isInflatedOccupied(approach), remember) << "remember " << remember;
   }
+  // setState is an exact write: freeing a remembered obstacle releases its inflation.
+  {
+    PixelProbe probe(probeConfig());
+    probe.T_W_C = levelCamera(Vec3(-0.45, 0.05, 1.05), 0.0);
+    for (int frame = 0; frame < 2; ++frame) probe.shoot(1.436f);
+    probe.T_W_C = levelCamera(Vec3(0.95, -1.45, 1.05), kPi / 2);
+    for (int frame = 0; frame < 2; ++frame) probe.shoot(5.0f);
+    ASSERT_TRUE(probe.grid.isInflatedOccupied(approach));
+    const Index3 wall = probe.grid.geometry().positionToIndex(wall_voxel);
+    probe.grid.setState(wall, VoxelState::kFree);
+    EXPECT_FALSE(probe.grid.isInflatedOccupied(approach));
+  }
   // A voxel occupied by one hit only (a single grazing return) is not remembered.
   PixelProbe probe(probeConfig());
   probe.T_W_C = levelCamera(Vec3(-0.45, 0.05, 1.05), 0.0);

@@ -178,6 +178,10 @@ void OccupancyGrid::setLogOdds(VoxelAddress a, float value, bool from_sensor) {
   const VoxelState before = stateAt(a);
   current = value;
   const VoxelState after = stateAt(a);
+  // A direct write is exact: it also releases a remembered obstacle that stays not occupied.
+  if (!from_sensor && after != VoxelState::kOccupied && (flags & kInflating)) {
+    updateInflation(a, false, false);
+  }
   if (before == after) return;
   const bool was_occupied = before == VoxelState::kOccupied;
   const bool is_occupied = after == VoxelState::kOccupied;

@@ -103,10 +103,6 @@ std::string methodFile(const std::string& method) {
   return isBuiltinMethod(method) ? planner::configDirectory() + "/" + method + ".yaml" : method;
 }
 
-PriorityTable priorityTableFor(const sim::Scene& scene) {
-  return scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake();
-}
-
 std::string safeName(const std::string& s) {
   std::string out;
   for (const char c : s) {
@@ -627,7 +623,7 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
     }
     for (const auto& w : report.warnings)
       std::fprintf(stderr, "warning: scene %s: %s\n", name.c_str(), w.c_str());
-    tables[name] = std::make_unique<PriorityTable>(priorityTableFor(*scenes[name]));
+    tables[name] = std::make_unique<PriorityTable>(PriorityTable::forScene(scenes[name]->name));
     for (const auto& method : config.methods) {
       try {
         configs[{name, method}] = planner::loadMethod(method, scenes[name]->name);

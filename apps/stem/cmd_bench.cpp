@@ -2,7 +2,7 @@
 //   stem bench --preset paper-comparison --jobs 2 --out out/bench/comparison
 //   stem bench --scenes earthquake,cave --methods fuel-original,fuel-complete,stem --trials 20
 //   stem bench --preset paper --shard 3/8 --out out/bench/shard3     (one job of an array)
-//   stem bench --scenes world.sdf --methods stem,greedy --search-path models --label-map labels.yaml
+//   stem bench --scenes world.sdf --methods stem --search-path models --label-map labels.yaml
 //   stem bench merge --out out/bench/paper out/bench/shard*
 
 #include <iostream>

@@ -40,14 +40,7 @@ struct RunOptions {
 /// The priority table of a scene: --priorities (a built-in table name or a YAML file), else the
 /// built-in table of the scene family (cave* -> cave, otherwise earthquake).
 PriorityTable priorityTableFor(const RunOptions& o, const sim::Scene& scene) {
-  if (!o.priorities.empty()) {
-    const auto names = PriorityTable::builtinNames();
-    if (std::find(names.begin(), names.end(), o.priorities) != names.end()) {
-      return PriorityTable::builtin(o.priorities);
-    }
-    return PriorityTable::loadFile(o.priorities, scene.labels());
-  }
-  return scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake();
+  return PriorityTable::fromNameOrFile(o.priorities, scene.labels(), scene.name);
 }
 
 std::string fmt(double v, int precision = 1) {

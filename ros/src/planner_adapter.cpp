@@ -21,22 +21,6 @@ struct PlannerAdapter::Impl {
   std::vector<TrajectorySample> empty;
 };
 
-namespace {
-
-PriorityTable priorityTable(const std::string& name_or_file, const LabelSet& labels,
-                            const std::string& scene_name) {
-  if (name_or_file.empty()) {
-    return scene_name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake();
-  }
-  const auto names = PriorityTable::builtinNames();
-  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
-    return PriorityTable::builtin(name_or_file);
-  }
-  return PriorityTable::loadFile(name_or_file, labels);
-}
-
-}  // namespace
-
 PlannerAdapter::PlannerAdapter(const PlannerParams& p) : impl_(std::make_unique<Impl>()) {
   LabelSet labels = LabelSet::defaults();
   std::string family;
@@ -51,7 +35,8 @@ PlannerAdapter::PlannerAdapter(const PlannerParams& p) : impl_(std::make_unique<
   } else if (!p.labels_file.empty()) {
     labels = loadLabelFile(p.labels_file);
   }
-  impl_->table = std::make_unique<PriorityTable>(priorityTable(p.priorities, labels, family));
+  impl_->table =
+      std::make_unique<PriorityTable>(PriorityTable::fromNameOrFile(p.priorities, labels, family));
   impl_->config = planner::loadMethod(p.method, family);
   if (!p.config.empty()) planner::applyOverridesFile(impl_->config, p.config, family);
   impl_->config.loop.stop_on_target = impl_->config.loop.stop_on_target || p.stop_on_target;

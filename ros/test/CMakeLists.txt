@@ -1,6 +1,7 @@
 # ROS tests. test_ros1: conversion, frame pairing and markers, no roscore (label ros-unit).
 # ros_*: a real roscore on 127.0.0.1 and a free port, started and stopped by the test script by
-# PID (label ros). `make ros-test` runs both labels.
+# PID (label ros), one at a time (RUN_SERIAL: a parallel suite once failed ros_rosbag under load).
+# `make ros-test` runs both labels.
 
 add_executable(test_ros1 conversions_test.cpp frame_assembler_test.cpp markers_test.cpp)
 target_link_libraries(test_ros1 PRIVATE stem_ros1 GTest::gtest GTest::gtest_main)
@@ -18,10 +19,10 @@ add_test(NAME ros_bad_input
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME ros_mission
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mission_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(ros_bad_input ros_mission PROPERTIES LABELS ros TIMEOUT 180)
+set_tests_properties(ros_bad_input ros_mission PROPERTIES LABELS ros TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME ros_rosbag
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(ros_rosbag PROPERTIES LABELS ros TIMEOUT 180)
+set_tests_properties(ros_rosbag PROPERTIES LABELS ros TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME ros_launch
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(ros_launch PROPERTIES LABELS ros TIMEOUT 180)
+set_tests_properties(ros_launch PROPERTIES LABELS ros TIMEOUT 180 RUN_SERIAL TRUE)

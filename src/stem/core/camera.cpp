@@ -1,9 +1,9 @@
 #include "stem/core/camera.h"
-#include "stem/core/scaled_camera.h"
 
 #include <cmath>
 
 #include "stem/core/error.h"
+#include "stem/core/scaled_camera.h"
 
 namespace stem {
 

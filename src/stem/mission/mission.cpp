@@ -123,8 +123,7 @@ sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
                                  const MissionOptions& options) {
   options.validate();
   sim::EpisodeConfig episode;
-  CameraIntrinsics render_camera =
-      scaledCamera(options.camera, renderStride(config, options));
+  CameraIntrinsics render_camera = scaledCamera(options.camera, renderStride(config, options));
   render_camera.max_range_m = config.map.max_ray_length_m;
   episode.camera_rate_hz = options.camera_rate_hz;
   episode.time_limit_s =

@@ -81,6 +81,20 @@ PriorityTable PriorityTable::builtin(std::string_view name) {
   fail("unknown built-in priority table '", name, "' (accepted: ", joined(builtinNames()), ")");
 }
 
+PriorityTable PriorityTable::forScene(std::string_view scene_name) {
+  return scene_name.rfind("cave", 0) == 0 ? cave() : earthquake();
+}
+
+PriorityTable PriorityTable::fromNameOrFile(const std::string& name_or_file, const LabelSet& labels,
+                                            std::string_view scene_name) {
+  if (name_or_file.empty()) return forScene(scene_name);
+  const auto names = builtinNames();
+  if (std::find(names.begin(), names.end(), name_or_file) != names.end()) {
+    return builtin(name_or_file);
+  }
+  return loadFile(name_or_file, labels);
+}
+
 PriorityTable PriorityTable::loadFile(const std::string& path, const LabelSet& labels) {
   ConfigNode root = ConfigNode::loadFile(path);
   return fromConfig(root, labels);

@@ -50,6 +50,12 @@ class PriorityTable {
   /// Built-in table by name (one of builtinNames()); throws naming the accepted names.
   static PriorityTable builtin(std::string_view name);
   static std::vector<std::string> builtinNames();
+  /// The built-in table of a scene family: "cave" for scene names starting with "cave" (cave,
+  /// cave-gen:SEED), else "earthquake".
+  static PriorityTable forScene(std::string_view scene_name);
+  /// A built-in table name or a YAML file (loadFile with `labels`); empty: forScene(scene_name).
+  static PriorityTable fromNameOrFile(const std::string& name_or_file, const LabelSet& labels,
+                                      std::string_view scene_name);
 
   /// Reads the YAML form above. Throws stem::Error naming the file and key for unknown labels
   /// (not in `labels`), out-of-range or non-integer priorities, p_max < 1, unknown keys.

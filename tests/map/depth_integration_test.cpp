@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -484,21 +485,29 @@ TEST(DepthIntegration, IncrementalInflationAndCountsMatchBruteForce) {
              (remember && ever_confirmed[static_cast<std::size_t>(g.indexToAddress(i))] != 0);
     };
     const int k = grid.config().inflationVoxels();
+    const int k_unknown = grid.config().unknownClearanceVoxels();
+    ASSERT_LT(k_unknown, k);  // so one loop over the inflation cube covers both
     ExplorationCounts counts;
+    int near_unknown_voxels = 0;
     int remembered_only = 0;  // inflated by a voxel that is no longer occupied
     for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
       const Index3 i = g.addressToIndex(a);
-      bool near_obstacle = false, near_occupied = false;
+      bool near_obstacle = false, near_occupied = false, near_unknown = false;
       for (int dx = -k; dx <= k; ++dx) {
         for (int dy = -k; dy <= k; ++dy) {
           for (int dz = -k; dz <= k; ++dz) {
             const Index3 j = i + Index3(dx, dy, dz);
             near_obstacle = near_obstacle || inflates(j);
             near_occupied = near_occupied || grid.isOccupied(j);
+            const bool in_unknown_cube =
+                std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) <= k_unknown;
+            near_unknown = near_unknown || (in_unknown_cube && grid.isUnknown(j));
           }
         }
       }
       ASSERT_EQ(grid.isInflatedOccupiedAt(a), near_obstacle) << i.transpose();
+      ASSERT_EQ(grid.isNearUnknownAt(a), near_unknown) << i.transpose();
+      near_unknown_voxels += near_unknown ? 1 : 0;
       remembered_only += near_obstacle && !near_occupied ? 1 : 0;
       if (grid.inExplorationBox(i)) {
         counts.free += grid.isFreeAt(a) ? 1 : 0;
@@ -509,6 +518,9 @@ TEST(DepthIntegration, IncrementalInflationAndCountsMatchBruteForce) {
     EXPECT_EQ(grid.explorationCounts().occupied, counts.occupied);
     EXPECT_EQ(grid.explorationCounts().known, counts.free + counts.occupied);
     EXPECT_GT(counts.occupied, 1000);
+    // Both answers occur: the room is partly seen.
+    EXPECT_GT(near_unknown_voxels, 0);
+    EXPECT_LT(near_unknown_voxels, g.numVoxels());
     // The frames do clear once-occupied voxels, so the two settings are both exercised.
     if (remember) {
       EXPECT_GT(remembered_only, 0);

@@ -122,6 +122,33 @@ TEST(OccupancyGrid, SetStateKeepsCountsAndInflation) {
   EXPECT_THROW(grid.setState(c, VoxelState::kOutside), Error);
 }
 
+TEST(OccupancyGrid, NearUnknownCountsTheClearanceCube) {
+  OccupancyGrid grid = makeGrid();
+  const GridGeometry& g = grid.geometry();
+  const Index3 c = g.positionToIndex(Vec3(0.05, 0.05, 1.05));
+  const int k = grid.config().unknownClearanceVoxels();  // 0.2 m radius = 2 voxels
+  ASSERT_EQ(k, 2);
+  EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(c)));  // everything starts unknown
+  for (int dx = -k; dx <= k; ++dx)
+    for (int dy = -k; dy <= k; ++dy)
+      for (int dz = -k; dz <= k; ++dz) grid.setState(c + Index3(dx, dy, dz), VoxelState::kFree);
+  EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(c)));
+  // Its neighbours see unknown voxels just beyond the known cube.
+  EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(c + Index3(1, 0, 0))));
+  // Occupied is known: it inflates, but it is not unknown.
+  grid.setState(c + Index3(k, -k, k), VoxelState::kOccupied);
+  EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(c)));
+  grid.setState(c + Index3(-k, 0, k), VoxelState::kUnknown);
+  EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(c)));
+  grid.setState(c + Index3(-k, 0, k), VoxelState::kFree);
+  EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(c)));
+
+  OccupancyConfig untracked = exactInflation();
+  untracked.track_unknown_clearance = false;
+  const OccupancyGrid off = makeGrid(untracked);
+  EXPECT_FALSE(off.isNearUnknownAt(g.indexToAddress(c)));
+}
+
 TEST(OccupancyGrid, CastRayRules) {
   OccupancyGrid grid = makeGrid();
   const GridGeometry& g = grid.geometry();

@@ -96,7 +96,8 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
     Index3 s(1, 1, 1), t(18, 17, 8);
     grid.setState(s, VoxelState::kFree);
     grid.setState(t, VoxelState::kFree);
-    for (UnknownPolicy policy : {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic})
+    for (UnknownPolicy policy :
+         {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic, UnknownPolicy::kClear})
       for (int pocket : {0, 50, 100000}) {  // off; backward search then forward; backward only
         AStarConfig c = config;
         c.unknown = policy;

@@ -85,8 +85,10 @@ float OccupancyConfig::logOddsMin() const { return logit(p_min); }
 float OccupancyConfig::logOddsMax() const { return logit(p_max); }
 float OccupancyConfig::logOddsOccupied() const { return logit(p_occ); }
 int OccupancyConfig::inflationVoxels() const {
-  return static_cast<int>(std::ceil(inflation_radius_m / resolution_m - 1e-9)) +
-         inflation_margin_voxels;
+  return unknownClearanceVoxels() + inflation_margin_voxels;
+}
+int OccupancyConfig::unknownClearanceVoxels() const {
+  return static_cast<int>(std::ceil(inflation_radius_m / resolution_m - 1e-9));
 }
 
 OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& map_bounds,
@@ -131,6 +133,25 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
   inflation_count_.assign(n, 0);
   obstacle_flags_.assign(n, 0);
   stamp_.assign(n, 0);
+  if (config_.track_unknown_clearance) {
+    // Every voxel starts unknown: the count is the number of map voxels in the clipped cube.
+    unknown_clearance_voxels_ = config_.unknownClearanceVoxels();
+    const Index3& dims = geometry_.dims();
+    auto extent = [&](int i, int axis) {
+      return std::min(i + unknown_clearance_voxels_, dims[axis] - 1) -
+             std::max(i - unknown_clearance_voxels_, 0) + 1;
+    };
+    unknown_near_count_.resize(n);
+    for (int x = 0; x < dims.x(); ++x) {
+      for (int y = 0; y < dims.y(); ++y) {
+        const std::size_t base = (static_cast<std::size_t>(x) * dims.y() + y) * dims.z();
+        for (int z = 0; z < dims.z(); ++z) {
+          unknown_near_count_[base + z] =
+              static_cast<std::uint16_t>(extent(x, 0) * extent(y, 1) * extent(z, 2));
+        }
+      }
+    }
+  }
 }
 
 double OccupancyGrid::knownVolumeM3() const {
@@ -138,21 +159,25 @@ double OccupancyGrid::knownVolumeM3() const {
   return static_cast<double>(counts_.known) * r * r * r;
 }
 
-void OccupancyGrid::changeInflation(VoxelAddress a, int delta) {
+void OccupancyGrid::addOverCube(std::vector<std::uint16_t>& counts, VoxelAddress a, int half_width,
+                                int delta) const {
   const Index3 c = geometry_.addressToIndex(a);
-  const IndexBox box = IndexBox{c, Index3(c.array() + 1)}
-                           .inflated(inflation_voxels_)
-                           .intersected(geometry_.indexBounds());
+  const IndexBox box =
+      IndexBox{c, Index3(c.array() + 1)}.inflated(half_width).intersected(geometry_.indexBounds());
   const Index3& dims = geometry_.dims();
   for (int x = box.min.x(); x < box.max.x(); ++x) {
     for (int y = box.min.y(); y < box.max.y(); ++y) {
       const std::size_t base = (static_cast<std::size_t>(x) * dims.y() + y) * dims.z();
       for (int z = box.min.z(); z < box.max.z(); ++z) {
-        std::uint16_t& count = inflation_count_[base + z];
+        std::uint16_t& count = counts[base + z];
         count = static_cast<std::uint16_t>(count + delta);
       }
     }
   }
+}
+
+void OccupancyGrid::changeInflation(VoxelAddress a, int delta) {
+  addOverCube(inflation_count_, a, inflation_voxels_, delta);
 }
 
 void OccupancyGrid::updateInflation(VoxelAddress a, bool is_occupied, bool remember) {
@@ -164,6 +189,10 @@ void OccupancyGrid::updateInflation(VoxelAddress a, bool is_occupied, bool remem
     flags &= static_cast<std::uint8_t>(~kInflating);
     changeInflation(a, -1);
   }
+}
+
+void OccupancyGrid::changeUnknownNear(VoxelAddress a, int delta) {
+  addOverCube(unknown_near_count_, a, unknown_clearance_voxels_, delta);
 }
 
 void OccupancyGrid::setLogOdds(VoxelAddress a, float value, bool from_sensor) {
@@ -183,6 +212,10 @@ void OccupancyGrid::setLogOdds(VoxelAddress a, float value, bool from_sensor) {
     updateInflation(a, false, false);
   }
   if (before == after) return;
+  if (!unknown_near_count_.empty() &&
+      (before == VoxelState::kUnknown) != (after == VoxelState::kUnknown)) {
+    changeUnknownNear(a, before == VoxelState::kUnknown ? -1 : 1);
+  }
   const bool was_occupied = before == VoxelState::kOccupied;
   const bool is_occupied = after == VoxelState::kOccupied;
   if (was_occupied != is_occupied) {

@@ -59,6 +59,12 @@ struct OccupancyConfig {
   /// A voxel occupied by a single hit (a grazing return on a rough surface) is not remembered.
   /// Assumes a static world, like the rest of the map.
   bool remember_obstacles = true;
+  /// Tracks, per voxel, the unknown voxels within unknownClearanceVoxels() (a cube), so executed
+  /// paths can keep the vehicle radius from unknown space (isNearUnknownAt). Only occupied voxels
+  /// inflate, so a surface hidden in unknown space can otherwise lie within the radius of a known
+  /// free path (the cave-gen contact of issue 14). FUEL keeps this clearance as a cost: its
+  /// distance field treats unknown as an obstacle (optimistic = false, fuel_spec.md 1.2).
+  bool track_unknown_clearance = true;
   int pixel_skip = 4;             ///< use every n-th row and column, >= 1
   int border_margin_px = 2;       ///< pixels skipped on each image border, >= 0
   double min_depth_m = 0.2;       ///< depths (z along the optical axis) below are skipped
@@ -91,6 +97,10 @@ struct OccupancyConfig {
   /// Inflation half-width in voxels: ceil(inflation_radius_m / resolution_m - 1e-9) +
   /// inflation_margin_voxels.
   int inflationVoxels() const;
+  /// Half-width in voxels of the unknown-clearance cube: ceil(inflation_radius_m / resolution_m -
+  /// 1e-9). A path voxel with no unknown voxel within it keeps every point of the path (anywhere
+  /// in its voxel) at least inflation_radius_m from unknown space on some axis.
+  int unknownClearanceVoxels() const;
 };
 
 /// Counters of one depth integration, for benchmarks and diagnostics.
@@ -211,6 +221,13 @@ class OccupancyGrid {
     STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
     return inflation_count_[static_cast<std::size_t>(a)] > 0;
   }
+  /// True when an unknown voxel of the map lies within unknownClearanceVoxels() on every axis
+  /// (a cube; voxels beyond the map do not count, clearOfMapBorder keeps paths off them). Always
+  /// false when track_unknown_clearance is off.
+  bool isNearUnknownAt(VoxelAddress a) const {
+    STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
+    return !unknown_near_count_.empty() && unknown_near_count_[static_cast<std::size_t>(a)] > 0;
+  }
   /// Log-odds of a voxel; kUnknownLogOdds (-inf) when unknown.
   float logOddsAt(VoxelAddress a) const { return log_odds_[static_cast<std::size_t>(a)]; }
   static constexpr float kUnknownLogOdds = -std::numeric_limits<float>::infinity();
@@ -245,7 +262,12 @@ class OccupancyGrid {
   /// (obstacle memory applies, OccupancyConfig::remember_obstacles); else a direct write
   /// (setState).
   void setLogOdds(VoxelAddress a, float value, bool from_sensor);
+  /// Adds delta to counts[v] for every map voxel v within half_width voxels of a (a cube).
+  void addOverCube(std::vector<std::uint16_t>& counts, VoxelAddress a, int half_width,
+                   int delta) const;
   void changeInflation(VoxelAddress a, int delta);
+  /// Adds delta to the unknown-near count of every voxel within unknownClearanceVoxels() of a.
+  void changeUnknownNear(VoxelAddress a, int delta);
   /// Inflation bookkeeping of a voxel whose occupied classification changed; with `remember` a
   /// voxel leaving occupied keeps its inflation.
   void updateInflation(VoxelAddress a, bool is_occupied, bool remember);
@@ -260,6 +282,9 @@ class OccupancyGrid {
 
   std::vector<float> log_odds_;                 ///< per voxel; kUnknownLogOdds when never updated
   std::vector<std::uint16_t> inflation_count_;  ///< occupied voxels within the inflation cube
+  int unknown_clearance_voxels_ = 0;
+  /// Unknown voxels within the unknown-clearance cube (empty when not tracked).
+  std::vector<std::uint16_t> unknown_near_count_;
   /// Per voxel: kInflating while it adds its inflation, kConfirmed once the rays took it to the
   /// upper clamp (OccupancyConfig::remember_obstacles).
   static constexpr std::uint8_t kInflating = 1, kConfirmed = 2;

@@ -151,6 +151,9 @@ struct MissionResult {
   int depth_only_frames = 0;
   std::vector<std::string> frame_messages;
   int planning_iterations = 0;
+  /// Planned iterations whose path could not keep the vehicle radius from unknown space
+  /// (PlanningRecord::path_rule "blocked"; PathSearchConfig::clear_of_unknown).
+  int plans_near_unknown = 0;
   double wall_time_s = 0.0;
   LatencySummary planning;   ///< per planning iteration (frontier update + gain + route + motion)
   LatencySummary iteration;  ///< per planning iteration including that frame's map/frontier update

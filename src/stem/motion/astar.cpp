@@ -74,7 +74,15 @@ bool heapLess(const auto& a, const auto& b) {
 }  // namespace
 
 std::string_view toString(UnknownPolicy policy) {
-  return policy == UnknownPolicy::kBlocked ? "blocked" : "optimistic";
+  switch (policy) {
+    case UnknownPolicy::kBlocked:
+      return "blocked";
+    case UnknownPolicy::kOptimistic:
+      return "optimistic";
+    case UnknownPolicy::kClear:
+      return "clear";
+  }
+  return "invalid";
 }
 
 std::string_view toString(PathStatus status) {
@@ -111,6 +119,7 @@ bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unk
   if (grid.isInflatedOccupiedAt(a)) return false;
   const VoxelState s = grid.stateAt(a);
   if (s == VoxelState::kOccupied) return false;
+  if (unknown == UnknownPolicy::kClear && grid.isNearUnknownAt(a)) return false;
   return s == VoxelState::kFree || unknown == UnknownPolicy::kOptimistic;
 }
 
@@ -161,6 +170,11 @@ std::int32_t GridAStar::findOrInsert(VoxelAddress key, bool& inserted) {
 }
 
 PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W) {
+  return search(grid, start_W, goal_W, config_.unknown);
+}
+
+PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
+                             UnknownPolicy unknown) {
   PathResult result;
   const GridGeometry& geom = grid.geometry();
   const bool confine = config_.confine_to_exploration_box;
@@ -174,16 +188,16 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
   }
   const Index3 start = geom.positionToIndex(start_W);
   const Index3 goal = geom.positionToIndex(goal_W);
-  if (!isTraversable(grid, start, config_.unknown, confine)) {
+  if (!isTraversable(grid, start, unknown, confine)) {
     result.status = PathStatus::kStartBlocked;
     return result;
   }
-  if (!isTraversable(grid, goal, config_.unknown, confine)) {
+  if (!isTraversable(grid, goal, unknown, confine)) {
     result.status = PathStatus::kGoalBlocked;
     return result;
   }
   if (start == goal || (config_.straight_line_shortcut &&
-                        isSegmentTraversable(grid, start_W, goal_W, config_.unknown, confine))) {
+                        isSegmentTraversable(grid, start_W, goal_W, unknown, confine))) {
     result.status = PathStatus::kSuccess;
     result.path_W = {start_W, goal_W};
     result.length_m = (goal_W - start_W).norm();
@@ -196,20 +210,21 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
     // Search backwards from the goal with a small budget: a goal inside a small closed pocket is
     // proven unreachable without flooding the (large) component of the start; a goal close to
     // the start is answered directly (moves are symmetric, so the reversed path is valid).
-    PathResult back = searchLattice(grid, goal_W, start_W, config_.goal_pocket_expansions);
+    PathResult back = searchLattice(grid, goal_W, start_W, unknown, config_.goal_pocket_expansions);
     if (back.status != PathStatus::kBudgetExhausted) {
       std::reverse(back.path_W.begin(), back.path_W.end());
       return back;
     }
-    PathResult forward = searchLattice(grid, start_W, goal_W, config_.max_expansions);
+    PathResult forward = searchLattice(grid, start_W, goal_W, unknown, config_.max_expansions);
     forward.expansions += back.expansions;
     return forward;
   }
-  return searchLattice(grid, start_W, goal_W, config_.max_expansions);
+  return searchLattice(grid, start_W, goal_W, unknown, config_.max_expansions);
 }
 
 PathResult GridAStar::searchLattice(const OccupancyGrid& grid, const Vec3& start_W,
-                                    const Vec3& goal_W, std::int64_t max_expansions) {
+                                    const Vec3& goal_W, UnknownPolicy unknown,
+                                    std::int64_t max_expansions) {
   PathResult result;
   const GridGeometry& geom = grid.geometry();
   const bool confine = config_.confine_to_exploration_box;
@@ -253,7 +268,7 @@ PathResult GridAStar::searchLattice(const OccupancyGrid& grid, const Vec3& start
     // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion.
     std::uint32_t free_cells = 0;
     for (int c = 0; c < 27; ++c) {
-      if (c != 13 && isTraversable(grid, i + moves.offset[c], config_.unknown, confine)) {
+      if (c != 13 && isTraversable(grid, i + moves.offset[c], unknown, confine)) {
         free_cells |= 1u << c;
       }
     }

@@ -25,7 +25,8 @@ std::vector<Vec3> truncated(const std::vector<Vec3>& path, double max_length) {
 }
 
 /// Nearest traversable voxel centre to p_W within `radius` voxels (Chebyshev), nearest first.
-std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_W, int radius) {
+std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_W, int radius,
+                                       motion::UnknownPolicy unknown) {
   const GridGeometry& g = grid.geometry();
   const Index3 c = g.positionToIndex(p_W);
   std::optional<Vec3> best;
@@ -34,7 +35,7 @@ std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_
     for (int dy = -radius; dy <= radius; ++dy) {
       for (int dz = -radius; dz <= radius; ++dz) {
         const Index3 i = c + Index3(dx, dy, dz);
-        if (!motion::isTraversable(grid, i, motion::UnknownPolicy::kBlocked, true)) continue;
+        if (!motion::isTraversable(grid, i, unknown, true)) continue;
         const Vec3 centre = g.indexToPosition(i);
         const double d = (centre - p_W).squaredNorm();
         if (!best || d < best_distance) {
@@ -47,27 +48,24 @@ std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_
   return best;
 }
 
-}  // namespace
-
-bool isExecutableSegment(const OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W) {
-  return motion::isSegmentTraversable(grid, a_W, b_W, motion::UnknownPolicy::kBlocked, true);
-}
-
-std::optional<std::vector<Vec3>> executablePath(const OccupancyGrid& grid, motion::GridAStar& astar,
-                                                const Vec3& from_W, const Vec3& to_W,
-                                                const PathSearchConfig& config) {
-  motion::PathResult result = astar.search(grid, from_W, to_W);
+/// executablePath under one unknown-space rule.
+std::optional<std::vector<Vec3>> pathUnder(const OccupancyGrid& grid, motion::GridAStar& astar,
+                                           const Vec3& from_W, const Vec3& to_W,
+                                           const PathSearchConfig& config,
+                                           motion::UnknownPolicy unknown) {
+  motion::PathResult result = astar.search(grid, from_W, to_W, unknown);
   Vec3 start = from_W;
   std::vector<Vec3> prefix;
   if (result.status == motion::PathStatus::kStartBlocked) {
-    const std::optional<Vec3> exit = nearestTraversable(grid, from_W, 2);
+    const std::optional<Vec3> exit = nearestTraversable(grid, from_W, 2, unknown);
     if (!exit) return std::nullopt;
     prefix.push_back(*exit);
     start = *exit;
-    result = astar.search(grid, start, to_W);
+    result = astar.search(grid, start, to_W, unknown);
   }
   if (!result.ok()) return std::nullopt;
   motion::ShorteningConfig shortening;
+  shortening.unknown = unknown;
   const std::vector<Vec3> shortened = motion::shortenPath(grid, result.path_W, shortening);
   std::vector<Vec3> path{from_W};
   path.insert(path.end(), prefix.begin(), prefix.end());
@@ -75,6 +73,28 @@ std::optional<std::vector<Vec3>> executablePath(const OccupancyGrid& grid, motio
   std::vector<Vec3> waypoints = truncated(path, config.max_plan_length_m);
   if (waypoints.empty()) return std::nullopt;
   return waypoints;
+}
+
+}  // namespace
+
+bool isExecutableSegment(const OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W,
+                         motion::UnknownPolicy unknown) {
+  return motion::isSegmentTraversable(grid, a_W, b_W, unknown, true);
+}
+
+std::optional<ExecutablePath> executablePath(const OccupancyGrid& grid, motion::GridAStar& astar,
+                                             const Vec3& from_W, const Vec3& to_W,
+                                             const PathSearchConfig& config) {
+  using motion::UnknownPolicy;
+  if (config.clear_of_unknown) {
+    if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear)) {
+      return ExecutablePath{std::move(*clear), UnknownPolicy::kClear};
+    }
+  }
+  if (auto blocked = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kBlocked)) {
+    return ExecutablePath{std::move(*blocked), UnknownPolicy::kBlocked};
+  }
+  return std::nullopt;
 }
 
 }  // namespace stem::planner

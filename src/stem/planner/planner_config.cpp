@@ -102,6 +102,7 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("floor_is_solid", c.floor_is_solid);
   node.read("ceiling_is_solid", c.ceiling_is_solid);
   node.read("remember_obstacles", c.remember_obstacles);
+  node.read("track_unknown_clearance", c.track_unknown_clearance);
   node.read("pixel_skip", c.pixel_skip);
   node.read("border_margin_px", c.border_margin_px);
   node.read("min_depth_m", c.min_depth_m);
@@ -205,6 +206,7 @@ void readPath(ConfigNode& node, PathSearchConfig& c) {
   node.read("pocket_check_expansions", c.pocket_check_expansions);
   node.read("travel_time_retry_after_m", c.travel_time_retry_after_m);
   node.read("optimistic_costs", c.optimistic_costs);
+  node.read("clear_of_unknown", c.clear_of_unknown);
   node.finish();
 }
 

@@ -62,6 +62,12 @@ struct PathSearchConfig {
   double travel_time_retry_after_m = 1.0;
   /// Travel-time estimates treat unknown space as free (FUEL's optimistic cost search).
   bool optimistic_costs = true;
+  /// Executed paths keep the vehicle radius (map.inflation_radius_m) from unknown space where
+  /// such a path exists, else they only avoid unknown space itself (planner::executablePath).
+  /// Only occupied voxels inflate, so without it a surface hidden in unknown space can lie within
+  /// the radius of a known-free path (the cave-gen contact of issue 14). FUEL keeps this
+  /// clearance as a trajectory cost (its distance field treats unknown as an obstacle).
+  bool clear_of_unknown = true;
   void validate() const;
 };
 

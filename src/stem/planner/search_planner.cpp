@@ -453,24 +453,38 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   for (std::size_t k = 1; k < result.order.size() && attempts < kMaxGoalAttempts; ++k, ++attempts) {
     const gain::PlannerNode& goal =
         refine && k == 1 ? refined : nodes[static_cast<std::size_t>(result.order[k] - 1)];
-    const std::optional<std::vector<Vec3>> path =
+    const std::optional<ExecutablePath> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
     if (!path) {
       if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
       continue;
     }
-    std::vector<motion::MotionLeg> legs{{*path, goal.yaw_rad}};
-    if (config_.motion.fly_through && k + 1 < result.order.size() && !path->empty() &&
-        (path->back() - goal.position_W).norm() < 1e-6) {
+    const std::vector<Vec3>& waypoints = path->waypoints_W;
+    std::vector<motion::MotionLeg> legs{{waypoints, goal.yaw_rad}};
+    // Corner blends keep to the rule the path was found under.
+    motion::UnknownPolicy blend_rule = path->unknown;
+    if (config_.motion.fly_through && k + 1 < result.order.size() && !waypoints.empty() &&
+        (waypoints.back() - goal.position_W).norm() < 1e-6) {
       // Fly through the goal towards the next node of the tour instead of stopping there; the
       // second leg is optional (the plan simply ends at the goal when it has no path).
       const gain::PlannerNode& after = nodes[static_cast<std::size_t>(result.order[k + 1] - 1)];
       if (auto onward = executablePath(*occupancy_, *astar_, goal.position_W, after.position_W,
                                        config_.path)) {
-        legs.push_back({std::move(*onward), after.yaw_rad});
+        if (onward->unknown != motion::UnknownPolicy::kClear) blend_rule = onward->unknown;
+        legs.push_back({std::move(onward->waypoints_W), after.yaw_rad});
       }
     }
-    const motion::Trajectory next = motion::planMotion(start, legs, config_.motion, is_free);
+    const auto motionUnder = [&](motion::UnknownPolicy rule) {
+      return motion::planMotion(start, legs, config_.motion,
+                                [this, rule](const Vec3& a, const Vec3& b) {
+                                  return isExecutableSegment(*occupancy_, a, b, rule);
+                                });
+    };
+    motion::Trajectory next = motionUnder(blend_rule);
+    // The entry from the current velocity may pass near unknown space the path itself avoids.
+    if (blend_rule == motion::UnknownPolicy::kClear && !continuesFrom(next, start)) {
+      next = motionUnder(motion::UnknownPolicy::kBlocked);
+    }
     bool clear = continuesFrom(next, start);
     const auto& samples = next.samples();
     for (std::size_t i = 1; i < samples.size() && clear; ++i) {
@@ -489,6 +503,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     }
     record.goal_cluster = goal.cluster;
     record.outcome = "planned";
+    record.path_rule = std::string(motion::toString(blend_rule));
     timings.motion_ms = watch.elapsedMs();
     record.timings = timings;
     records_.push_back(record);

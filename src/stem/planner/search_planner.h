@@ -107,6 +107,9 @@ struct PlanningRecord {
   /// Objective the tour was solved with (route::toString); empty when no tour was solved.
   std::string route_objective;
   double route_end_weight = 0.0;  ///< RouteProblem::end_weight of that tour
+  /// Unknown-space rule the executed path met (motion::toString: "clear" keeps the vehicle radius
+  /// from unknown space, "blocked" only avoids it); empty unless planned.
+  std::string path_rule;
 };
 
 class SearchPlanner {

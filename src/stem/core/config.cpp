@@ -55,6 +55,24 @@ bool ConfigNode::has(const std::string& key) const {
   return item.IsDefined();
 }
 
+namespace {
+ConfigKeyRecorder* g_key_recorder = nullptr;  // the live recorder, if any
+}  // namespace
+
+ConfigKeyRecorder::ConfigKeyRecorder() {
+  if (g_key_recorder) fail("ConfigKeyRecorder: another recorder is live (one at a time)");
+  g_key_recorder = this;
+}
+
+ConfigKeyRecorder::~ConfigKeyRecorder() { g_key_recorder = nullptr; }
+
+void ConfigNode::noteRead(const std::string& key, bool section) {
+  read_keys_.insert(key);
+  if (!g_key_recorder) return;
+  const std::string full = path_.empty() ? key : path_ + "." + key;
+  (section ? g_key_recorder->sections_ : g_key_recorder->values_).insert(full);
+}
+
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> out;
   for (const auto& item : node_) out.push_back(keyText(item.first, source_, path_));
@@ -62,7 +80,7 @@ std::vector<std::string> ConfigNode::keys() const {
 }
 
 bool ConfigNode::readVec3(const std::string& key, Vec3& value) {
-  read_keys_.insert(key);
+  noteRead(key, false);
   const YAML::Node item = node_[key];
   if (!item.IsDefined() || item.IsNull()) return false;
   if (!item.IsSequence() || item.size() != 3) fail(typeError(key, "a list of 3 numbers [x, y, z]"));
@@ -75,7 +93,7 @@ bool ConfigNode::readVec3(const std::string& key, Vec3& value) {
 }
 
 std::optional<ConfigNode> ConfigNode::child(const std::string& key) {
-  read_keys_.insert(key);
+  noteRead(key, true);
   const YAML::Node item = node_[key];
   if (!item.IsDefined() || item.IsNull()) return std::nullopt;
   if (!item.IsMap()) fail(typeError(key, "a map of keys"));
@@ -83,7 +101,7 @@ std::optional<ConfigNode> ConfigNode::child(const std::string& key) {
 }
 
 std::vector<YAML::Node> ConfigNode::list(const std::string& key) {
-  read_keys_.insert(key);
+  noteRead(key, false);
   const YAML::Node item = node_[key];
   std::vector<YAML::Node> out;
   if (!item.IsDefined() || item.IsNull()) return out;

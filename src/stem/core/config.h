@@ -58,7 +58,7 @@ class ConfigNode {
   /// Elements of the sequence at `key` (marked as read); empty when absent. Throws if not a list.
   std::vector<YAML::Node> list(const std::string& key);
   /// Marks a key as handled without reading it (for keys consumed elsewhere).
-  void markRead(const std::string& key) { read_keys_.insert(key); }
+  void markRead(const std::string& key) { noteRead(key, false); }
 
   /// Throws stem::Error listing every key of this map that was never read.
   void finish() const;
@@ -68,6 +68,8 @@ class ConfigNode {
   const YAML::Node& yaml() const { return node_; }
 
  private:
+  /// Marks `key` as read (and tells a live ConfigKeyRecorder; `section`: a nested map).
+  void noteRead(const std::string& key, bool section);
   std::string typeError(const std::string& key, const char* expected) const;
 
   YAML::Node node_;
@@ -76,9 +78,27 @@ class ConfigNode {
   std::set<std::string> read_keys_;
 };
 
+/// Records the full key path of every key any ConfigNode reads while it lives ("gain.belief" for
+/// a nested map is recorded as a section), so a test can list the keys a reader accepts (e.g.
+/// against docs/parameters.md). One recorder at a time (throws otherwise); not thread-safe.
+class ConfigKeyRecorder {
+ public:
+  ConfigKeyRecorder();
+  ~ConfigKeyRecorder();
+  ConfigKeyRecorder(const ConfigKeyRecorder&) = delete;
+  ConfigKeyRecorder& operator=(const ConfigKeyRecorder&) = delete;
+  const std::set<std::string>& values() const { return values_; }
+  const std::set<std::string>& sections() const { return sections_; }
+
+ private:
+  friend class ConfigNode;
+  std::set<std::string> values_;
+  std::set<std::string> sections_;
+};
+
 template <typename T>
 bool ConfigNode::read(const std::string& key, T& value) {
-  read_keys_.insert(key);
+  noteRead(key, false);
   const YAML::Node item = node_[key];
   if (!item.IsDefined() || item.IsNull()) return false;
   try {

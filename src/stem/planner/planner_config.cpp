@@ -102,7 +102,6 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.read("floor_is_solid", c.floor_is_solid);
   node.read("ceiling_is_solid", c.ceiling_is_solid);
   node.read("remember_obstacles", c.remember_obstacles);
-  node.read("track_unknown_clearance", c.track_unknown_clearance);
   node.read("pixel_skip", c.pixel_skip);
   node.read("border_margin_px", c.border_margin_px);
   node.read("min_depth_m", c.min_depth_m);
@@ -161,7 +160,6 @@ void readFrontier(ConfigNode& node, frontier::FrontierConfig& c) {
 void readGain(ConfigNode& node, gain::GainConfig& c) {
   node.read("sigma_voxels", c.diffusion.sigma_voxels);
   node.read("window", c.diffusion.window);
-  node.read("p_max", c.diffusion.p_max);
   node.readVec3("local_half_extent_m", c.diffusion.local_half_extent_m);
   node.read("change_tolerance", c.diffusion.change_tolerance);
   node.read("gamma", c.evaluator.gamma);

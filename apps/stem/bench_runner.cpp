@@ -258,6 +258,7 @@ std::vector<Episode> episodesOfManifest(const nlohmann::json& manifest) {
 struct Group {
   std::string scene, method, fault;
   int episodes = 0, found = 0, complete = 0, collisions = 0, violations = 0;
+  int searched = 0;  ///< episodes with a target (not exploration-only)
   std::vector<double> t_star, t_f, explored, path;
 };
 
@@ -381,6 +382,7 @@ nlohmann::json BenchConfig::toJson() const {
   j["depth_noise_std_per_m2"] = depth_noise_std_per_m2;
   j["missed_detection_probability"] = missed_detection_probability;
   j["stop_on_target"] = stop_on_target;
+  if (no_target) j["no_target"] = true;       // absent = search missions (older manifests)
   if (!faults.empty()) j["faults"] = faults;  // absent = no fault dimension (older manifests)
   if (!search_path.empty()) j["search_path"] = search_path;  // absent = none (older manifests)
   if (!label_map.empty()) j["label_map"] = label_map;
@@ -421,6 +423,7 @@ BenchConfig BenchConfig::fromJson(const nlohmann::json& j) {
     c.depth_noise_std_per_m2 = j.at("depth_noise_std_per_m2");
     c.missed_detection_probability = j.at("missed_detection_probability");
     c.stop_on_target = j.at("stop_on_target");
+    c.no_target = j.value("no_target", false);
     if (j.contains("faults")) c.faults = j.at("faults").get<std::vector<std::string>>();
     if (j.contains("search_path"))
       c.search_path = j.at("search_path").get<std::vector<std::string>>();
@@ -689,6 +692,7 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
           mo.pose_noise = profile.pose;
         }
         mo.stop_on_target = config.stop_on_target;
+        mo.exploration_only = config.no_target;
         planner_config.loop.stop_on_target =
             planner_config.loop.stop_on_target || config.stop_on_target;
         std::unique_ptr<mission::EpisodeRecorder> recorder;
@@ -926,6 +930,7 @@ void writeReports(const std::string& directory, bool plots) {
     for (auto& g : groups) {
       if (g.scene != e.at("scene") || g.method != e.at("method") || g.fault != fault) continue;
       ++g.episodes;
+      if (!s.value("exploration_only", false)) ++g.searched;
       if (s.at("target_found").get<bool>()) {
         ++g.found;
         g.t_star.push_back(s.at("time_to_target_s"));
@@ -952,7 +957,7 @@ void writeReports(const std::string& directory, bool plots) {
                     {"method", g.method},
                     {"episodes", g.episodes},
                     {"found", g.found},
-                    {"success_rate", g.episodes ? nlohmann::json(double(g.found) / g.episodes)
+                    {"success_rate", g.searched ? nlohmann::json(double(g.found) / g.searched)
                                                 : nlohmann::json(nullptr)},
                     {"time_to_target_s_mean", numberOrNull(mean(g.t_star))},
                     {"time_to_target_s_std", numberOrNull(stddev(g.t_star))},
@@ -997,6 +1002,11 @@ void writeReports(const std::string& directory, bool plots) {
     md << "Success % = target found within the time limit; t* = mean +- std (sample) over the "
           "successful episodes; t_f = exploration time (exploration complete, else the end of the "
           "episode) over all episodes.\n\n";
+    if (std::any_of(groups.begin(), groups.end(),
+                    [](const Group& g) { return g.searched < g.episodes; })) {
+      md << "Exploration-only episodes (`--no-target`, or a scene without a target) have no "
+            "success or t*: they count for t_f, Complete, Explored and Path only.\n\n";
+    }
     const bool by_fault = !config.faults.empty();
     auto table = [&](const std::string& title, const std::vector<std::string>& methods) {
       md << "## " << title << "\n\n"
@@ -1015,7 +1025,7 @@ void writeReports(const std::string& directory, bool plots) {
             path << std::fixed << std::setprecision(1) << mean(g.path);
             md << "| " << scene << " | " << method << " | "
                << (by_fault ? g.fault + " | " : std::string()) << g.episodes << " | "
-               << percent(g.found, g.episodes) << " | " << meanStd(g.t_star) << " | "
+               << percent(g.found, g.searched) << " | " << meanStd(g.t_star) << " | "
                << meanStd(g.t_f) << " | " << percent(g.complete, g.episodes) << " | "
                << (g.episodes ? explored.str() : "--") << " | " << (g.episodes ? path.str() : "--")
                << " | " << g.collisions << " | " << g.violations << " |\n";
@@ -1053,6 +1063,7 @@ void writeReports(const std::string& directory, bool plots) {
           for (const auto& g : groups) {
             if (g.method != method || g.fault != fault) continue;
             sum.episodes += g.episodes;
+            sum.searched += g.searched;
             sum.found += g.found;
             sum.collisions += g.collisions;
             sum.violations += g.violations;
@@ -1060,18 +1071,18 @@ void writeReports(const std::string& directory, bool plots) {
           }
           if (fault == "none") {
             base_found = sum.found;
-            base_episodes = sum.episodes;
+            base_episodes = sum.searched;
           }
           std::string relative = "--";
-          if (base_found > 0 && base_episodes > 0 && sum.episodes > 0) {
+          if (base_found > 0 && base_episodes > 0 && sum.searched > 0) {
             std::ostringstream r;
             r << std::fixed << std::setprecision(0)
-              << 100.0 * (double(sum.found) / sum.episodes) / (double(base_found) / base_episodes)
+              << 100.0 * (double(sum.found) / sum.searched) / (double(base_found) / base_episodes)
               << "%";
             relative = r.str();
           }
           md << "| " << method << " | " << fault << " | " << sum.episodes << " | "
-             << percent(sum.found, sum.episodes) << " | " << relative << " | "
+             << percent(sum.found, sum.searched) << " | " << relative << " | "
              << meanStd(sum.t_star) << " | " << sum.collisions << " | " << sum.violations << " |\n";
         }
       }

@@ -40,6 +40,9 @@ struct BenchConfig {
   double depth_noise_std_per_m2 = 0.0;
   double missed_detection_probability = 0.0;
   bool stop_on_target = false;
+  /// Every episode explores without a target (mission::MissionOptions::exploration_only).
+  /// Recorded in the manifest only when true.
+  bool no_target = false;
   /// Sensor-fault levels (mission::faultProfileNames()); each scene x method x trial runs once per
   /// level. Empty = no fault dimension: the episodes of older versions, with the two noise fields
   /// above. Recorded in the manifest only when not empty.

@@ -30,6 +30,7 @@ struct BenchOptions {
   std::vector<std::string> search_path;
   std::string label_map;
   bool stop_on_target = false;
+  bool no_target = false;
   std::string out;
   int jobs = 1;
   std::string shard = "1/1";
@@ -71,6 +72,7 @@ bench::BenchConfig configFrom(const BenchOptions& o) {
   c.search_path = o.search_path;
   c.label_map = o.label_map;
   c.stop_on_target = c.stop_on_target || o.stop_on_target;
+  c.no_target = c.no_target || o.no_target;
   return c;
 }
 
@@ -154,6 +156,9 @@ const CommandRegistration registration{Command{
           ->delimiter(',');
       sub.add_flag("--stop-on-target", o->stop_on_target,
                    "End each episode when the target is found");
+      sub.add_flag("--no-target", o->no_target,
+                   "Explore without a target: every episode runs until exploration is complete "
+                   "or the time limit (scenes without a target always do)");
       sub.add_option("--search-path,--model-path", o->search_path,
                      "Directories for meshes, model:// URIs and includes of scene files "
                      "(repeatable)");

@@ -30,6 +30,7 @@ struct RunOptions {
   std::string out = "out/run";
   double time_limit_s = 0.0;
   bool stop_on_target = false;
+  bool no_target = false;
   bool quiet = false;
   std::vector<std::string> search_path;
   std::string label_map;
@@ -67,6 +68,7 @@ int run(const RunOptions& o) {
   options.seed = o.seed;
   options.time_limit_s = o.time_limit_s;
   options.stop_on_target = o.stop_on_target;
+  options.exploration_only = o.no_target;
   config.loop.stop_on_target = config.loop.stop_on_target || o.stop_on_target;
   if (!o.quiet) {
     options.progress = [last = -1.0](const mission::MissionProgress& p) mutable {
@@ -96,7 +98,9 @@ int run(const RunOptions& o) {
 
   std::cout << "scene " << r.scene << " | method " << r.method << " | seed " << r.seed << "\n"
             << "  target found:          "
-            << (r.target_found ? "yes, t* = " + fmt(*r.time_to_target_s) + " s" : std::string("no"))
+            << (r.exploration_only ? std::string("-- (exploration only: no target)")
+                : r.target_found   ? "yes, t* = " + fmt(*r.time_to_target_s) + " s"
+                                   : std::string("no"))
             << "\n"
             << "  exploration complete:  " << (r.exploration_complete ? "yes" : "no")
             << ", t_f = " << fmt(r.exploration_time_s) << " s, explored "
@@ -141,6 +145,9 @@ const CommandRegistration registration{Command{
           ->check(CLI::NonNegativeNumber);
       sub.add_flag("--stop-on-target", o->stop_on_target,
                    "End the mission when the target is found");
+      sub.add_flag("--no-target", o->no_target,
+                   "Explore without a target until exploration is complete or the time limit "
+                   "(a scene without a target always runs this way)");
       sub.add_flag("--quiet", o->quiet, "No progress line");
       addSceneFileOptions(sub, o->search_path, o->label_map, o->strict);
       sub.add_flag("--record", o->record,

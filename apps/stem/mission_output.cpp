@@ -63,6 +63,7 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   if (r.rejected_frames > 0) j["rejected_frames"] = r.rejected_frames;
   if (r.depth_only_frames > 0) j["depth_only_frames"] = r.depth_only_frames;
   j["planning_iterations"] = r.planning_iterations;
+  if (r.exploration_only) j["exploration_only"] = true;  // absent in search missions
   j["plans_near_unknown"] = r.plans_near_unknown;
   j["planning_ms"] = latencyJson(r.planning);
   j["iteration_ms"] = latencyJson(r.iteration);

@@ -406,3 +406,34 @@ TEST(BenchInput, ImportedWorldWithSearchPathAndLabelMap) {
 
 }  // namespace
 }  // namespace stem::app::bench
+
+namespace stem::app::bench {
+namespace {
+
+TEST(BenchInput, NoTargetEpisodesReportExplorationOnly) {
+  // `stem bench --no-target`: recorded in the manifest, every episode exploration-only, and the
+  // summary gives no success rate (nothing was searched for).
+  BenchConfig c = tinyConfig();
+  c.methods = {"fuel-complete"};
+  c.trials = 1;
+  EXPECT_FALSE(c.toJson().contains("no_target"));  // older manifests stay as they were
+  c.no_target = true;
+  EXPECT_TRUE(BenchConfig::fromJson(c.toJson()).no_target);
+  const fs::path dir =
+      fs::temp_directory_path() / ("stem_test_bench_no_target_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  RunOptions options = quietOptions();
+  options.plots = false;
+  EXPECT_EQ(runBench(c, dir.string(), options).run, 1);
+  const std::string csv = readFile(dir / "episodes.csv");
+  const auto rows = deterministicRows(dir / "episodes.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("exploration_only"), "true");
+  EXPECT_EQ(rows[0].at("target_found"), "false");
+  EXPECT_NE(readFile(dir / "summary.json").find("\"success_rate\": null"), std::string::npos);
+  EXPECT_NE(readFile(dir / "summary.md").find("Exploration-only episodes"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stem::app::bench

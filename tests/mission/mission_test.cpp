@@ -155,12 +155,44 @@ TEST(Mission, BadInputFailsBeforeTheEpisode) {
               Mission(scene, config, PriorityTable::earthquake(), MissionOptions{});
             }).find("start pose"),
             std::string::npos);
+}
 
-  sim::Scene no_target = sim::loadScene(scenePath("room"));
+// Exploration only (`--no-target`, issue 15): the human is in view, but the mission neither finds
+// it nor stops at it, and runs until exploration is complete.
+TEST(Mission, ExplorationOnlyRunsUntilCompleteAndNeverFindsTheTarget) {
+  const sim::Scene scene = sim::loadScene(scenePath("room"));
+  const planner::PlannerConfig config = planner::loadMethod("stem", scene.name);
+  MissionOptions options;
+  options.time_limit_s = 150.0;
+  options.exploration_only = true;
+  options.stop_on_target = true;  // nothing to stop at
+  Mission mission(scene, config, PriorityTable::earthquake(), options);
+  const MissionResult r = mission.run();
+  expectSafe(r);
+  EXPECT_TRUE(r.exploration_only);
+  EXPECT_FALSE(r.target_found);
+  EXPECT_FALSE(r.time_to_target_s.has_value());
+  EXPECT_TRUE(r.exploration_complete);
+  EXPECT_GT(r.explored_fraction, 0.95);
+  EXPECT_LT(r.exploration_time_s, options.time_limit_s);
+  bool human_seen = false;
+  for (const auto& [label, t] : r.first_seen_s) human_seen = human_seen || label == "human";
+  EXPECT_TRUE(human_seen) << "the target was in view, so it was not found on purpose";
+
+  // A scene without a target object runs the same way without the option.
+  sim::Scene no_target = scene;
   no_target.targets.clear();
+  no_target.target_label = "dog";  // a label of the set that no object has
+  MissionOptions short_run;
+  short_run.time_limit_s = 5.0;
+  Mission plain(no_target, config, PriorityTable::earthquake(), short_run);
+  EXPECT_TRUE(plain.run().exploration_only);
+  // With a target, the priority table must search for the same label.
   EXPECT_NE(errorOf([&] {
-              Mission(no_target, config, PriorityTable::earthquake(), MissionOptions{});
-            }).find("no target"),
+              sim::Scene dog = scene;
+              dog.target_label = "dog";
+              Mission(dog, config, PriorityTable::earthquake(), MissionOptions{});
+            }).find("priority table's target"),
             std::string::npos);
 }
 

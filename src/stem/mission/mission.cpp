@@ -151,16 +151,18 @@ Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
     : scene_(scene), options_(options) {
   options_.validate();
   scene_.validate();
-  if (scene_.targets.empty()) {
-    fail("scene '", scene_.name, "': no target object; a search mission needs one (target.label '",
-         scene_.target_label, "' matched no object)");
-  }
-  if (priorities.target() != scene_.target_label) {
+  result_.exploration_only = options_.exploration_only || scene_.targets.empty();
+  if (result_.exploration_only) {
+    // Nothing to find: the episode sees no target pixels and the planner declares none.
+    scene_.targets.clear();
+    scene_.target_label.clear();
+  } else if (priorities.target() != scene_.target_label) {
     fail("scene '", scene_.name, "' searches for '", scene_.target_label,
          "' but the priority table's target is '", priorities.target(), "'");
   }
-  const planner::PlannerConfig planner_config =
+  planner::PlannerConfig planner_config =
       planner::configForImageStride(config, renderStride(config, options_));
+  if (result_.exploration_only) planner_config.loop.detect_target = false;
 
   // Start pose, perturbed per trial when asked.
   if (options_.start_disc_radius_m > 0 || options_.start_yaw_range_rad > 0) {

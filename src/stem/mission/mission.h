@@ -96,6 +96,10 @@ struct MissionOptions {
   sim::SensorNoiseConfig noise;
   PoseNoiseConfig pose_noise;
   bool stop_on_target = false;
+  /// Explore without a target (`--no-target`): the scene's target objects are ignored, the
+  /// mission runs until exploration is complete or the time limit. A scene without a target
+  /// object is always run this way.
+  bool exploration_only = false;
   /// Called after every frame (progress display); may be empty.
   std::function<void(const MissionProgress&)> progress;
   /// Read-only observer of the planner, called after every frame with that frame's observation;
@@ -131,6 +135,9 @@ struct MissionResult {
   std::string scene;
   std::string method;
   std::uint64_t seed = 0;
+  /// True when the mission had no target (MissionOptions::exploration_only or a scene without
+  /// one): target_found is then false and the result is the exploration (t_f, coverage, path).
+  bool exploration_only = false;
   bool target_found = false;
   std::optional<double> time_to_target_s;
   bool exploration_complete = false;

@@ -79,6 +79,9 @@ struct LoopConfig {
   /// node (no cluster >= F_min with a viewpoint of gain >= I_min).
   int no_frontier_iterations = 10;
   bool stop_on_target = false;
+  /// False: the target is never declared found (an exploration-only mission: the planner explores
+  /// until complete; the target label keeps its priority). Set by the mission, not by a method.
+  bool detect_target = true;
   /// Replan when less than this much of the trajectory is left [s].
   double replan_remaining_s = 0.5;
   /// Replan periodically after this long on one trajectory [s].

@@ -240,7 +240,8 @@ void SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox&
   }
   const double fraction = targetFraction(*frame.labels, table_.targetValue());
   max_target_fraction_ = std::max(max_target_fraction_, fraction);
-  if (!target_found_time_ && fraction >= config_.loop.target_pixel_fraction) {
+  if (config_.loop.detect_target && !target_found_time_ &&
+      fraction >= config_.loop.target_pixel_fraction) {
     target_found_time_ = frame.t_s;
   }
 }

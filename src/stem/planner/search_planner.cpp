@@ -484,7 +484,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     motion::Trajectory next = motionUnder(blend_rule);
     // The entry from the current velocity may pass near unknown space the path itself avoids.
     if (blend_rule == motion::UnknownPolicy::kClear && !continuesFrom(next, start)) {
-      next = motionUnder(motion::UnknownPolicy::kBlocked);
+      blend_rule = motion::UnknownPolicy::kBlocked;
+      next = motionUnder(blend_rule);
     }
     bool clear = continuesFrom(next, start);
     const auto& samples = next.samples();

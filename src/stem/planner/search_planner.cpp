@@ -475,17 +475,32 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
         legs.push_back({std::move(onward->waypoints_W), after.yaw_rad});
       }
     }
-    const auto motionUnder = [&](motion::UnknownPolicy rule) {
-      return motion::planMotion(start, legs, config_.motion,
-                                [this, rule](const Vec3& a, const Vec3& b) {
-                                  return isExecutableSegment(*occupancy_, a, b, rule);
-                                });
+    // Segments within entry_m of the start may only avoid unknown space (relaxed), all others
+    // are checked under `rule`.
+    const auto motionUnder = [&](motion::UnknownPolicy rule, double entry_m) {
+      return motion::planMotion(
+          start, legs, config_.motion, [this, rule, entry_m, &start](const Vec3& a, const Vec3& b) {
+            const bool in_entry = (a - start.position_W).norm() <= entry_m &&
+                                  (b - start.position_W).norm() <= entry_m;
+            return isExecutableSegment(*occupancy_, a, b,
+                                       in_entry ? motion::UnknownPolicy::kBlocked : rule);
+          });
     };
-    motion::Trajectory next = motionUnder(blend_rule);
-    // The entry from the current velocity may pass near unknown space the path itself avoids.
+    motion::Trajectory next = motionUnder(blend_rule, 0.0);
+    record.path_rule = std::string(motion::toString(blend_rule));
     if (blend_rule == motion::UnknownPolicy::kClear && !continuesFrom(next, start)) {
-      blend_rule = motion::UnknownPolicy::kBlocked;
-      next = motionUnder(blend_rule);
+      // The entry from the current velocity may pass near unknown space that the path avoids:
+      // only that unavoidable part (the braking distance plus one corner blend) is relaxed.
+      const double braking_m_s2 =
+          config_.motion.limits.max_acceleration_m_s2 * config_.motion.acceleration_share;
+      const double v0 = start.velocity_W.norm();
+      next = motionUnder(blend_rule, v0 * v0 / (2 * braking_m_s2) + config_.motion.corner_blend_m);
+      record.path_rule = "clear-after-entry";
+      if (!continuesFrom(next, start)) {
+        blend_rule = motion::UnknownPolicy::kBlocked;
+        next = motionUnder(blend_rule, 0.0);
+        record.path_rule = std::string(motion::toString(blend_rule));
+      }
     }
     bool clear = continuesFrom(next, start);
     const auto& samples = next.samples();
@@ -505,12 +520,12 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     }
     record.goal_cluster = goal.cluster;
     record.outcome = "planned";
-    record.path_rule = std::string(motion::toString(blend_rule));
     timings.motion_ms = watch.elapsedMs();
     record.timings = timings;
     records_.push_back(record);
     return;
   }
+  record.path_rule.clear();  // no plan adopted
   observe("unreachable");
   record.timings = timings;
   records_.push_back(record);

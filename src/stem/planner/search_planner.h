@@ -108,7 +108,8 @@ struct PlanningRecord {
   std::string route_objective;
   double route_end_weight = 0.0;  ///< RouteProblem::end_weight of that tour
   /// Unknown-space rule the executed path met (motion::toString: "clear" keeps the vehicle radius
-  /// from unknown space, "blocked" only avoids it); empty unless planned.
+  /// from unknown space, "clear-after-entry" relaxes only the braking distance from the current
+  /// velocity, "blocked" only avoids it); empty unless planned.
   std::string path_rule;
 };
 

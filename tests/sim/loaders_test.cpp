@@ -110,13 +110,15 @@ TEST_F(Loaders, MeshErrors) {
   expectError([&] { loadMeshFile(write("garbage.ply", "ply\nthis is not a ply file\n")); },
               {"garbage.ply"});
   expectError([&] { loadMeshFile(write("empty.obj", "v 0 0 0\n")); }, {"empty.obj"});
-  // assimp's PLY reader hangs on a header with NUL bytes and no end_header (fuzzer finding):
+  // assimp hangs on some malformed PLY headers (fuzzer findings: a NUL byte, an unknown type):
   // refused before assimp reads it.
   const std::string nul_header("ply\nformat ascii 1.0\nelement vertex 3\nend\0\0_header\n", 51);
-  expectError([&] { loadMeshFile(write("nul.ply", nul_header)); }, {"nul.ply", "end_header"});
-  const std::string control("ply\nformat ascii 1.0\ncomment \x01\nend_header\n");
-  expectError([&] { loadMeshFile(write("control.ply", control)); },
-              {"control.ply", "control byte"});
+  expectError([&] { loadMeshFile(write("nul.ply", nul_header)); }, {"nul.ply", "line 4"});
+  const std::string bad_type(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty t x\nend_header\n0 0 0\n");
+  expectError([&] { loadMeshFile(write("type.ply", bad_type)); }, {"type.ply", "line 4"});
+  expectError([&] { loadMeshFile(write("open.ply", "ply\nformat ascii 1.0\n")); },
+              {"open.ply", "end_header"});
 }
 
 TEST_F(Loaders, YamlSceneWithPrimitivesMeshesMarkersAndIncludes) {

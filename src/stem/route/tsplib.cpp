@@ -170,6 +170,8 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
       }
       dimension = static_cast<int>(d);
     } else if (key == "EDGE_WEIGHT_TYPE") {
+      if (!instance.edge_weight_type.empty())
+        fail(source, ":", at, ": EDGE_WEIGHT_TYPE given twice");
       instance.edge_weight_type = upper(value);
       const auto& t = instance.edge_weight_type;
       if (t != "EUC_2D" && t != "CEIL_2D" && t != "ATT" && t != "GEO" && t != "EXPLICIT") {
@@ -177,6 +179,9 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
              "': must be one of EUC_2D, CEIL_2D, ATT, GEO, EXPLICIT");
       }
     } else if (key == "EDGE_WEIGHT_FORMAT") {
+      // A section already read was sized by the first format (a fuzzer finding: a second format
+      // after the section made the matrix loop read past the values).
+      if (!weight_format.empty()) fail(source, ":", at, ": EDGE_WEIGHT_FORMAT given twice");
       weight_format = upper(value);
       if (weight_format != "FULL_MATRIX" && weight_format != "UPPER_ROW" &&
           weight_format != "LOWER_ROW" && weight_format != "UPPER_DIAG_ROW" &&
@@ -252,6 +257,15 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
       fail(source, ": TYPE ATSP needs EDGE_WEIGHT_FORMAT FULL_MATRIX, got ", weight_format);
     }
     std::size_t k = 0;
+    const auto nn = static_cast<std::size_t>(n);
+    const std::size_t expected = weight_format == "FULL_MATRIX" ? nn * nn
+                                 : weight_format == "UPPER_ROW" || weight_format == "LOWER_ROW"
+                                     ? nn * (nn - 1) / 2
+                                     : nn * (nn + 1) / 2;
+    if (explicit_values.size() != expected) {
+      fail(source, ": EDGE_WEIGHT_SECTION has ", explicit_values.size(), " values, ", weight_format,
+           " of DIMENSION ", n, " needs ", expected);
+    }
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         const bool take = weight_format == "FULL_MATRIX" ||

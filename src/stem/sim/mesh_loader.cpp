@@ -8,7 +8,9 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string_view>
+#include <vector>
 
 #include "stem/core/error.h"
 
@@ -16,26 +18,67 @@ namespace stem::sim {
 
 namespace {
 
-/// A PLY file (it starts with "ply") must have a text header that ends with "end_header" within
-/// its first 64 KiB, without control bytes: assimp 5.2's PLY reader does not return on a header
-/// with NUL bytes and no end_header (a 206-byte file found by the fuzzer kept it busy for more
-/// than two minutes), so such a file is refused before assimp sees it.
+bool isPlyType(std::string_view t) {
+  static constexpr std::string_view kTypes[] = {
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  for (std::string_view k : kTypes)
+    if (t == k) return true;
+  return false;
+}
+
+/// A PLY file (it starts with "ply") must have a well-formed header within its first 64 KiB:
+/// "format", "comment", "obj_info", "element NAME COUNT", "property TYPE NAME", "property list
+/// TYPE TYPE NAME" lines up to "end_header". assimp 5.2's PLY reader does not return on some
+/// malformed headers (two 200-byte files found by the fuzzer, with a NUL in the header or a
+/// property of an unknown type, kept it busy for minutes), so such a file is refused before
+/// assimp sees it.
 void checkPlyHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string head(64 * 1024, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
   if (head.rfind("ply", 0) != 0) return;
-  const std::size_t end = head.find("end_header");
-  if (end == std::string::npos) {
-    fail(path, ": PLY header has no end_header within its first 64 KiB");
-  }
-  for (std::size_t i = 0; i < end; ++i) {
-    const auto c = static_cast<unsigned char>(head[i]);
-    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t') {
-      fail(path, ": PLY header has a control byte (", static_cast<int>(c), ") at offset ", i);
+  std::istringstream lines(head);
+  std::string line;
+  std::getline(lines, line);  // "ply"
+  int number = 1;
+  const auto bad = [&](const std::string& why) {
+    fail(path, ": PLY header line ", number, ": ", why);
+  };
+  while (std::getline(lines, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "comment" || keyword == "obj_info") continue;
+    for (const char c : line) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 || u >= 0x7f) bad("a byte that is not printable ASCII");
+    }
+    if (keyword == "end_header") return;
+    std::vector<std::string> rest;
+    for (std::string w; words >> w;) rest.push_back(w);
+    if (keyword == "format") {
+      if (rest.size() != 2 || (rest[0] != "ascii" && rest[0] != "binary_little_endian" &&
+                               rest[0] != "binary_big_endian")) {
+        bad("expected 'format ascii|binary_little_endian|binary_big_endian VERSION'");
+      }
+    } else if (keyword == "element") {
+      if (rest.size() != 2 || rest[1].find_first_not_of("0123456789") != std::string::npos) {
+        bad("expected 'element NAME COUNT'");
+      }
+    } else if (keyword == "property") {
+      const bool scalar = rest.size() == 2 && isPlyType(rest[0]);
+      const bool list =
+          rest.size() == 4 && rest[0] == "list" && isPlyType(rest[1]) && isPlyType(rest[2]);
+      if (!scalar && !list) bad("expected 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
+    } else {
+      bad("unknown keyword '" + keyword + "'");
     }
   }
+  fail(path, ": PLY header has no end_header within its first 64 KiB");
 }
 
 }  // namespace

@@ -355,7 +355,14 @@ Scene loadWith(const std::string& source, const std::string& base_dir,
     return findUnder(rest, dirs);
   });
   sdf::Root root;
-  const sdf::Errors errors = load(root, config);
+  sdf::Errors errors;
+  try {
+    errors = load(root, config);
+  } catch (const std::exception& e) {
+    // sdformat 12 itself throws on some malformed input (std::stoi of a non-numeric version
+    // attribute: a fuzzer finding), instead of reporting an sdf::Error.
+    fail(source, ": SDF error: sdformat failed (", e.what(), ")");
+  }
   if (!errors.empty()) {
     std::ostringstream message;
     message << source << ": SDF error";

@@ -475,33 +475,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
         legs.push_back({std::move(onward->waypoints_W), after.yaw_rad});
       }
     }
-    // Segments within entry_m of the start may only avoid unknown space (relaxed), all others
-    // are checked under `rule`.
-    const auto motionUnder = [&](motion::UnknownPolicy rule, double entry_m) {
-      return motion::planMotion(
-          start, legs, config_.motion, [this, rule, entry_m, &start](const Vec3& a, const Vec3& b) {
-            const bool in_entry = (a - start.position_W).norm() <= entry_m &&
-                                  (b - start.position_W).norm() <= entry_m;
-            return isExecutableSegment(*occupancy_, a, b,
-                                       in_entry ? motion::UnknownPolicy::kBlocked : rule);
-          });
-    };
-    motion::Trajectory next = motionUnder(blend_rule, 0.0);
-    record.path_rule = std::string(motion::toString(blend_rule));
-    if (blend_rule == motion::UnknownPolicy::kClear && !continuesFrom(next, start)) {
-      // The entry from the current velocity may pass near unknown space that the path avoids:
-      // only that unavoidable part (the braking distance plus one corner blend) is relaxed.
-      const double braking_m_s2 =
-          config_.motion.limits.max_acceleration_m_s2 * config_.motion.acceleration_share;
-      const double v0 = start.velocity_W.norm();
-      next = motionUnder(blend_rule, v0 * v0 / (2 * braking_m_s2) + config_.motion.corner_blend_m);
-      record.path_rule = "clear-after-entry";
-      if (!continuesFrom(next, start)) {
-        blend_rule = motion::UnknownPolicy::kBlocked;
-        next = motionUnder(blend_rule, 0.0);
-        record.path_rule = std::string(motion::toString(blend_rule));
-      }
-    }
+    const motion::Trajectory next = motionAlong(start, legs, blend_rule, record.path_rule);
     bool clear = continuesFrom(next, start);
     const auto& samples = next.samples();
     for (std::size_t i = 1; i < samples.size() && clear; ++i) {
@@ -529,6 +503,36 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   observe("unreachable");
   record.timings = timings;
   records_.push_back(record);
+}
+
+motion::Trajectory SearchPlanner::motionAlong(const motion::MotionStart& start,
+                                              const std::vector<motion::MotionLeg>& legs,
+                                              motion::UnknownPolicy path_rule,
+                                              std::string& rule_used) const {
+  // Segments within entry_m of the start may only avoid unknown space (relaxed), all others
+  // are checked under `rule`.
+  const auto motionUnder = [&](motion::UnknownPolicy rule, double entry_m) {
+    return motion::planMotion(
+        start, legs, config_.motion, [this, rule, entry_m, &start](const Vec3& a, const Vec3& b) {
+          const bool in_entry =
+              (a - start.position_W).norm() <= entry_m && (b - start.position_W).norm() <= entry_m;
+          return isExecutableSegment(*occupancy_, a, b,
+                                     in_entry ? motion::UnknownPolicy::kBlocked : rule);
+        });
+  };
+  rule_used = std::string(motion::toString(path_rule));
+  motion::Trajectory next = motionUnder(path_rule, 0.0);
+  if (path_rule != motion::UnknownPolicy::kClear || continuesFrom(next, start)) return next;
+  // The entry from the current velocity may pass near unknown space that the path avoids: only
+  // that unavoidable part (the braking distance plus one corner blend) is relaxed.
+  const double braking_m_s2 =
+      config_.motion.limits.max_acceleration_m_s2 * config_.motion.acceleration_share;
+  const double v0 = start.velocity_W.norm();
+  next = motionUnder(path_rule, v0 * v0 / (2 * braking_m_s2) + config_.motion.corner_blend_m);
+  rule_used = "clear-after-entry";
+  if (continuesFrom(next, start)) return next;
+  rule_used = std::string(motion::toString(motion::UnknownPolicy::kBlocked));
+  return motionUnder(motion::UnknownPolicy::kBlocked, 0.0);
 }
 
 std::vector<gain::PlannerNode> SearchPlanner::objectNodes() {

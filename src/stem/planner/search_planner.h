@@ -40,6 +40,7 @@
 #include "stem/map/occupancy_grid.h"
 #include "stem/map/priority_grid.h"
 #include "stem/motion/astar.h"
+#include "stem/motion/fly_through.h"
 #include "stem/motion/trajectory.h"
 #include "stem/planner/planner_config.h"
 #include "stem/route/solver.h"
@@ -176,6 +177,13 @@ class SearchPlanner {
             StageTimings& timings);
   bool trajectoryCollides(double t_s) const;
   bool segmentFree(const Vec3& a_W, const Vec3& b_W) const;
+  /// The motion from `start` along `legs` whose paths met `path_rule`: corner blends under the
+  /// same rule; for kClear, when the entry from the current velocity cannot keep it, the rule is
+  /// relaxed within the braking distance of the start only, and only then the whole motion only
+  /// avoids unknown space. `rule_used` names the rule the motion met (PlanningRecord::path_rule).
+  motion::Trajectory motionAlong(const motion::MotionStart& start,
+                                 const std::vector<motion::MotionLeg>& legs,
+                                 motion::UnknownPolicy path_rule, std::string& rule_used) const;
   void adoptTrajectory(const motion::Trajectory& next, double start_t_s);
   void holdPosition(const motion::MotionStart& start);
   /// True when `next` starts with the velocity of `start` (no jump at the splice).

@@ -66,7 +66,8 @@ struct PathSearchConfig {
   /// such a path exists, else they only avoid unknown space itself (planner::executablePath).
   /// Only occupied voxels inflate, so without it a surface hidden in unknown space can lie within
   /// the radius of a known-free path (the cave-gen contact of issue 14). FUEL keeps this
-  /// clearance as a trajectory cost (its distance field treats unknown as an obstacle).
+  /// clearance as a trajectory cost (its distance field treats unknown as an obstacle). Sets the
+  /// map's OccupancyConfig::track_unknown_clearance (the counts it needs).
   bool clear_of_unknown = true;
   void validate() const;
 };

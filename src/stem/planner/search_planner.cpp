@@ -58,6 +58,8 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   // One sensor: the coverage model uses the real camera with the map's ray length.
   config_.frontier.camera = camera_;
   config_.frontier.camera.max_range_m = config_.map.max_ray_length_m;
+  // The unknown-clearance counts serve only the clear path search: not kept when it is off.
+  config_.map.track_unknown_clearance = config_.path.clear_of_unknown;
   occupancy_ = std::make_unique<OccupancyGrid>(config_.map, map_bounds, exploration_box);
   priority_grid_ = std::make_unique<PriorityGrid>(config_.priority, occupancy_->geometry());
   frontiers_ = std::make_unique<frontier::FrontierMap>(config_.frontier, *occupancy_);

@@ -119,6 +119,27 @@ TEST_F(Loaders, MeshErrors) {
   expectError([&] { loadMeshFile(write("type.ply", bad_type)); }, {"type.ply", "line 4"});
   expectError([&] { loadMeshFile(write("open.ply", "ply\nformat ascii 1.0\n")); },
               {"open.ply", "end_header"});
+  expectError([&] { loadMeshFile(write("ok.obj", kObj), MeshImportLimits{0.0}); },
+              {"time_limit_s", "> 0"});
+  // The import runs in a child process with a deadline; a limit that has passed before the first
+  // byte arrives fails with the file's name, and the child is killed and reaped.
+  expectError([&] { loadMeshFile(write("slow.obj", kObj), MeshImportLimits{1e-9}); },
+              {"slow.obj", "did not finish"});
+}
+
+// A malformed Collada file on which assimp 5.2.5 dereferences a null pointer (a fuzzer finding,
+// docs/robustness.md): the crash is the child's, the caller gets a stem::Error naming the file.
+TEST_F(Loaders, MeshImporterCrashIsAnError) {
+  std::ifstream in(
+      std::string(STEM_SOURCE_DIR) + "/tests/fuzz/corpus/mesh/regression-assimp-collada-segv.bin",
+      std::ios::binary);
+  ASSERT_TRUE(in) << "regression input missing";
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(static_cast<unsigned char>(bytes.at(0)) % 4, 3u) << "the fuzz input picks .dae";
+  const std::string path = write("crash.dae", bytes.substr(1));
+  expectError([&] { loadMeshFile(path); }, {"crash.dae", "mesh importer (assimp)", "crashed"});
+  // The process that asked is unharmed: the next import works.
+  EXPECT_EQ(loadMeshFile(write("after.obj", kObj)).size(), 2u);
 }
 
 TEST_F(Loaders, YamlSceneWithPrimitivesMeshesMarkersAndIncludes) {

@@ -21,7 +21,9 @@ gain:
   gamma: 4.0
   min_gain: 10.0          # I_min = 10
   weighting: belief
-  belief: {kernel_sigma_m: 1.5, kernel_radius_m: 4.5, clue_mass: 0.5}
+  # clue_mass 0.8: a p_max clue (blood, a dog) claims 80 % of the belief, the uniform prior keeps
+  # 20 % (docs/results.md, "Background of the clue field"; 0.5 before).
+  belief: {kernel_sigma_m: 1.5, kernel_radius_m: 4.5, clue_mass: 0.8}
 route: {solver: lns, objective: wmlp, max_rounds: 100}
 loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10}
 search: {semantic_range_m: 6.0, fallback_to_any_gain: true, coverage_after_target: true,

@@ -79,18 +79,24 @@ if(TARGET stem)
            WORKING_DIRECTORY ${world_dir})
   set_tests_properties(stem_run_cli.old_spelling PROPERTIES
     PASS_REGULAR_EXPRESSION "scene rubble_room \\| method stem \\| seed 0")
+  # A bench directory refuses results of another configuration: start from none (a method file
+  # changed since the last ctest run in this build tree would fail the tests otherwise).
+  add_test(NAME stem_bench_cli.clean_outputs
+           COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/cli_bench_world
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_bench_world_old)
+  set_tests_properties(stem_bench_cli.clean_outputs PROPERTIES FIXTURES_SETUP cli_bench_outputs)
   add_test(NAME stem_bench_cli.imported_world
            COMMAND stem bench --scenes rubble_room.sdf --methods stem --trials 1
                    --time-limit 3 --search-path models --label-map labels.yaml --quiet --no-plots
                    --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bench_world
            WORKING_DIRECTORY ${world_dir})
   set_tests_properties(stem_bench_cli.imported_world PROPERTIES
-    PASS_REGULAR_EXPRESSION "0 remaining of 1")
+    PASS_REGULAR_EXPRESSION "0 remaining of 1" FIXTURES_REQUIRED cli_bench_outputs)
   add_test(NAME stem_bench_cli.imported_world_old_spelling
            COMMAND stem bench --scenes rubble_room.sdf --methods stem --trials 1
                    --time-limit 3 --model-path models --labels labels.yaml --quiet --no-plots
                    --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bench_world_old
            WORKING_DIRECTORY ${world_dir})
   set_tests_properties(stem_bench_cli.imported_world_old_spelling PROPERTIES
-    PASS_REGULAR_EXPRESSION "0 remaining of 1")
+    PASS_REGULAR_EXPRESSION "0 remaining of 1" FIXTURES_REQUIRED cli_bench_outputs)
 endif()

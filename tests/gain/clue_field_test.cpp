@@ -43,30 +43,32 @@ TEST(BeliefConfig, BadValuesNameTheField) {
   expectErrorNaming([&] { ClueField f({}, kGeometry, 0.5); }, "ClueField.p_max");
 }
 
+/// An occupancy grid over kGeometry with nothing observed.
+OccupancyGrid emptyMap() {
+  return OccupancyGrid(OccupancyConfig{}, kGeometry.bounds(), kGeometry.bounds());
+}
+
 TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
   PriorityGrid priorities({}, kGeometry);
+  OccupancyGrid occupancy = emptyMap();
   ClueField field({}, kGeometry, 8.0);
-  field.update(priorities, kGeometry.indexBounds());
+  field.update(priorities, occupancy, kGeometry.indexBounds());
   EXPECT_TRUE(field.clues().empty());
+  EXPECT_EQ(field.backgroundPriority(), 1);
   EXPECT_DOUBLE_EQ(field.relatedness(Vec3(5, 5, 1)), 0.0);
   EXPECT_DOUBLE_EQ(field.maxRelatedness(), 0.0);
 
-  // One priority-8 voxel: evidence 1 at its cell centre, decaying with distance, 0 beyond R.
+  // One priority-8 voxel on a surface of unlabelled rock (more cells): the rock is the
+  // background (1), so the clue has the full relatedness at its cell centre, decaying with
+  // distance, 0 beyond R.
+  for (int x = 0; x < 20; ++x) occupancy.setState(Index3(x, 10, 3), VoxelState::kOccupied);
   const Index3 hot = kGeometry.positionToIndex(Vec3(5.05, 5.05, 0.55));
   priorities.setPriority(hot, 8.0f);
-  field.update(priorities, IndexBox{hot, hot + Index3::Ones()});
+  field.update(priorities, occupancy, IndexBox{Index3(0, 0, 0), Index3(100, 100, 20)});
   ASSERT_EQ(field.clues().size(), 1u);
   const Clue& clue = field.clues().begin()->second;
-  EXPECT_EQ(field.backgroundPriority(), 8);       // the only clue is its own background ...
-  EXPECT_DOUBLE_EQ(field.maxRelatedness(), 0.0);  // ... so it locates nothing yet
-
-  // A background of priority-3 cells (walls of a cave) elsewhere: the hot clue now stands out.
-  for (int x = 80; x < 100; ++x) priorities.setPriority(Index3(x, 10, 3), 3.0f);
-  field.update(priorities, IndexBox{Index3(80, 10, 3), Index3(100, 11, 4)});
-  EXPECT_EQ(field.backgroundPriority(), 3);
-  EXPECT_DOUBLE_EQ(field.relatednessOf(8.0), 1.0);
-  EXPECT_DOUBLE_EQ(field.relatednessOf(3.0), 0.0);  // the background itself carries no evidence
-  EXPECT_NEAR(field.relatednessOf(5.5), 0.5, 1e-12);
+  EXPECT_EQ(field.backgroundPriority(), 1);
+  EXPECT_DOUBLE_EQ(field.maxRelatedness(), 1.0);
   EXPECT_NEAR(field.relatedness(clue.center_W), 1.0, 1e-12);
   const double sigma = field.config().kernel_sigma_m;
   EXPECT_NEAR(field.relatedness(clue.center_W + Vec3(sigma, 0, 0)), std::exp(-0.5), 1e-12);
@@ -79,7 +81,49 @@ TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
     EXPECT_GE(s, 0.0);
     previous = s;
   }
+
+  // The walls are labelled priority 3 (a building segmented everywhere) and cover more cells than
+  // anything else: they are the background and carry no evidence; the hot clue still stands out.
+  const auto version = field.version();
+  for (int x = 20; x < 100; ++x) priorities.setPriority(Index3(x, 10, 3), 3.0f);
+  field.update(priorities, occupancy, IndexBox{Index3(20, 10, 3), Index3(100, 11, 4)});
+  EXPECT_EQ(field.backgroundPriority(), 3);
+  EXPECT_GT(field.version(), version);
+  EXPECT_DOUBLE_EQ(field.relatednessOf(8.0), 1.0);
+  EXPECT_DOUBLE_EQ(field.relatednessOf(3.0), 0.0);
+  EXPECT_NEAR(field.relatednessOf(5.5), 0.5, 1e-12);
+  EXPECT_NEAR(field.relatedness(clue.center_W), 1.0, 1e-12);
   EXPECT_DOUBLE_EQ(field.relatedness(Vec3(9.0, 1.05, 0.35)), 0.0);  // next to the walls only
+}
+
+// The cave of the paper: only marker cubes carry labels. Several cells of the strongest clue
+// (blood, the target's own markers) outnumber the other clues, but not the unlabelled rock around
+// them, so the strongest clue is never its own background (it was, when p_ref came from the clue
+// cells alone: the evidence vanished exactly when the drone saw the strongest clue up close).
+TEST(ClueField, UnlabelledSurfaceIsTheBackgroundOfSparseMarkers) {
+  PriorityGrid priorities({}, kGeometry);
+  OccupancyGrid occupancy = emptyMap();
+  ClueField field({}, kGeometry, 8.0);
+  for (int x = 0; x < 100; ++x)
+    for (int z = 0; z < 20; ++z) occupancy.setState(Index3(x, 50, z), VoxelState::kOccupied);
+  for (int k = 0; k < 8; ++k) priorities.setPriority(Index3(10 + 5 * k, 45, 5), 8.0f);  // 8 cells
+  priorities.setPriority(Index3(80, 45, 5), 6.0f);
+  field.update(priorities, occupancy, kGeometry.indexBounds());
+  EXPECT_EQ(field.clues().size(), 9u);
+  EXPECT_EQ(field.backgroundPriority(), 1);
+  EXPECT_DOUBLE_EQ(field.maxRelatedness(), 1.0);
+  EXPECT_NEAR(field.relatednessOf(6.0), 5.0 / 7.0, 1e-12);
+
+  // Without the rock surface the clue cells are all that is seen and the mode is the clue.
+  ClueField markers_only({}, kGeometry, 8.0);
+  markers_only.update(priorities, emptyMap(), kGeometry.indexBounds());
+  EXPECT_EQ(markers_only.backgroundPriority(), 8);
+
+  // Rock seen later (an occupancy change only) changes the background: the version moves on.
+  const auto version = markers_only.version();
+  markers_only.update(priorities, occupancy, kGeometry.indexBounds());
+  EXPECT_EQ(markers_only.backgroundPriority(), 1);
+  EXPECT_GT(markers_only.version(), version);
 }
 
 TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
@@ -92,7 +136,7 @@ TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
   for (int x = 0; x < 100; ++x)
     for (int y = 90; y < 100; ++y) priorities.setPriority(Index3(x, y, 3), 2.0f);
   priorities.setPriority(Index3(80, 80, 3), 1.0f);
-  field.update(priorities, kGeometry.indexBounds());
+  field.update(priorities, emptyMap(), kGeometry.indexBounds());
   EXPECT_EQ(field.backgroundPriority(), 2);
   for (const auto& [id, clue] : field.clues()) EXPECT_GT(clue.priority, 1.0f);
   const double rel5 = 3.0 / 6.0;
@@ -105,31 +149,43 @@ TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
   const auto version = field.version();
   for (int x = 20; x < 40; ++x)
     for (int y = 20; y < 40; ++y) priorities.setPriority(Index3(x, y, 3), 1.0f);
-  field.update(priorities, IndexBox{Index3(20, 20, 3), Index3(40, 40, 4)});
+  field.update(priorities, emptyMap(), IndexBox{Index3(20, 20, 3), Index3(40, 40, 4)});
   EXPECT_DOUBLE_EQ(field.relatedness(Vec3(3.0, 3.0, 0.35)), 0.0);
   EXPECT_GT(field.version(), version);
 }
 
 TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
   PriorityGrid priorities({}, kGeometry);
+  OccupancyGrid occupancy = emptyMap();
   ClueField incremental({}, kGeometry, 8.0);
   const Index3 cells[] = {{3, 4, 5}, {50, 51, 6}, {51, 51, 6}, {90, 10, 12}, {7, 77, 1}};
   const float values[] = {8.0f, 3.0f, 6.0f, 2.5f, 1.0f};
   for (int k = 0; k < 5; ++k) {
     priorities.setPriority(cells[k], values[k]);
-    incremental.update(priorities, IndexBox{cells[k], cells[k] + Index3::Ones()});
+    incremental.update(priorities, occupancy, IndexBox{cells[k], cells[k] + Index3::Ones()});
   }
+  // Unlabelled surface appears, then part of it turns free again.
+  for (int x = 0; x < 30; ++x) occupancy.setState(Index3(x, 20, 4), VoxelState::kOccupied);
+  incremental.update(priorities, occupancy, IndexBox{Index3(0, 20, 4), Index3(30, 21, 5)});
+  for (int x = 0; x < 12; ++x) occupancy.setState(Index3(x, 20, 4), VoxelState::kFree);
+  incremental.update(priorities, occupancy, IndexBox{Index3(0, 20, 4), Index3(12, 21, 5)});
   ClueField full({}, kGeometry, 8.0);
-  full.update(priorities, kGeometry.indexBounds());
+  full.update(priorities, occupancy, kGeometry.indexBounds());
   ASSERT_EQ(incremental.clues().size(), full.clues().size());
   for (const auto& [id, clue] : full.clues()) {
     ASSERT_TRUE(incremental.clues().count(id));
     EXPECT_EQ(incremental.clues().at(id).priority, clue.priority);
   }
   EXPECT_EQ(incremental.backgroundPriority(), full.backgroundPriority());
+  EXPECT_EQ(full.backgroundPriority(),
+            1);  // 18 unlabelled surface voxels = 4 cells (5 voxels each)
   const GridGeometry other(AlignedBox{Vec3(0, 0, 0), Vec3(5, 5, 2)}, 0.1);
   PriorityGrid wrong({}, other);
-  expectErrorNaming([&] { full.update(wrong, other.indexBounds()); }, "ClueField::update");
+  expectErrorNaming([&] { full.update(wrong, occupancy, other.indexBounds()); },
+                    "ClueField::update: the priority grid");
+  OccupancyGrid wrong_map(OccupancyConfig{}, other.bounds(), other.bounds());
+  expectErrorNaming([&] { full.update(priorities, wrong_map, other.indexBounds()); },
+                    "ClueField::update: the occupancy grid");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -173,7 +229,7 @@ const PlannerNode* nodeNear(const std::vector<PlannerNode>& nodes, double y) {
 void setClue(Slab& s, SemanticGain& gain, const Vec3& p_W, float p) {
   const Index3 i = s.g.positionToIndex(p_W);
   s.priorities.setPriority(i, p);
-  gain.updateClues(s.priorities, IndexBox{i, i + Index3::Ones()});
+  gain.updateClues(s.priorities, s.grid, IndexBox{i, i + Index3::Ones()});
 }
 
 TEST(SemanticGain, BeliefGainsAreNormalisedAndBoundedByTheClueMass) {
@@ -205,6 +261,17 @@ TEST(SemanticGain, BeliefGainsAreNormalisedAndBoundedByTheClueMass) {
   EXPECT_GT(near->gain, near->visible);  // the clue moves belief towards its frontier ...
   EXPECT_LT(far->gain, far->visible);    // ... away from the others
   EXPECT_GT(near->gain / near->visible, 2.0 * far->gain / far->visible);
+
+  // The target is found: no belief is left for the clues, every gain is its coverage count again.
+  EXPECT_GT(gain.clueMass(), 0.0);
+  gain.resolveTarget();
+  const std::vector<PlannerNode> resolved = gain.update(s.priorities, s.grid, s.frontiers, robot);
+  ASSERT_EQ(resolved.size(), before.size());
+  for (const auto& n : resolved) {
+    EXPECT_DOUBLE_EQ(n.gain, n.visible);
+    EXPECT_EQ(n.clue_share, 0.0);
+  }
+  EXPECT_EQ(gain.clueMass(), 0.0);
 }
 
 TEST(SemanticGain, WithoutRescoreClustersKeepTheirBirthGains) {

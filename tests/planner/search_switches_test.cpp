@@ -132,6 +132,11 @@ TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
     const PriorityTable table = PriorityTable::earthquake();
     SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), table, 1);
     WallFrame target(smallCamera(), 2.5f, static_cast<std::uint16_t>(table.targetValue()), 0.0);
+    // The target covers the left third of the wall; the rest is unlabelled surface, the
+    // background against which the target's pixels are a p_max clue.
+    for (int v = 0; v < target.labels.height(); ++v)
+      for (int u = target.labels.width() / 3; u < target.labels.width(); ++u)
+        target.labels.at(u, v) = 0;
     for (int k = 0; k < 3; ++k) {
       target.frame.t_s = 0.1 * k;
       planner.processFrame(target.frame);
@@ -147,6 +152,9 @@ TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
       }
     }
     EXPECT_TRUE(solved) << "no tour was solved";
+    // The target's own pixels are a p_max clue; with coverage after the target they move no
+    // belief any more (the gains are coverage counts).
+    EXPECT_EQ(planner.gain().clueMass() == 0.0, coverage) << "M = " << planner.gain().clueMass();
   }
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "stem/core/error.h"
+#include "stem/map/occupancy_grid.h"
 
 namespace stem::gain {
 
@@ -28,7 +29,23 @@ ClueField::ClueField(const BeliefConfig& config, const GridGeometry& geometry, d
     cell_dims_[k] = (dims[k] + voxels_per_cell_ - 1) / voxels_per_cell_;
   }
   cell_count_ = static_cast<std::int64_t>(cell_dims_.x()) * cell_dims_.y() * cell_dims_.z();
+  surface_class_.assign(static_cast<std::size_t>(cell_count_), 0);
 }
+
+namespace {
+
+bool hasOccupiedVoxel(const OccupancyGrid& occupancy, const IndexBox& box) {
+  for (int x = box.min.x(); x < box.max.x(); ++x) {
+    for (int y = box.min.y(); y < box.max.y(); ++y) {
+      for (int z = box.min.z(); z < box.max.z(); ++z) {
+        if (occupancy.isOccupied(Index3(x, y, z))) return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
 
 Index3 ClueField::cellIndex(const Index3& voxel) const { return voxel / voxels_per_cell_; }
 
@@ -47,41 +64,58 @@ Vec3 ClueField::cellCenter(std::int64_t cell) const {
   return lo + Vec3::Constant(0.5 * voxels_per_cell_ * geometry_.resolution());
 }
 
-void ClueField::update(const PriorityGrid& priorities, const IndexBox& changed) {
-  const GridGeometry& g = priorities.geometry();
-  if (g.dims() != geometry_.dims() || g.origin() != geometry_.origin() ||
-      g.resolution() != geometry_.resolution()) {
-    fail("ClueField::update: the priority grid's geometry differs from the clue field's");
+void ClueField::update(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+                       const IndexBox& changed) {
+  for (const GridGeometry* g : {&priorities.geometry(), &occupancy.geometry()}) {
+    if (g->dims() != geometry_.dims() || g->origin() != geometry_.origin() ||
+        g->resolution() != geometry_.resolution()) {
+      fail("ClueField::update: the ", g == &priorities.geometry() ? "priority" : "occupancy",
+           " grid's geometry differs from the clue field's");
+    }
   }
   const IndexBox box = changed.intersected(geometry_.indexBounds());
   if (box.empty()) return;
+  const int background_before = backgroundPriority();
   const Index3 c_min = cellIndex(box.min);
   const Index3 c_max = cellIndex(box.max - Index3::Ones());
   for (int cx = c_min.x(); cx <= c_max.x(); ++cx) {
     for (int cy = c_min.y(); cy <= c_max.y(); ++cy) {
       for (int cz = c_min.z(); cz <= c_max.z(); ++cz) {
         const Index3 lo = Index3(cx, cy, cz) * voxels_per_cell_;
-        const IndexBox cell_box{lo, lo + Index3::Constant(voxels_per_cell_)};
+        const IndexBox cell_box = IndexBox{lo, lo + Index3::Constant(voxels_per_cell_)}.intersected(
+            geometry_.indexBounds());
         float best = 0.0f;
         priorities.forEachObserved(cell_box,
                                    [&](const Index3&, float p) { best = std::max(best, p); });
         const std::int64_t id =
             (static_cast<std::int64_t>(cx) * cell_dims_.y() + cy) * cell_dims_.z() + cz;
+        // The class this cell counts at in the background histogram.
+        int surface_class = 0;
+        if (best > 1.0f) {
+          surface_class = static_cast<int>(std::lround(best));
+        } else if (best > 0.0f || hasOccupiedVoxel(occupancy, cell_box)) {
+          surface_class = 1;
+        }
+        std::uint8_t& counted = surface_class_[static_cast<std::size_t>(id)];
+        if (counted != surface_class) {
+          if (counted != 0 && --histogram_[counted] == 0) histogram_.erase(counted);
+          if (surface_class != 0) ++histogram_[surface_class];
+          counted = static_cast<std::uint8_t>(surface_class);
+        }
+
         const auto it = clues_.find(id);
         if (it != clues_.end()) {
           if (it->second.priority == best) continue;
-          if (--histogram_[static_cast<int>(std::lround(it->second.priority))] == 0)
-            histogram_.erase(static_cast<int>(std::lround(it->second.priority)));
           clues_.erase(it);
           ++version_;
         }
         if (best <= 1.0f) continue;  // unrelated labels and unobserved cells are no clues
         clues_[id] = Clue{cellCenter(id), best};
-        ++histogram_[static_cast<int>(std::lround(best))];
         ++version_;
       }
     }
   }
+  if (backgroundPriority() != background_before) ++version_;
 }
 
 int ClueField::backgroundPriority() const {

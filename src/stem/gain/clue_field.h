@@ -8,19 +8,24 @@
 //   - 1),
 //
 // spread over a few metres (sigma: the distance at which clues co-occur with the target), in
-// [0, 1]. The relatedness is measured against the scene's background label: p_ref is the most
-// frequent priority among the clue cells (the walls of a building, the rock of a cave), and
-// rel(p) = max(0, (p - p_ref) / (p_max - p_ref)), since a label that covers most of what is seen
-// cannot tell where the target is (without a background, p_ref = 1). The max over clues (not a sum)
-// keeps a large clue (a rubble pile of many voxels) from counting more than a small one.
-// SemanticGain turns s into a normalised belief over the frontier cells: a uniform part of mass 1 -
-// M plus a clue part of mass M = clue_mass * max_c rel(p_c) distributed in proportion to s
+// [0, 1]. The relatedness is measured against the scene's background: p_ref is the most frequent
+// priority of the observed surface, and rel(p) = max(0, (p - p_ref) / (p_max - p_ref)), since a
+// label that covers most of what is seen (the labelled walls of a building) cannot tell where the
+// target is. The surface is counted in clue cells: a cell with a labelled voxel counts at its
+// priority, a cell with an occupied voxel of the occupancy map but no label at 1 (unlabelled
+// surface, e.g. the rock of a cave whose only labels are markers). So where labels are sparse the
+// background is 1 and every clue counts; p_ref is never taken from the clues alone, which made the
+// strongest clue its own background once it covered more cells than the others. The max over clues
+// (not a sum) keeps a large clue (a rubble pile of many voxels) from counting more than a small
+// one. SemanticGain turns s into a normalised belief over the frontier cells: a uniform part of
+// mass 1 - M plus a clue part of mass M = clue_mass * max_c rel(p_c) distributed in proportion to s
 // (semantic_gain.h), so the clues can move at most M of the probability, whatever the number of
 // cells near them.
 //
 // Clues live on a coarse grid (cell_m): a cell's priority is the largest priority of the observed
-// voxels inside it; only cells with rel > 0 are clues. update() re-reads the cells meeting a
-// changed box of the priority grid, so the work per frame is bounded by that box.
+// voxels inside it; only cells with a priority above 1 are clues. update() re-reads the cells
+// meeting a changed box (of the priority grid and of the occupancy map), so the work per frame is
+// bounded by that box.
 //
 // Thread-safety: none; owned by SemanticGain.
 
@@ -31,6 +36,10 @@
 #include "stem/core/grid.h"
 #include "stem/core/types.h"
 #include "stem/map/priority_grid.h"
+
+namespace stem {
+class OccupancyGrid;
+}
 
 namespace stem::gain {
 
@@ -59,9 +68,11 @@ class ClueField {
 
   const BeliefConfig& config() const { return config_; }
 
-  /// Re-reads every clue cell that meets `changed` (an index box of `priorities`, e.g. the
-  /// return value of PriorityGrid::integrate). Throws stem::Error when the geometry differs.
-  void update(const PriorityGrid& priorities, const IndexBox& changed);
+  /// Re-reads every clue cell that meets `changed`, an index box of both grids (the union of the
+  /// boxes returned by PriorityGrid::integrate and OccupancyGrid::integrateDepth). `occupancy`
+  /// gives the unlabelled surface of the background. Throws stem::Error when a geometry differs.
+  void update(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+              const IndexBox& changed);
 
   /// s(p_W) in [0, 1] (see the file comment); 0 without clues within kernel_radius_m.
   double relatedness(const Vec3& p_W) const;
@@ -69,7 +80,8 @@ class ClueField {
   double maxRelatedness() const;
   /// rel(p) against the current background priority, in [0, 1].
   double relatednessOf(double priority) const;
-  /// The background priority p_ref (the most frequent clue-cell priority, rounded; 1 if none).
+  /// The background priority p_ref: the most frequent rounded priority of the surface cells
+  /// (unlabelled surface counts as 1; ties go to the lower priority; 1 if nothing was seen).
   int backgroundPriority() const;
 
   /// Index of the clue cell containing a voxel address of the grid (for memoisation).
@@ -79,7 +91,8 @@ class ClueField {
   Vec3 cellCenter(std::int64_t cell) const;
   /// Clue cells by cell index (deterministic order).
   const std::map<std::int64_t, Clue>& clues() const { return clues_; }
-  /// Incremented whenever a clue appears, disappears or changes its priority.
+  /// Incremented whenever a clue appears, disappears or changes its priority, or the background
+  /// priority changes (the evidence depends on both).
   std::uint64_t version() const { return version_; }
 
  private:
@@ -92,7 +105,10 @@ class ClueField {
   Index3 cell_dims_;     ///< clue cells per axis
   std::int64_t cell_count_ = 0;
   std::map<std::int64_t, Clue> clues_;
-  std::map<int, int> histogram_;  ///< clue cells per rounded priority
+  /// Rounded priority each cell counts at in histogram_: 0 for no surface (never observed, or
+  /// free space only), 1 for unlabelled surface or priority-1 labels, else the clue's.
+  std::vector<std::uint8_t> surface_class_;
+  std::map<int, int> histogram_;  ///< surface cells per rounded priority (no entry for 0)
   std::uint64_t version_ = 0;
 };
 

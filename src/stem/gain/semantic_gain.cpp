@@ -45,8 +45,9 @@ SemanticGain::SemanticGain(const GainConfig& config, const GridGeometry& geometr
   }
 }
 
-void SemanticGain::updateClues(const PriorityGrid& priorities, const IndexBox& changed) {
-  if (config_.weighting == GainWeighting::kBelief) clues_.update(priorities, changed);
+void SemanticGain::updateClues(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+                               const IndexBox& changed) {
+  if (config_.weighting == GainWeighting::kBelief) clues_.update(priorities, occupancy, changed);
 }
 
 double SemanticGain::clueEvidence(VoxelAddress a) {
@@ -81,7 +82,8 @@ void SemanticGain::assignBeliefGains(const frontier::FrontierMap& frontiers) {
     n += static_cast<double>(cluster.coverage_cells.size());
     for (const VoxelAddress a : cluster.coverage_cells) s += clueEvidence(a);
   }
-  const double m = s > 0.0 ? config_.belief.clue_mass * clues_.maxRelatedness() : 0.0;
+  const double m =
+      s > 0.0 && !target_resolved_ ? config_.belief.clue_mass * clues_.maxRelatedness() : 0.0;
   clue_mass_ = m;
   clue_sum_ = s;
   for (const frontier::FrontierCluster& cluster : frontiers.clusters()) {

@@ -163,10 +163,15 @@ class SemanticGain {
   /// > 0 (the planner's search-aware termination falls back to these, LoopConfig).
   std::vector<PlannerNode> nodesWithoutMinGain(const frontier::FrontierMap& frontiers) const;
 
-  /// Gives the clue field the voxels of the priority grid that changed (the box returned by
-  /// PriorityGrid::integrate); call after every integration. No-op unless weighting is kBelief.
-  void updateClues(const PriorityGrid& priorities, const IndexBox& changed);
+  /// Gives the clue field the voxels that changed: the union of the boxes returned by
+  /// PriorityGrid::integrate and OccupancyGrid::integrateDepth (ClueField::update); call after
+  /// every frame. No-op unless weighting is kBelief.
+  void updateClues(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+                   const IndexBox& changed);
   const ClueField& clues() const { return clues_; }
+  /// kBelief: the target is found, so there is no belief left for the clues to move: from the next
+  /// update() on, M = 0 and every gain is its coverage count |F| (I_min in frontier cells again).
+  void resolveTarget() { target_resolved_ = true; }
   /// kBelief: M, the share of the target belief that the clues move, as of the last update() (0
   /// without clues or with kDiffusion).
   double clueMass() const { return clue_mass_; }
@@ -208,8 +213,9 @@ class SemanticGain {
   std::unordered_map<frontier::ClusterId, Entry> cache_;
   std::vector<PlannerNode> nodes_;
   std::int64_t iteration_ = 0;
-  double clue_mass_ = 0.0;  ///< M of the last assignBeliefGains
-  double clue_sum_ = 0.0;   ///< S of the last assignBeliefGains
+  bool target_resolved_ = false;  ///< resolveTarget() was called
+  double clue_mass_ = 0.0;        ///< M of the last assignBeliefGains
+  double clue_sum_ = 0.0;         ///< S of the last assignBeliefGains
   GainUpdateStats stats_;
   // Scratch buffers reused across calls.
   std::vector<VoxelAddress> region_voxels_;

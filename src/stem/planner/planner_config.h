@@ -118,7 +118,9 @@ struct SearchConfig {
   /// exploration complete.
   bool fallback_to_any_gain = false;
   /// Once the target is found there is nothing left to search: the route switches to the
-  /// coverage objective (shortest open path, route::Objective::kTspOpen) to finish exploring.
+  /// coverage objective (shortest open path, route::Objective::kTspOpen) to finish exploring, and
+  /// belief gains become coverage counts (gain::SemanticGain::resolveTarget), so I_min counts
+  /// frontier cells as in FUEL.
   bool coverage_after_target = false;
   /// The original code's object mode (stem_original.md 3.4-3.6): semantic objects are clustered
   /// from the priority map and, while any of them has admissible viewpoints with G > 40, the route

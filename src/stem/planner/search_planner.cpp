@@ -187,7 +187,8 @@ FrameResult SearchPlanner::processFrame(const SensorFrame& frame) {
   timings.map_ms = watch.elapsedMs();
 
   watch.restart();
-  if (use_labels) integrateSemantics(frame, update);
+  const IndexBox semantic_update = use_labels ? integrateSemantics(frame, update) : IndexBox{};
+  gain_->updateClues(*priority_grid_, *occupancy_, semantic_update.merged(update));
   timings.semantics_ms = watch.elapsedMs();
 
   // The frontier structure is updated at the start of each planning iteration, as FUEL's
@@ -207,7 +208,7 @@ FrameResult SearchPlanner::processFrame(const SensorFrame& frame) {
   return result;
 }
 
-void SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox& update) {
+IndexBox SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox& update) {
   table_.mask(*frame.labels, mask_);
   BackProjectionConfig projection = BackProjectionConfig::fromOccupancy(config_.map);
   const double map_range_m = projection.max_ray_length_m;
@@ -231,7 +232,6 @@ void SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox&
   } else {
     semantic_update = priority_grid_->integrate(cloud, *occupancy_);
   }
-  gain_->updateClues(*priority_grid_, semantic_update);
   if (objects_ && !update.empty()) {
     // The original's local bound: the frame's update box + 0.5 m in x and y, the map's full height.
     IndexBox bound = update.inflated(5).intersected(occupancy_->geometry().indexBounds());
@@ -246,6 +246,7 @@ void SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox&
       fraction >= config_.loop.target_pixel_fraction) {
     target_found_time_ = frame.t_s;
   }
+  return semantic_update;
 }
 
 void SearchPlanner::updateFrontiers(StageTimings& timings) {
@@ -360,6 +361,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     return frontiers_->find(mark.first) == nullptr ||
            t_s - mark.second >= config_.loop.unreachable_retry_s;
   });
+  // Coverage after the target: its belief is resolved, the gains become coverage counts.
+  if (coverage_solver_ && target_found_time_) gain_->resolveTarget();
   std::vector<gain::PlannerNode> nodes;
   for (const auto& node :
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {

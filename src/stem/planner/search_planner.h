@@ -162,9 +162,10 @@ class SearchPlanner {
   const gain::ObjectFinder* objectFinder() const { return objects_.get(); }
 
  private:
-  /// Priority mask, 4D cloud, priority grid, clues, objects and target detection of a frame
-  /// whose label image is usable; `update` is the frame's occupancy update box.
-  void integrateSemantics(const SensorFrame& frame, const IndexBox& update);
+  /// Priority mask, 4D cloud, priority grid, objects and target detection of a frame whose label
+  /// image is usable; `update` is the frame's occupancy update box. Returns the priority grid's
+  /// changed box.
+  IndexBox integrateSemantics(const SensorFrame& frame, const IndexBox& update);
   bool shouldReplan(double t_s, std::string& trigger) const;
   /// Object mode: planner nodes for the current object viewpoints (empty when there are none).
   std::vector<gain::PlannerNode> objectNodes();

@@ -33,6 +33,14 @@ TEST(GridGeometry, HalfOpenBoundsAndNegativeCoordinates) {
   EXPECT_FALSE(grid.contains(Vec3(std::nan(""), 0.2, 0.2)));
 }
 
+TEST(GridGeometry, EqualWhenTheVoxelsAreTheSame) {
+  const GridGeometry a(AlignedBox{Vec3(0, 0, 0), Vec3(2, 3, 1)}, 0.1);
+  EXPECT_EQ(a, GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(2, 3, 1)}, 0.1));
+  EXPECT_NE(a, GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(2, 3, 1)}, 0.2));      // resolution
+  EXPECT_NE(a, GridGeometry(AlignedBox{Vec3(0.1, 0, 0), Vec3(2.1, 3, 1)}, 0.1));  // origin
+  EXPECT_NE(a, GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(2, 3, 2)}, 0.1));      // dimensions
+}
+
 TEST(GridGeometry, RejectsBadResolutionAndBounds) {
   EXPECT_THROW(GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.0), Error);
   EXPECT_THROW(GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, -0.1), Error);

@@ -69,6 +69,10 @@ class GridGeometry {
   /// Metric bounds actually covered (a multiple of the resolution).
   AlignedBox bounds() const { return {origin_, origin_ + dims_.cast<double>() * resolution_}; }
   IndexBox indexBounds() const { return {Index3::Zero(), dims_}; }
+  /// The same voxels: equal dimensions, origin and resolution (compared exactly).
+  bool operator==(const GridGeometry& other) const {
+    return dims_ == other.dims_ && origin_ == other.origin_ && resolution_ == other.resolution_;
+  }
 
   Index3 positionToIndex(const Vec3& p_W) const {
     return ((p_W - origin_) * inv_resolution_).array().floor().cast<int>();

@@ -25,10 +25,6 @@ inline bool inFrustum(const CameraIntrinsics& camera, const Vec3& d, double c, d
   return v >= 0.0 && v < camera.height;
 }
 
-bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
-  return a.dims() == b.dims() && a.origin() == b.origin() && a.resolution() == b.resolution();
-}
-
 }  // namespace
 
 std::string_view toString(YawRule rule) {
@@ -226,7 +222,7 @@ void FrontierMap::dissolve(int slot) {
 }
 
 void FrontierMap::update(const OccupancyGrid& grid, const IndexBox& update_box) {
-  if (!sameGeometry(grid.geometry(), geometry_)) {
+  if (grid.geometry() != geometry_) {
     fail(
         "FrontierMap::update: the occupancy grid's geometry differs from the one the frontier map "
         "was built for");
@@ -598,7 +594,7 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
 }
 
 void FrontierMap::resampleViewpoints(const OccupancyGrid& grid, std::span<const ClusterId> ids) {
-  if (!sameGeometry(grid.geometry(), geometry_)) {
+  if (grid.geometry() != geometry_) {
     fail(
         "FrontierMap::resampleViewpoints: the occupancy grid's geometry differs from the one the "
         "frontier map was built for");

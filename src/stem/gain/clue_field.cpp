@@ -71,8 +71,7 @@ Vec3 ClueField::cellCenter(std::int64_t cell) const {
 void ClueField::update(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
                        const IndexBox& changed) {
   for (const GridGeometry* g : {&priorities.geometry(), &occupancy.geometry()}) {
-    if (g->dims() != geometry_.dims() || g->origin() != geometry_.origin() ||
-        g->resolution() != geometry_.resolution()) {
+    if (*g != geometry_) {
       fail("ClueField::update: the ", g == &priorities.geometry() ? "priority" : "occupancy",
            " grid's geometry differs from the clue field's");
     }

@@ -114,8 +114,7 @@ void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
                                 std::span<const VoxelAddress> voxels,
                                 std::vector<VoxelAddress>* changed) {
   const GridGeometry& pg = priorities.geometry();
-  if (pg.dims() != geometry_.dims() || pg.origin() != geometry_.origin() ||
-      pg.resolution() != geometry_.resolution()) {
+  if (pg != geometry_) {
     fail("FrontierDiffusion::diffuse: the priority grid's geometry differs from the diffusion's");
   }
   stats_ = {};

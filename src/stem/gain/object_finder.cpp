@@ -13,10 +13,6 @@ namespace {
 /// Priorities are stored as float; a link condition |dp| <= limit tolerates their rounding.
 constexpr double kPriorityTolerance = 1e-6;
 
-bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
-  return a.dims() == b.dims() && a.origin() == b.origin() && a.resolution() == b.resolution();
-}
-
 double volume(const AlignedBox& box) {
   const Vec3 e = box.size();
   return (e.array() > 0.0).all() ? e.x() * e.y() * e.z() : 0.0;
@@ -113,7 +109,7 @@ std::vector<SemanticObject> ObjectFinder::detect(const PriorityGrid& priorities,
                                                  const OccupancyGrid& occupancy,
                                                  const IndexBox& local_box,
                                                  ObjectFinderStats* stats) const {
-  if (!sameGeometry(priorities.geometry(), occupancy.geometry())) {
+  if (priorities.geometry() != occupancy.geometry()) {
     fail("ObjectFinder: the priority and occupancy grids must share their geometry");
   }
   const GridGeometry& g = occupancy.geometry();

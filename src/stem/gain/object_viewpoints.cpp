@@ -11,10 +11,6 @@
 namespace stem::gain {
 namespace {
 
-bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
-  return a.dims() == b.dims() && a.origin() == b.origin() && a.resolution() == b.resolution();
-}
-
 void checkObject(const SemanticObject& object, const char* where) {
   if (!object.box_W.isValid() || !std::isfinite(object.priority)) {
     fail(where, ": object ", object.id, " has a non-finite or empty box or a non-finite priority");
@@ -154,7 +150,7 @@ double ObjectViewpointPlanner::gain(const OccupancyGrid& occupancy,
                                     double yaw_rad) const {
   checkObject(object, "ObjectViewpointPlanner::gain");
   checkPose(position_W, yaw_rad, "ObjectViewpointPlanner::gain");
-  if (!sameGeometry(occupancy.geometry(), diffusion.geometry())) {
+  if (occupancy.geometry() != diffusion.geometry()) {
     fail(
         "ObjectViewpointPlanner::gain: the occupancy grid and the diffusion must share their "
         "geometry");
@@ -219,7 +215,7 @@ const std::vector<ObjectViewpoint>& ObjectViewpointPlanner::update(
     std::span<const SemanticObject> objects, const IndexBox& local_box,
     const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
     const FrontierDiffusion& diffusion) {
-  if (!sameGeometry(occupancy.geometry(), diffusion.geometry())) {
+  if (occupancy.geometry() != diffusion.geometry()) {
     fail(
         "ObjectViewpointPlanner::update: the occupancy grid and the diffusion must share their "
         "geometry");

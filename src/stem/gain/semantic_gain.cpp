@@ -5,14 +5,6 @@
 #include "stem/core/error.h"
 
 namespace stem::gain {
-namespace {
-
-bool sameGeometry(const GridGeometry& a, const GridGeometry& b) {
-  return a.dims() == b.dims() && a.origin() == b.origin() && a.resolution() == b.resolution();
-}
-
-}  // namespace
-
 std::string_view toString(GainWeighting weighting) {
   return weighting == GainWeighting::kBelief ? "belief" : "diffusion";
 }
@@ -156,8 +148,7 @@ const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorit
                                                      const OccupancyGrid& occupancy,
                                                      const frontier::FrontierMap& frontiers,
                                                      const Vec3& robot_position_W) {
-  if (!sameGeometry(priorities.geometry(), geometry_) ||
-      !sameGeometry(occupancy.geometry(), geometry_)) {
+  if (priorities.geometry() != geometry_ || occupancy.geometry() != geometry_) {
     fail(
         "SemanticGain::update: the priority and occupancy grids must have the geometry the "
         "SemanticGain was built with");

@@ -60,8 +60,7 @@ void PriorityGrid::update(VoxelAddress a, float p_w) {
 IndexBox PriorityGrid::integrate(const PriorityCloud& cloud, const OccupancyGrid& occupancy,
                                  OccupancyRule rule) {
   const GridGeometry& og = occupancy.geometry();
-  if (og.dims() != geometry_.dims() || og.origin() != geometry_.origin() ||
-      og.resolution() != geometry_.resolution()) {
+  if (og != geometry_) {
     fail("PriorityGrid::integrate: the occupancy grid geometry (", og.dims().transpose(),
          " voxels of ", og.resolution(), " m) differs from the priority grid (",
          geometry_.dims().transpose(), " voxels of ", geometry_.resolution(), " m)");

@@ -339,7 +339,7 @@ void BenchConfig::validate() const {
              time_limit_s, "must be >= 0 s (0 = per-scene default)");
   checkField(start_disc_radius_m >= 0 && start_disc_radius_m < 5, "BenchConfig",
              "start_disc_radius_m", start_disc_radius_m, "must be in [0, 5) m");
-  checkField(start_yaw_range_rad >= 0 && start_yaw_range_rad <= 3.14159265358979, "BenchConfig",
+  checkField(start_yaw_range_rad >= 0 && start_yaw_range_rad <= kPi, "BenchConfig",
              "start_yaw_range_rad", start_yaw_range_rad, "must be in [0, pi]");
   checkField(depth_noise_std_per_m2 >= 0, "BenchConfig", "depth_noise_std_per_m2",
              depth_noise_std_per_m2, "must be >= 0");

@@ -94,7 +94,7 @@ struct LoopConfig {
   /// The current trajectory is checked against the map this far ahead for collisions [m].
   double collision_check_distance_m = 6.0;
   /// When there is no reachable node, the vehicle turns in place by this angle to observe [rad].
-  double observe_turn_rad = 1.5707963267948966;
+  double observe_turn_rad = kPi / 2;
   /// A cluster whose viewpoint could not be reached is skipped for this long, then retried (the
   /// map around it has usually changed by then) [s]; > 0.
   double unreachable_retry_s = 10.0;

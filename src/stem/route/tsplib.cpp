@@ -94,7 +94,7 @@ class Reader {
 double nint(double x) { return std::trunc(x + 0.5); }
 
 double geoRadians(double x) {
-  constexpr double kPiTsplib = 3.141592;
+  constexpr double kPiTsplib = 3.141592;  // TSPLIB's GEO distance defines PI = 3.141592 (not M_PI)
   const double deg = std::trunc(x);
   const double min = x - deg;
   return kPiTsplib * (deg + 5.0 * min / 3.0) / 180.0;

@@ -171,8 +171,9 @@ void writeMissionOutputs(const mission::Mission& mission, const std::string& dir
           {"route", rec.timings.route_ms},       {"motion", rec.timings.motion_ms},
           {"total", rec.timings.total_ms()}};
       for (const auto& [stage, ms] : stages) {
-        out << k << "," << rec.t_s << "," << rec.trigger << "," << rec.outcome << "," << stage
-            << "," << ms << "," << rec.clusters << "," << rec.nodes << "\n";
+        out << k << "," << rec.t_s << "," << planner::toString(rec.trigger) << ","
+            << planner::toString(rec.outcome) << "," << stage << "," << ms << "," << rec.clusters
+            << "," << rec.nodes << "\n";
       }
       ++k;
     }

@@ -87,19 +87,19 @@ TEST(ReplanTriggers, StartThenPeriodicAtItsTime) {
   loop.run(20.0);
   const auto& records = loop.planner().planningRecords();
   ASSERT_GE(records.size(), 5u);
-  EXPECT_EQ(records.front().trigger, "start");
+  EXPECT_EQ(records.front().trigger, ReplanTrigger::kStart);
   EXPECT_EQ(records.front().t_s, 0.0);
   // A plan's trajectory starts start_horizon_s after the plan; it is replaced periodically at the
   // first frame at which it is older than replan_period_s.
   const double period = config.loop.replan_period_s + config.loop.start_horizon_s;
   int periodic = 0;
   for (std::size_t i = 1; i < records.size(); ++i) {
-    EXPECT_NE(records[i].trigger, "start") << "record " << i;
-    if (records[i].trigger != "periodic") continue;
+    EXPECT_NE(records[i].trigger, ReplanTrigger::kStart) << "record " << i;
+    if (records[i].trigger != ReplanTrigger::kPeriodic) continue;
     ++periodic;
     // The first plan starts from the vehicle itself, without the horizon.
     const double expected =
-        records[i - 1].trigger == "start" ? config.loop.replan_period_s : period;
+        records[i - 1].trigger == ReplanTrigger::kStart ? config.loop.replan_period_s : period;
     const double since = records[i].t_s - records[i - 1].t_s;
     EXPECT_GT(since, expected - 1e-9) << "record " << i;
     EXPECT_LE(since, expected + kFramePeriodS + 1e-9) << "record " << i;
@@ -129,9 +129,9 @@ TEST(ReplanTriggers, RemainingFiresOnlyNearTheTrajectorysEnd) {
       continue;
     }
     if (i == 0) continue;
-    EXPECT_NE(records.back().trigger, "periodic");
-    EXPECT_NE(records.back().trigger, "goal");
-    if (records.back().trigger == "remaining") {
+    EXPECT_NE(records.back().trigger, ReplanTrigger::kPeriodic);
+    EXPECT_NE(records.back().trigger, ReplanTrigger::kGoal);
+    if (records.back().trigger == ReplanTrigger::kRemaining) {
       ++remaining;
       EXPECT_LT(end - t, config.loop.replan_remaining_s) << "at t = " << t;
     }
@@ -175,7 +175,7 @@ TEST(ReplanTriggers, AnObstacleAppearingOnTheTrajectoryTriggersAReplanBeforeItIs
   const auto& records = loop.planner().planningRecords();
   ASSERT_GT(records.size(), before) << "no replan after an obstacle appeared on the trajectory";
   EXPECT_GT((loop.position() - *ahead).norm(), 0.25 + 0.2) << "the vehicle reached the box";
-  EXPECT_EQ(records.back().trigger, "collision");
+  EXPECT_EQ(records.back().trigger, ReplanTrigger::kCollision);
   // The new trajectory is clear of the obstacle's inflation.
   const motion::Trajectory& next = loop.planner().trajectory();
   for (double s = loop.now(); s < next.endTime(); s += 0.05) {
@@ -201,9 +201,9 @@ TEST(ReplanTriggers, ASmallClosedRoomEndsInNoFrontierAndExplorationComplete) {
   }
   EXPECT_EQ(trailing_without_nodes, n);
   for (std::size_t i = records.size() - n; i + 1 < records.size(); ++i) {
-    EXPECT_EQ(records[i].outcome, "observe") << "record " << i;
+    EXPECT_EQ(records[i].outcome, PlanOutcome::kObserve) << "record " << i;
   }
-  EXPECT_EQ(records.back().outcome, "no-frontier");
+  EXPECT_EQ(records.back().outcome, PlanOutcome::kNoFrontier);
   EXPECT_GT(loop.planner().occupancy().explorationCounts().known,
             0.8 * loop.planner().occupancy().explorationCounts().total);
 }

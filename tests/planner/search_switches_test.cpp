@@ -114,10 +114,10 @@ TEST(SearchSwitches, FallbackPlansToFrontiersBelowIMinWhileTheTargetIsMissing) {
     EXPECT_GT(first.clusters, 0);
     if (fallback) {
       EXPECT_GT(first.nodes, 0);
-      EXPECT_EQ(first.outcome, "planned");
+      EXPECT_EQ(first.outcome, PlanOutcome::kPlanned);
     } else {
       EXPECT_EQ(first.nodes, 0);
-      EXPECT_NE(first.outcome, "planned");
+      EXPECT_NE(first.outcome, PlanOutcome::kPlanned);
     }
   }
 }

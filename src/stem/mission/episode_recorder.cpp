@@ -131,8 +131,8 @@ void EpisodeRecorder::recordIteration(const sim::Observation& observation,
   for (const double ms :
        {t.map_ms, t.semantics_ms, t.frontier_ms, t.gain_ms, t.route_ms, t.motion_ms})
     putF32(b, ms);
-  put(b, code(triggers_, record.trigger));
-  put(b, code(outcomes_, record.outcome));
+  put(b, code(triggers_, planner::toString(record.trigger)));
+  put(b, code(outcomes_, planner::toString(record.outcome)));
 
   // Goal: the node of the goal cluster (the first of the tour when planned).
   put(b, clusterId(record.goal_cluster));

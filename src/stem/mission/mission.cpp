@@ -314,7 +314,8 @@ const MissionResult& Mission::run() {
     gain.push_back(record.timings.gain_ms);
     route.push_back(record.timings.route_ms);
     motion.push_back(record.timings.motion_ms);
-    if (record.outcome == "planned" && record.path_rule == "blocked") ++result_.plans_near_unknown;
+    if (record.outcome == planner::PlanOutcome::kPlanned && record.path_rule == "blocked")
+      ++result_.plans_near_unknown;
   }
   for (const auto& timings : planner_->frameTimings()) {
     map.push_back(timings.map_ms);

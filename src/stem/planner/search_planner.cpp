@@ -39,6 +39,36 @@ const char* toString(SearchStatus status) {
   return "?";
 }
 
+const char* toString(ReplanTrigger trigger) {
+  switch (trigger) {
+    case ReplanTrigger::kStart:
+      return "start";
+    case ReplanTrigger::kRemaining:
+      return "remaining";
+    case ReplanTrigger::kPeriodic:
+      return "periodic";
+    case ReplanTrigger::kGoal:
+      return "goal";
+    case ReplanTrigger::kCollision:
+      return "collision";
+  }
+  return "?";
+}
+
+const char* toString(PlanOutcome outcome) {
+  switch (outcome) {
+    case PlanOutcome::kPlanned:
+      return "planned";
+    case PlanOutcome::kObserve:
+      return "observe";
+    case PlanOutcome::kNoFrontier:
+      return "no-frontier";
+    case PlanOutcome::kUnreachable:
+      return "unreachable";
+  }
+  return "?";
+}
+
 SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_bounds,
                              const AlignedBox& exploration_box, const CameraIntrinsics& camera,
                              const Transform& T_B_C, PriorityTable priority_table,
@@ -200,9 +230,10 @@ FrameResult SearchPlanner::processFrame(const SensorFrame& frame) {
     holdPosition(
         motion::MotionStart{frame.t_s, frame.body.position_W, Vec3::Zero(), frame.body.yaw_rad});
   }
-  std::string trigger;
-  if (status_ == SearchStatus::kSearching && shouldReplan(frame.t_s, trigger)) {
-    plan(frame.t_s, frame.body, frame.velocity_W, trigger, timings);
+  if (status_ == SearchStatus::kSearching) {
+    if (const std::optional<ReplanTrigger> trigger = shouldReplan(frame.t_s)) {
+      plan(frame.t_s, frame.body, frame.velocity_W, *trigger, timings);
+    }
   }
   frame_timings_.push_back(timings);
   return result;
@@ -258,26 +289,18 @@ void SearchPlanner::updateFrontiers(StageTimings& timings) {
   timings.frontier_ms = watch.elapsedMs();
 }
 
-bool SearchPlanner::shouldReplan(double t_s, std::string& trigger) const {
+std::optional<ReplanTrigger> SearchPlanner::shouldReplan(double t_s) const {
   const LoopConfig& loop = config_.loop;
-  if (trajectory_.empty()) {
-    trigger = "start";
-    return true;
-  }
+  if (trajectory_.empty()) return ReplanTrigger::kStart;
   const double age = t_s - trajectory_start_s_;
-  if (trajectory_.endTime() - t_s < loop.replan_remaining_s) {
-    trigger = "remaining";
-  } else if (age > loop.replan_period_s) {
-    trigger = "periodic";
-  } else if (goal_cluster_ != frontier::kNoCluster && age > loop.goal_change_min_age_s &&
-             frontiers_->isInvalidated(*occupancy_, goal_cluster_, pending_update_)) {
-    trigger = "goal";
-  } else if (trajectoryCollides(t_s)) {
-    trigger = "collision";
-  } else {
-    return false;
+  if (trajectory_.endTime() - t_s < loop.replan_remaining_s) return ReplanTrigger::kRemaining;
+  if (age > loop.replan_period_s) return ReplanTrigger::kPeriodic;
+  if (goal_cluster_ != frontier::kNoCluster && age > loop.goal_change_min_age_s &&
+      frontiers_->isInvalidated(*occupancy_, goal_cluster_, pending_update_)) {
+    return ReplanTrigger::kGoal;
   }
-  return true;
+  if (trajectoryCollides(t_s)) return ReplanTrigger::kCollision;
+  return std::nullopt;
 }
 
 bool SearchPlanner::segmentFree(const Vec3& a_W, const Vec3& b_W) const {
@@ -337,12 +360,12 @@ void SearchPlanner::holdPosition(const motion::MotionStart& start) {
   adoptTrajectory(hold, start.t_s);
 }
 
-void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, std::string trigger,
-                         StageTimings& timings) {
+void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
+                         ReplanTrigger trigger, StageTimings& timings) {
   ++planning_iteration_;
   PlanningRecord record;
   record.t_s = t_s;
-  record.trigger = std::move(trigger);
+  record.trigger = trigger;
   updateFrontiers(timings);
 
   // Start state: the current trajectory a short horizon ahead, or the vehicle itself.
@@ -390,7 +413,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
   record.nodes = static_cast<int>(nodes.size());
 
   const auto is_free = [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); };
-  const auto observe = [&](const char* outcome) {
+  const auto observe = [&](PlanOutcome outcome) {
     // Turn in place to observe the surroundings (from rest at the start position).
     watch.restart();
     motion::Trajectory turn =
@@ -410,9 +433,9 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
     if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations) {
       status_ = SearchStatus::kExplorationComplete;
       holdPosition(start);
-      record.outcome = "no-frontier";
+      record.outcome = PlanOutcome::kNoFrontier;
     } else {
-      observe("observe");
+      observe(PlanOutcome::kObserve);
     }
     record.timings = timings;
     records_.push_back(record);
@@ -498,14 +521,14 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W, s
       tour_.push_back(nodes[static_cast<std::size_t>(result.order[j] - 1)]);
     }
     record.goal_cluster = goal.cluster;
-    record.outcome = "planned";
+    record.outcome = PlanOutcome::kPlanned;
     timings.motion_ms = watch.elapsedMs();
     record.timings = timings;
     records_.push_back(record);
     return;
   }
   record.path_rule.clear();  // no plan adopted
-  observe("unreachable");
+  observe(PlanOutcome::kUnreachable);
   record.timings = timings;
   records_.push_back(record);
 }

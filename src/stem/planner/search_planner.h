@@ -95,15 +95,35 @@ struct StageTimings {
   double planning_ms() const { return frontier_ms + gain_ms + route_ms + motion_ms; }
 };
 
+/// Why a planning iteration ran (the replanning triggers, fuel_spec.md 5.7).
+enum class ReplanTrigger {
+  kStart,      ///< no trajectory yet
+  kRemaining,  ///< less than LoopConfig::replan_remaining_s of the trajectory left
+  kPeriodic,   ///< the trajectory is older than LoopConfig::replan_period_s
+  kGoal,       ///< the goal's cluster vanished or changed
+  kCollision,  ///< the trajectory ahead meets the inflated map
+};
+/// "start", "remaining", "periodic", "goal", "collision" (as in records and outputs).
+const char* toString(ReplanTrigger trigger);
+
+/// What a planning iteration did.
+enum class PlanOutcome {
+  kPlanned,      ///< a trajectory towards a node was adopted
+  kObserve,      ///< no node: turn in place to observe
+  kNoFrontier,   ///< no node for LoopConfig::no_frontier_iterations: exploration complete
+  kUnreachable,  ///< no node could be reached: turn in place to observe
+};
+/// "planned", "observe", "no-frontier", "unreachable" (as in records and outputs).
+const char* toString(PlanOutcome outcome);
+
 /// Record of one planning iteration.
 struct PlanningRecord {
   double t_s = 0.0;
-  std::string
-      trigger;  ///< why the iteration ran (start, remaining, periodic, goal, collision, idle)
+  ReplanTrigger trigger = ReplanTrigger::kStart;  ///< why the iteration ran
   StageTimings timings;  ///< includes the map/frontier time of the frame that triggered it
   int clusters = 0;      ///< frontier clusters (active + dormant)
   int nodes = 0;         ///< planner nodes after I_min
-  std::string outcome;   ///< planned, observe, no-frontier, unreachable
+  PlanOutcome outcome = PlanOutcome::kObserve;
   frontier::ClusterId goal_cluster = frontier::kNoCluster;
   /// Objective the tour was solved with (route::toString); empty when no tour was solved.
   std::string route_objective;
@@ -166,7 +186,8 @@ class SearchPlanner {
   /// image is usable; `update` is the frame's occupancy update box. Returns the priority grid's
   /// changed box.
   IndexBox integrateSemantics(const SensorFrame& frame, const IndexBox& update);
-  bool shouldReplan(double t_s, std::string& trigger) const;
+  /// The trigger that fires at t_s, if any (checked in the order of ReplanTrigger).
+  std::optional<ReplanTrigger> shouldReplan(double t_s) const;
   /// Object mode: planner nodes for the current object viewpoints (empty when there are none).
   std::vector<gain::PlannerNode> objectNodes();
   /// Local refinement: the refined goal for the first node of `order` (FUEL 5.4).
@@ -174,7 +195,7 @@ class SearchPlanner {
                                 const std::vector<int>& order, const motion::MotionStart& start);
   /// Gives the pending map changes to the frontier map (start of a planning iteration).
   void updateFrontiers(StageTimings& timings);
-  void plan(double t_s, const Pose& body, const Vec3& velocity_W, std::string trigger,
+  void plan(double t_s, const Pose& body, const Vec3& velocity_W, ReplanTrigger trigger,
             StageTimings& timings);
   bool trajectoryCollides(double t_s) const;
   bool segmentFree(const Vec3& a_W, const Vec3& b_W) const;

@@ -126,49 +126,6 @@ TEST(ClueField, UnlabelledSurfaceIsTheBackgroundOfSparseMarkers) {
   EXPECT_GT(markers_only.version(), version);
 }
 
-// With min_observations 2 a label seen in one frame (a false-positive blob) is no clue; seen again
-// in a second frame it is. Priorities set directly (priors, the tests above) count as confirmed.
-// The default 1 takes every label at once.
-TEST(ClueField, ALabelSeenInOneFrameIsNoClue) {
-  PriorityGrid priorities({}, kGeometry);
-  OccupancyGrid occupancy = emptyMap();
-  const Vec3 wall(5.05, 5.05, 0.55);
-  occupancy.setState(kGeometry.positionToIndex(wall), VoxelState::kOccupied);
-  BeliefConfig twice;
-  twice.min_observations = 2;
-  ClueField field(twice, kGeometry, 8.0);
-  const PriorityCloud blob = {{wall, 8.0f}};
-  IndexBox changed = priorities.integrate(blob, occupancy);
-  field.update(priorities, occupancy, changed);
-  EXPECT_TRUE(field.clues().empty());
-  EXPECT_EQ(field.backgroundPriority(), 1);  // the wall counts as unlabelled surface meanwhile
-  changed = priorities.integrate(blob, occupancy);
-  field.update(priorities, occupancy, changed);
-  ASSERT_EQ(field.clues().size(), 1u);
-  EXPECT_EQ(field.clues().begin()->second.priority, 8.0f);
-
-  // Two frames that hit different voxels of one clue cell (the discretisation of a small marker
-  // seen from afar) confirm the cell; one frame hitting many voxels does not.
-  PriorityGrid far({}, kGeometry);
-  ClueField cells(twice, kGeometry, 8.0);
-  const Vec3 a(2.05, 2.05, 0.55), b(2.15, 2.25, 0.55), c(2.35, 2.15, 0.55);  // one 0.5 m cell
-  for (const Vec3& p : {a, b, c})
-    occupancy.setState(kGeometry.positionToIndex(p), VoxelState::kOccupied);
-  cells.update(far, occupancy, far.integrate({{a, 7.0f}, {b, 7.0f}}, occupancy));
-  EXPECT_TRUE(cells.clues().empty());
-  cells.update(far, occupancy, far.integrate({{c, 7.0f}}, occupancy));
-  ASSERT_EQ(cells.clues().size(), 1u);
-
-  BeliefConfig at_once;
-  at_once.min_observations = 1;
-  ClueField eager(at_once, kGeometry, 8.0);
-  PriorityGrid once({}, kGeometry);
-  eager.update(once, occupancy, once.integrate(blob, occupancy));
-  EXPECT_EQ(eager.clues().size(), 1u);
-  at_once.min_observations = 0;
-  expectErrorNaming([&] { at_once.validate(); }, "BeliefConfig.min_observations");
-}
-
 TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
   PriorityGrid priorities({}, kGeometry);
   ClueField field({}, kGeometry, 8.0);

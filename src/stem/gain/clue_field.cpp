@@ -17,8 +17,6 @@ void BeliefConfig::validate() const {
              kernel_radius_m, "must be > 0 m");
   checkField(std::isfinite(clue_mass) && clue_mass >= 0.0 && clue_mass < 1.0, kOwner, "clue_mass",
              clue_mass, "must be in [0, 1)");
-  checkField(min_observations >= 1 && min_observations <= 255, kOwner, "min_observations",
-             min_observations, "must be an integer in [1, 255]");
 }
 
 ClueField::ClueField(const BeliefConfig& config, const GridGeometry& geometry, double p_max)
@@ -32,8 +30,6 @@ ClueField::ClueField(const BeliefConfig& config, const GridGeometry& geometry, d
   }
   cell_count_ = static_cast<std::int64_t>(cell_dims_.x()) * cell_dims_.y() * cell_dims_.z();
   surface_class_.assign(static_cast<std::size_t>(cell_count_), 0);
-  label_updates_.assign(static_cast<std::size_t>(cell_count_), 0);
-  label_frames_.assign(static_cast<std::size_t>(cell_count_), 0);
 }
 
 namespace {
@@ -89,24 +85,9 @@ void ClueField::update(const PriorityGrid& priorities, const OccupancyGrid& occu
             geometry_.indexBounds());
         const std::int64_t id =
             (static_cast<std::int64_t>(cx) * cell_dims_.y() + cy) * cell_dims_.z() + cz;
-        const auto cell = static_cast<std::size_t>(id);
-        // Confirmation: the cell's labelled voxels were updated in another frame than before
-        // (their update counts grew since the last call), or one voxel alone in enough frames.
-        float best_any = 0.0f;
-        bool voxel_confirmed = false;
-        std::uint32_t label_updates = 0;
-        priorities.forEachObserved(cell_box, [&](const Index3& i, float p) {
-          const int n = priorities.updateCountAt(geometry_.indexToAddress(i));
-          best_any = std::max(best_any, p);
-          label_updates += static_cast<std::uint32_t>(n);
-          voxel_confirmed |= n >= config_.min_observations;
-        });
-        if (label_updates > label_updates_[cell]) {
-          label_updates_[cell] = label_updates;
-          if (label_frames_[cell] < 255) ++label_frames_[cell];
-        }
-        const bool confirmed = voxel_confirmed || label_frames_[cell] >= config_.min_observations;
-        const float best = confirmed ? best_any : 0.0f;
+        float best = 0.0f;
+        priorities.forEachObserved(cell_box,
+                                   [&](const Index3&, float p) { best = std::max(best, p); });
         // The class this cell counts at in the background histogram.
         int surface_class = 0;
         if (best > 1.0f) {

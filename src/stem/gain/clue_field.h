@@ -51,13 +51,6 @@ struct BeliefConfig {
   /// Largest share of the target belief the clues may claim (reached with a p_max clue), in
   /// [0, 1): 0.5 = "the target is as likely near the mapped clues as anywhere else".
   double clue_mass = 0.5;
-  /// A clue cell is evidence once its labelled voxels were updated by the priority map in this
-  /// many frames (one ClueField::update call per frame), or one of them alone was, in [1, 255];
-  /// until then the cell counts as unlabelled surface. 2 ignores a label seen in one frame only (a
-  /// false-positive blob), as an obstacle needs hits in two frames; measured, it also ignores
-  /// real clues glimpsed once (through a door in passing) and costs more than it saves
-  /// (docs/results.md), so the default 1 counts every label at once.
-  int min_observations = 1;
   /// Throws stem::Error naming BeliefConfig.<field>, its value and the accepted range.
   void validate() const;
 };
@@ -75,7 +68,7 @@ class ClueField {
 
   const BeliefConfig& config() const { return config_; }
 
-  /// One call per frame. Re-reads every clue cell that meets `changed`, an index box of both grids
+  /// Re-reads every clue cell that meets `changed`, an index box of both grids
   /// (the union of the boxes returned by PriorityGrid::integrate and
   /// OccupancyGrid::integrateDepth). `occupancy` gives the unlabelled surface of the background.
   /// Throws stem::Error when a geometry differs.
@@ -116,10 +109,6 @@ class ClueField {
   /// Rounded priority each cell counts at in histogram_: 0 for no surface (never observed, or
   /// free space only), 1 for unlabelled surface or priority-1 labels, else the clue's.
   std::vector<std::uint8_t> surface_class_;
-  /// Per cell: the sum of PriorityGrid::updateCountAt over its observed voxels at the last
-  /// update(), and the number of update() calls (frames) in which that sum grew (saturating).
-  std::vector<std::uint32_t> label_updates_;
-  std::vector<std::uint8_t> label_frames_;
   std::map<int, int> histogram_;  ///< surface cells per rounded priority (no entry for 0)
   std::uint64_t version_ = 0;
 };

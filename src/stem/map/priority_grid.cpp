@@ -39,13 +39,10 @@ PriorityGrid::PriorityGrid(const PriorityConfig& config, const GridGeometry& geo
     : config_(config), geometry_(geometry) {
   config_.validate();
   values_.assign(static_cast<std::size_t>(geometry_.numVoxels()), kNoPriority);
-  updates_.assign(values_.size(), 0);
 }
 
 void PriorityGrid::update(VoxelAddress a, float p_w) {
   float& p = values_[static_cast<std::size_t>(a)];
-  std::uint8_t& updates = updates_[static_cast<std::size_t>(a)];
-  if (updates < 255) ++updates;
   const auto alpha = static_cast<float>(config_.alpha);
   if (p == kNoPriority) {
     ++num_observed_;
@@ -148,11 +145,9 @@ void PriorityGrid::setPriority(const Index3& i, float priority) {
     fail("PriorityGrid::setPriority: priority ", priority, " must be 0 (none) or in [1, ",
          config_.p_max, "]");
   }
-  const auto a = static_cast<std::size_t>(geometry_.indexToAddress(i));
-  float& p = values_[a];
+  float& p = values_[static_cast<std::size_t>(geometry_.indexToAddress(i))];
   num_observed_ += (priority != kNoPriority ? 1 : 0) - (p != kNoPriority ? 1 : 0);
   p = priority;
-  updates_[a] = priority != kNoPriority ? 255 : 0;
 }
 
 }  // namespace stem

@@ -100,10 +100,6 @@ class PriorityGrid {
     return geometry_.contains(p_W) ? priority(geometry_.positionToIndex(p_W)) : kNoPriority;
   }
   float priorityAt(VoxelAddress a) const { return values_[static_cast<std::size_t>(a)]; }
-  /// How many integrate() calls updated this voxel (one per frame with one_update_per_voxel; one
-  /// per point otherwise), saturating at 255; setPriority counts as 255 (a prior is as confirmed as
-  /// it gets). 0 when never observed.
-  int updateCountAt(VoxelAddress a) const { return updates_[static_cast<std::size_t>(a)]; }
   bool isObserved(const Index3& i) const { return priority(i) != kNoPriority; }
   bool isObservedAt(VoxelAddress a) const { return priorityAt(a) != kNoPriority; }
   /// Number of voxels ever observed (O(1)).
@@ -141,7 +137,6 @@ class PriorityGrid {
   PriorityConfig config_;
   GridGeometry geometry_;
   std::vector<float> values_;
-  std::vector<std::uint8_t> updates_;  ///< updateCountAt, per voxel
   std::int64_t num_observed_ = 0;
   PriorityUpdateStats stats_;
   std::vector<std::pair<VoxelAddress, float>> scratch_;  ///< reused per call

@@ -174,7 +174,6 @@ void readGain(ConfigNode& node, gain::GainConfig& c) {
     belief->read("kernel_sigma_m", c.belief.kernel_sigma_m);
     belief->read("kernel_radius_m", c.belief.kernel_radius_m);
     belief->read("clue_mass", c.belief.clue_mass);
-    belief->read("min_observations", c.belief.min_observations);
     belief->finish();
   }
   std::string mode;

@@ -384,8 +384,10 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
     return frontiers_->find(mark.first) == nullptr ||
            t_s - mark.second >= config_.loop.unreachable_retry_s;
   });
-  // Coverage after the target: its belief is resolved, the gains become coverage counts.
-  if (coverage_solver_ && target_found_time_) gain_->resolveTarget();
+  // Coverage after the target: its belief is resolved, the gains become coverage counts and the
+  // route the shortest path.
+  const bool coverage = coverage_solver_ && target_found_time_.has_value();
+  if (coverage) gain_->resolveTarget();
   std::vector<gain::PlannerNode> nodes;
   for (const auto& node :
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
@@ -446,7 +448,6 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   // Route over {start} + nodes.
   watch.restart();
   route::RouteProblem problem;
-  const bool coverage = coverage_solver_ && target_found_time_.has_value();
   problem.objective = coverage ? route::Objective::kTspOpen : config_.route.objective;
   std::vector<route::TravelNode> travel_nodes;
   travel_nodes.reserve(nodes.size());

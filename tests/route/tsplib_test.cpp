@@ -3,6 +3,7 @@
 #include "stem/route/tsplib.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,13 @@ std::string errorOf(std::string_view text) {
     return e.what();
   }
   return "no error";
+}
+
+/// High-water mark of this process's resident memory, kB (getrusage).
+long peakResidentKb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;
 }
 
 TEST(Tsplib, Berlin52OptimalTourLengthIs7542) {
@@ -176,6 +184,17 @@ TEST(Tsplib, FuzzFindingsAreErrors) {
                     "EDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n1\n")
                 .find("ends early"),
             std::string::npos);
+  // A large DIMENSION with its data section missing fails before the matrix is allocated (the
+  // 3.2 GB dense matrix was allocated first before, an out-of-memory finding). The high-water mark
+  // of this process's resident memory must not grow by anything near that.
+  const long peak_before_kb = peakResidentKb();
+  EXPECT_NE(errorOf("TYPE: TSP\nDIMENSION: 20000\nEDGE_WEIGHT_TYPE: EUC_2D\n")
+                .find("without NODE_COORD_SECTION"),
+            std::string::npos);
+  EXPECT_NE(errorOf("TYPE: TSP\nDIMENSION: 20000\nEDGE_WEIGHT_TYPE: EXPLICIT\n")
+                .find("without EDGE_WEIGHT_SECTION"),
+            std::string::npos);
+  EXPECT_LT(peakResidentKb() - peak_before_kb, 256 * 1024);
   // Distances beyond the int range: UB of TSPLIB's (int) rounding before.
   EXPECT_NE(errorOf("TYPE: TSP\nEDGE_WEIGHT_TYPE: EUC_2D\nDIMENSION: 2\nNODE_COORD_SECTION\n"
                     "1 1e200 0\n2 -1e200 0\n")

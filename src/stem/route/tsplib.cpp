@@ -249,7 +249,8 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
   if (instance.type.empty()) fail(source, ": missing TYPE (TSP or ATSP)");
   if (instance.edge_weight_type.empty()) fail(source, ": missing EDGE_WEIGHT_TYPE");
   const int n = *dimension;
-  instance.costs = CostMatrix(n);
+  // Allocated only once the sections that fill it are known to be complete (a fuzzer finding:
+  // DIMENSION 20000 without any section allocated 3.2 GB before failing).
   CostMatrix& c = instance.costs;
   if (instance.edge_weight_type == "EXPLICIT") {
     if (!have_matrix) fail(source, ": EDGE_WEIGHT_TYPE EXPLICIT without EDGE_WEIGHT_SECTION");
@@ -266,6 +267,7 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
       fail(source, ": EDGE_WEIGHT_SECTION has ", explicit_values.size(), " values, ", weight_format,
            " of DIMENSION ", n, " needs ", expected);
     }
+    c = CostMatrix(n);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         const bool take = weight_format == "FULL_MATRIX" ||
@@ -287,6 +289,7 @@ TsplibInstance parseTsplib(std::string_view text, std::string_view source) {
     if (instance.coordinates.empty()) {
       fail(source, ": EDGE_WEIGHT_TYPE ", instance.edge_weight_type, " without NODE_COORD_SECTION");
     }
+    c = CostMatrix(n);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         if (i == j) continue;

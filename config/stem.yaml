@@ -9,6 +9,9 @@
 #   search.semantic_range_m 6     labelled pixels up to 6 m update the priority map (map: 3 m)
 #   search.fallback_to_any_gain   when no viewpoint reaches I_min, visit every remaining frontier
 #   search.coverage_after_target  once the target is found, finish the exploration on the TSP
+#   search.target_sightings       target pixels below the detection threshold get a look from
+#                                 close by, with the belief 0.9 of the whole search
+#                                 (gain/target_sightings.h)
 method: stem
 priority: {alpha: 0.9, p_max: 8}
 frontier:
@@ -27,4 +30,4 @@ gain:
 route: {solver: lns, objective: wmlp, max_rounds: 100}
 loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10}
 search: {semantic_range_m: 6.0, fallback_to_any_gain: true, coverage_after_target: true,
-         expected_time: true}
+         expected_time: true, target_sightings: true}

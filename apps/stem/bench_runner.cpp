@@ -506,7 +506,8 @@ BenchConfig presetConfig(const std::string& name) {
     c.methods = {"stem", "stem-paper"};
     for (const char* variant :
          {"stem-no-belief", "stem-no-expected-time", "stem-no-range", "stem-no-fallback",
-          "stem-paper+belief", "stem-paper+range", "stem-paper+fallback"}) {
+          "stem-no-sightings", "stem-paper+belief", "stem-paper+range", "stem-paper+fallback",
+          "stem-paper+sightings"}) {
       c.methods.push_back(planner::configDirectory() + "/ablation/" + variant + ".yaml");
     }
     c.trials = 10;

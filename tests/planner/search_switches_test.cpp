@@ -185,5 +185,40 @@ TEST(SearchSwitches, ExpectedTimeWeighsTheRoutesEndWhileMuchIsUnknown) {
   }
 }
 
+// A few target pixels 2.5 m ahead (far below the 1 % detection threshold) in open space: with
+// target sightings the tour starts at a viewpoint that looks at them from 1 m, without them at a
+// frontier viewpoint.
+TEST(SearchSwitches, TargetSightingLeadsTheTourToALookFromCloseBy) {
+  for (const bool sightings : {false, true}) {
+    PlannerConfig config = smallConfig("stem");
+    config.search.target_sightings = sightings;
+    const PriorityTable table = PriorityTable::earthquake();
+    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), table, 1);
+    WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
+    const int u0 = open.labels.width() / 2, v0 = open.labels.height() / 2;
+    for (int v = v0; v < v0 + 2; ++v) {
+      for (int u = u0; u < u0 + 2; ++u) {
+        open.depth.at(u, v) = 2.5f;
+        open.labels.at(u, v) = static_cast<std::uint16_t>(table.targetValue());
+      }
+    }
+    planner.processFrame(open.frame);
+    ASSERT_FALSE(planner.targetFound()) << "4 pixels are no detection";
+    ASSERT_FALSE(planner.tour().empty());
+    const gain::PlannerNode& first = planner.tour().front();
+    if (sightings) {
+      ASSERT_NE(planner.targetSightings(), nullptr);
+      ASSERT_EQ(planner.targetSightings()->sightings().size(), 1u);
+      const Vec3 s = planner.targetSightings()->sightings()[0].position_W;
+      EXPECT_NEAR(s.x(), 2.5, 0.05) << "the camera sits at the body origin";
+      EXPECT_EQ(first.cluster, frontier::kNoCluster) << "the sighting's viewpoint comes first";
+      EXPECT_NEAR((first.position_W - s).head<2>().norm(), 1.0, 1e-9);
+    } else {
+      EXPECT_EQ(planner.targetSightings(), nullptr);
+      EXPECT_NE(first.cluster, frontier::kNoCluster) << "a frontier viewpoint comes first";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace stem::planner

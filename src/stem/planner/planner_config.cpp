@@ -59,6 +59,7 @@ void SearchConfig::validate() const {
   checkField(std::isfinite(semantic_range_m) && semantic_range_m >= 0 && semantic_range_m <= 50,
              "SearchConfig", "semantic_range_m", semantic_range_m,
              "must be in [0, 50] m (0 = the map's max_ray_length_m)");
+  sighting.validate();
 }
 
 void PlannerConfig::validate() const {
@@ -245,6 +246,23 @@ void readSearch(ConfigNode& node, SearchConfig& c) {
   node.read("object_viewpoints", c.object_viewpoints);
   node.read("local_refinement", c.local_refinement);
   node.read("expected_time", c.expected_time);
+  node.read("target_sightings", c.target_sightings);
+  if (auto sighting = node.child("sighting")) {
+    gain::TargetSightingConfig& t = c.sighting;
+    sighting->read("belief", t.belief);
+    sighting->read("min_pixels", t.min_pixels);
+    sighting->read("range_m", t.range_m);
+    sighting->read("merge_radius_m", t.merge_radius_m);
+    sighting->read("close_range_m", t.close_range_m);
+    sighting->read("target_radius_m", t.target_radius_m);
+    sighting->read("max_age_s", t.max_age_s);
+    sighting->read("approach_radius_m", t.approach_radius_m);
+    sighting->read("ring_radii_m", t.ring_radii_m);
+    sighting->read("height_offsets_m", t.height_offsets_m);
+    sighting->read("num_azimuths", t.num_azimuths);
+    sighting->read("image_margin", t.image_margin);
+    sighting->finish();
+  }
   node.finish();
 }
 

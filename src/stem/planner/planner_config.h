@@ -27,6 +27,7 @@
 #include "stem/core/config.h"
 #include "stem/frontier/frontier_map.h"
 #include "stem/gain/semantic_gain.h"
+#include "stem/gain/target_sightings.h"
 #include "stem/map/occupancy_grid.h"
 #include "stem/map/priority_grid.h"
 #include "stem/motion/trajectory.h"
@@ -139,6 +140,12 @@ struct SearchConfig {
   /// beyond the current frontiers is found no earlier than the end of the tour. Needs
   /// gain.weighting belief and route.objective wmlp.
   bool expected_time = false;
+  /// Target sightings (issue 13, gain/target_sightings.h): target pixels in a frame that does not
+  /// detect the target open a sighting; its viewpoint, which looks straight at it from close by,
+  /// joins the route with the belief `sighting.belief` of the whole search, until the vehicle has
+  /// looked at it closely.
+  bool target_sightings = false;
+  gain::TargetSightingConfig sighting;
   void validate() const;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <sstream>
 
 #include "stem/core/error.h"
@@ -116,6 +117,9 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
     objects_ = std::make_unique<gain::ObjectFinder>();
     object_viewpoints_ = std::make_unique<gain::ObjectViewpointPlanner>(
         gain::ObjectViewpointConfig{}, camera_, T_B_C_);
+  }
+  if (config_.search.target_sightings) {
+    sightings_ = std::make_unique<gain::TargetSightings>(config_.search.sighting, camera_, T_B_C_);
   }
 }
 
@@ -277,6 +281,10 @@ IndexBox SearchPlanner::integrateSemantics(const SensorFrame& frame, const Index
       fraction >= config_.loop.target_pixel_fraction) {
     target_found_time_ = frame.t_s;
   }
+  if (sightings_ && !target_found_time_) {
+    sightings_->observe(*frame.depth, *frame.labels, table_.targetValue(), frame.T_W_C, frame.t_s,
+                        *occupancy_);
+  }
   return semantic_update;
 }
 
@@ -410,6 +418,34 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
       if (!unreachable_.count(node.cluster)) nodes.push_back(node);
     }
   }
+  // Target sightings follow the frontier (or object) nodes: nodes[first_sighting_node + k] looks
+  // at sighting sighting_of_node[k]. A sighting without an admissible viewpoint yet (its
+  // surroundings unexplored) or whose viewpoint could not be reached lends its belief to the node
+  // nearest to it within approach_radius_m instead (approaching[i] sightings to nodes[i]).
+  const std::size_t first_sighting_node = nodes.size();
+  std::vector<int> sighting_of_node;
+  std::vector<int> approaching(first_sighting_node, 0);
+  if (sightings_ && !target_found_time_) {
+    for (const gain::TargetSighting& s : sightings_->sightings()) {
+      if (!s.open) continue;
+      const bool postponed = s.postponed_until_s > t_s;
+      if (const auto vp =
+              postponed ? std::nullopt
+                        : sightings_->viewpoint(s.id, *occupancy_, *frontiers_, start.position_W)) {
+        nodes.push_back(gain::PlannerNode{frontier::kNoCluster, next_object_node_id_++,
+                                          vp->position_W, vp->yaw_rad, 0.0, 0});
+        sighting_of_node.push_back(s.id);
+        continue;
+      }
+      double nearest = sightings_->config().approach_radius_m;
+      std::size_t nearest_node = first_sighting_node;
+      for (std::size_t i = 0; i < first_sighting_node; ++i) {
+        const double d = (nodes[i].position_W - s.position_W).norm();
+        if (d <= nearest) nearest = d, nearest_node = i;
+      }
+      if (nearest_node < first_sighting_node) ++approaching[nearest_node];
+    }
+  }
   timings.gain_ms = watch.elapsedMs();
   record.clusters = static_cast<int>(frontiers_->clusters().size());
   record.nodes = static_cast<int>(nodes.size());
@@ -457,13 +493,28 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
                   start.velocity_W);
   problem.costs = travel_->costs();
   problem.weights.assign(nodes.size() + 1, 0.0);
+  const std::span<const gain::PlannerNode> search_nodes(nodes.data(), first_sighting_node);
   if (config_.search.expected_time && !coverage && !object_mode) {
     const gain::ExpectedTimeWeights belief = gain::expectedTimeWeights(
-        *occupancy_, frontiers_->config().camera, nodes, gain_->clueMass());
+        *occupancy_, frontiers_->config().camera, search_nodes, gain_->clueMass());
     std::copy(belief.weights.begin(), belief.weights.end(), problem.weights.begin() + 1);
     problem.end_weight = belief.end_weight;
   } else {
-    for (std::size_t i = 0; i < nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
+    for (std::size_t i = 0; i < search_nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
+  }
+  if (sightings_) {
+    // An open sighting holds the belief b, everything else 1 - b: relative to the other weights
+    // together (W), a sighting's belief weighs b / (1 - b) W (1 when W is 0).
+    double rest = problem.end_weight;
+    for (std::size_t i = 0; i < first_sighting_node; ++i) rest += problem.weights[i + 1];
+    const double b = sightings_->config().belief;
+    const double weight = rest > 0.0 ? b / (1.0 - b) * rest : 1.0;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const int lent = i < first_sighting_node ? approaching[i] : 1;
+      if (lent == 0) continue;
+      problem.weights[i + 1] += lent * weight;
+      nodes[i].gain = problem.weights[i + 1];
+    }
   }
   const route::RouteResult result =
       (coverage ? *coverage_solver_ : *solver_)
@@ -485,8 +536,16 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
         refine && k == 1 ? refined : nodes[static_cast<std::size_t>(result.order[k] - 1)];
     const std::optional<ExecutablePath> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
-    if (!path) {
+    const std::size_t goal_index = static_cast<std::size_t>(result.order[k] - 1);
+    const auto mark_unreachable = [&] {
       if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
+      if (goal_index >= first_sighting_node) {
+        sightings_->postpone(sighting_of_node[goal_index - first_sighting_node],
+                             t_s + config_.loop.unreachable_retry_s);
+      }
+    };
+    if (!path) {
+      mark_unreachable();
       continue;
     }
     const std::vector<Vec3>& waypoints = path->waypoints_W;
@@ -512,7 +571,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
                                          RayBlocking::kInflated);
     }
     if (!clear) {
-      if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
+      mark_unreachable();
       continue;
     }
     adoptTrajectory(next, start.t_s);

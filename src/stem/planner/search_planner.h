@@ -37,6 +37,7 @@
 #include "stem/gain/object_finder.h"
 #include "stem/gain/object_viewpoints.h"
 #include "stem/gain/semantic_gain.h"
+#include "stem/gain/target_sightings.h"
 #include "stem/map/occupancy_grid.h"
 #include "stem/map/priority_grid.h"
 #include "stem/motion/astar.h"
@@ -180,6 +181,8 @@ class SearchPlanner {
   const PriorityTable& priorityTable() const { return table_; }
   /// Semantic objects found so far (SearchConfig::object_viewpoints); nullptr when that is off.
   const gain::ObjectFinder* objectFinder() const { return objects_.get(); }
+  /// Target sightings so far (SearchConfig::target_sightings); nullptr when that is off.
+  const gain::TargetSightings* targetSightings() const { return sightings_.get(); }
 
  private:
   /// Priority mask, 4D cloud, priority grid, objects and target detection of a frame whose label
@@ -229,6 +232,8 @@ class SearchPlanner {
   std::unique_ptr<gain::ObjectFinder> objects_;
   std::unique_ptr<gain::ObjectViewpointPlanner> object_viewpoints_;
   IndexBox object_bound_;  ///< local bounds of the frames since the last planning iteration
+  /// SearchConfig::target_sightings (else null).
+  std::unique_ptr<gain::TargetSightings> sightings_;
   std::int64_t next_object_node_id_ = std::int64_t{1} << 48;  ///< travel ids of object nodes
 
   motion::Trajectory trajectory_;

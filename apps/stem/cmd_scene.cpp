@@ -37,6 +37,7 @@ struct SceneOptions {
   int width = 848, height = 480;
   double max_depth_m = 7.0;
   int threads = 1;
+  bool oracle = false;
 };
 
 sim::Scene load(const SceneOptions& o, bool print_warnings = true) {
@@ -101,6 +102,23 @@ int runInfo(const SceneOptions& o) {
               << (sim::isTargetVisibleFrom(scene, scene.start.position_W) ? "yes" : "no") << "\n";
   } catch (const Error& e) {
     std::cout << "  valid for an episode: no (" << e.what() << ")\n";
+    return 0;
+  }
+  if (o.oracle) {
+    // The mission's defaults: vehicle radius 0.2 m, D455 camera, 1 % detection, v_max 0.5 m/s.
+    const sim::OracleConfig oracle;
+    constexpr double kMaxSpeed = 0.5;
+    const auto view = sim::oracleTargetView(scene, scene.start.position_W, oracle);
+    if (!view) {
+      std::cout << "  oracle: no reachable pose detects the target\n";
+    } else {
+      std::cout << std::fixed << std::setprecision(1) << "  oracle: the shortest flight to a "
+                << "detection (the scene known, " << oracle.min_fraction * 100 << " % target "
+                << "pixels) is " << view->path_length_m << " m, " << view->path_length_m / kMaxSpeed
+                << " s at " << kMaxSpeed << " m/s; first detection from ("
+                << view->view.position_W.x() << ", " << view->view.position_W.y() << ", "
+                << view->view.position_W.z() << ")\n";
+    }
   }
   return 0;
 }
@@ -178,6 +196,9 @@ const CommandRegistration registration{Command{
       CLI::App* list = sub.add_subcommand("list", "Built-in scenes and accepted file types");
       CLI::App* info = sub.add_subcommand("info", "Summary of a scene");
       addLoadOptions(info, *o);
+      info->add_flag("--oracle", o->oracle,
+                     "Also the oracle bound: the shortest flight from the start to a pose that "
+                     "detects the target, for a vehicle that knows the scene");
       CLI::App* render = sub.add_subcommand("render", "Render labels and depth from a pose to PNG");
       addLoadOptions(render, *o);
       render->add_option("--pose", o->pose,

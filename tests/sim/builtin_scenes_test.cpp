@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "stem/core/error.h"
+#include "stem/core/scaled_camera.h"
 #include "stem/sim/renderer.h"
 #include "stem/sim/scene_analysis.h"
 #include "stem/sim/scene_generators.h"
@@ -93,6 +94,44 @@ TEST(Earthquake, TargetOccludedFromStartAndReachable) {
   // Sanity: the same check sees the human from just east of it.
   EXPECT_TRUE(isTargetVisibleFrom(s, Vec3(5.8, 0.8, 1.2)));
   EXPECT_TRUE(isReachable(s, s.start.position_W, Vec3(5.5, 0.8, 1.0), 0.2, 0.25));
+}
+
+// The oracle bound: the shortest flight to a detection when the scene is known. Its view really
+// detects the target, it lies no closer to the start than a straight line allows, and a finer
+// render stride or a lower threshold can only shorten it.
+TEST(Earthquake, OracleViewDetectsTheTargetAtTheEndOfAShortestPath) {
+  const Scene& s = earthquake();
+  const OracleConfig config;
+  const auto view = oracleTargetView(s, s.start.position_W, config);
+  ASSERT_TRUE(view.has_value());
+  EXPECT_GE(view->fraction, config.min_fraction);
+  EXPECT_GT(view->renders, 0);
+  EXPECT_GE(view->path_length_m, (view->view.position_W - s.start.position_W).norm() - 1e-9);
+  EXPECT_FALSE(isTargetVisibleFrom(s, s.start.position_W)) << "not already in view at the start";
+  // The reported pose renders that fraction.
+  const Renderer renderer(s);
+  const Transform T_W_C = view->view.toTransform() * cameraMount(config.camera_offset_B);
+  const RenderedFrame frame =
+      renderer.render(scaledCamera(config.camera, config.render_stride), T_W_C);
+  EXPECT_DOUBLE_EQ(pixelFraction(frame.labels, s.targetValue()), view->fraction);
+  OracleConfig lower = config;
+  lower.min_fraction = 0.001;
+  const auto easier = oracleTargetView(s, s.start.position_W, lower);
+  ASSERT_TRUE(easier.has_value());
+  EXPECT_LE(easier->path_length_m, view->path_length_m);
+  // No target, a start inside an obstacle, impossible parameters.
+  Scene empty = s;
+  empty.targets.clear();
+  EXPECT_FALSE(oracleTargetView(empty, s.start.position_W).has_value());
+  EXPECT_FALSE(oracleTargetView(s, Vec3(1e6, 0, 1)).has_value());
+  OracleConfig bad;
+  bad.cell_m = 0;
+  try {
+    oracleTargetView(s, s.start.position_W, bad);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("OracleConfig.cell_m"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Cave, PublishedSetUpTargetHiddenAndReachable) {

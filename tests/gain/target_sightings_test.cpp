@@ -110,6 +110,9 @@ TEST(TargetSightings, ALookFromCloseByClosesItForGood) {
   World w;
   const Frame seen(Vec3(1.0, 2.0, 1.0), 3.0f);
   w.sightings.observe(seen.depth, seen.labels, kTarget, seen.T_W_C, 0.0, w.grid);
+  // The person's own surface does not block the look at it.
+  fill(w.grid, Index3(40, 19, 10), Index3(41, 22, 13), VoxelState::kOccupied);
+  EXPECT_FALSE(w.sightings.sightings()[0].voxels.empty());
   // 1.0 m in front of it, nothing labelled: looked at closely without the target.
   const Frame close(Vec3(3.0, 2.0, 1.0), 0.0f);
   w.sightings.observe(close.depth, close.labels, kTarget, close.T_W_C, 1.0, w.grid);
@@ -125,13 +128,13 @@ TEST(TargetSightings, AWallInBetweenOrALookFromAfarKeepsItOpen) {
   World w;
   const Frame seen(Vec3(1.0, 2.0, 1.0), 3.0f);
   w.sightings.observe(seen.depth, seen.labels, kTarget, seen.T_W_C, 0.0, w.grid);
-  // A wall at x = 3.2-3.3 m, 0.8 m before the sighting (> target_radius_m 0.6).
-  fill(w.grid, Index3(32, 0, 0), Index3(33, 40, 20), VoxelState::kOccupied);
+  // A wall at x = 3.9-4.0 m, right in front of the sighting's voxels at x = 4.0-4.1 m.
+  fill(w.grid, Index3(39, 0, 0), Index3(40, 40, 20), VoxelState::kOccupied);
   const Frame behind(Vec3(2.5, 2.0, 1.0), 0.0f);  // camera 1.5 m from it, behind the wall
   w.sightings.observe(behind.depth, behind.labels, kTarget, behind.T_W_C, 1.0, w.grid);
   EXPECT_TRUE(w.sightings.sightings()[0].open);
   const Frame afar(Vec3(1.5, 2.0, 1.0), 0.0f);  // 2.5 m: beyond close_range_m
-  fill(w.grid, Index3(32, 0, 0), Index3(33, 40, 20), VoxelState::kFree);
+  fill(w.grid, Index3(39, 0, 0), Index3(40, 40, 20), VoxelState::kFree);
   w.sightings.observe(afar.depth, afar.labels, kTarget, afar.T_W_C, 2.0, w.grid);
   EXPECT_TRUE(w.sightings.sightings()[0].open);
   // ... until max_age_s have passed.
@@ -196,9 +199,9 @@ TEST(TargetSightings, ImpossibleParametersNameTheField) {
   c.image_margin = 0.5;
   expectErrorNaming([&] { c.validate(); }, "TargetSightingConfig.image_margin");
   c = {};
-  c.target_radius_m = std::nan("");
+  c.approach_radius_m = std::nan("");
   expectErrorNaming([&] { TargetSightings(c, smallCamera(), kMount); },
-                    "TargetSightingConfig.target_radius_m");
+                    "TargetSightingConfig.approach_radius_m");
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "stem/gain/target_sightings.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "stem/core/error.h"
@@ -19,8 +21,6 @@ void TargetSightingConfig::validate() const {
              merge_radius_m, "must be finite and > 0 m");
   checkField(std::isfinite(close_range_m) && close_range_m > 0.0, kOwner, "close_range_m",
              close_range_m, "must be finite and > 0 m");
-  checkField(std::isfinite(target_radius_m) && target_radius_m >= 0.0, kOwner, "target_radius_m",
-             target_radius_m, "must be finite and >= 0 m");
   checkField(std::isfinite(max_age_s) && max_age_s > 0.0, kOwner, "max_age_s", max_age_s,
              "must be finite and > 0 s");
   checkField(std::isfinite(approach_radius_m) && approach_radius_m > 0.0, kOwner,
@@ -58,13 +58,21 @@ bool TargetSightings::inImage(const Transform& T_W_C, const Vec3& p_W) const {
          uv->y() <= camera_.height - mv;
 }
 
-bool TargetSightings::lineOfSight(const OccupancyGrid& grid, const Vec3& camera_W,
-                                  const Vec3& target_W, RayBlocking rule) const {
-  const RayCastResult ray = grid.castRay(camera_W, target_W, rule, true);
-  if (!ray.blocked) return true;
-  if (ray.blocking_state == VoxelState::kOutside) return false;
-  const Vec3 hit_W = grid.geometry().indexToPosition(ray.blocking_index);
-  return (hit_W - target_W).norm() <= config_.target_radius_m;
+bool TargetSightings::seesTarget(const OccupancyGrid& grid, const Transform& T_W_C,
+                                 const TargetSighting& sighting, RayBlocking rule) const {
+  const std::vector<VoxelAddress>& voxels = sighting.voxels;
+  const std::size_t stride = std::max<std::size_t>(1, voxels.size() / kLineOfSightSamples);
+  const Vec3 camera_W = T_W_C.translation();
+  for (std::size_t k = 0; k < voxels.size(); k += stride) {
+    const Vec3 p_W = grid.geometry().indexToPosition(grid.geometry().addressToIndex(voxels[k]));
+    if (!inImage(T_W_C, p_W)) continue;
+    const RayCastResult ray = grid.castRay(camera_W, p_W, rule, true);
+    if (!ray.blocked) return true;
+    if (ray.blocking_state == VoxelState::kOutside) continue;
+    const VoxelAddress hit = grid.geometry().indexToAddress(ray.blocking_index);
+    if (std::binary_search(voxels.begin(), voxels.end(), hit)) return true;
+  }
+  return false;
 }
 
 void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
@@ -76,15 +84,22 @@ void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
   }
   Vec3 sum = Vec3::Zero();
   int count = 0;
+  std::vector<VoxelAddress> voxels;
+  const GridGeometry& geometry = grid.geometry();
   for (int v = 0; v < depth.height(); ++v) {
     for (int u = 0; u < depth.width(); ++u) {
       if (labels.at(u, v) != target) continue;
       const float d = depth.at(u, v);
       if (!std::isfinite(d) || d < camera_.min_range_m || d > config_.range_m) continue;
-      sum += T_W_C * (camera_.pixelRay(u, v) * static_cast<double>(d));
+      const Vec3 p_W = T_W_C * (camera_.pixelRay(u, v) * static_cast<double>(d));
+      sum += p_W;
       ++count;
+      const Index3 i = geometry.positionToIndex(p_W);
+      if (geometry.contains(i)) voxels.push_back(geometry.indexToAddress(i));
     }
   }
+  std::sort(voxels.begin(), voxels.end());
+  voxels.erase(std::unique(voxels.begin(), voxels.end()), voxels.end());
   const Vec3 camera_W = T_W_C.translation();
   // Close what this frame looked at closely (the target is not detected in it).
   for (TargetSighting& s : sightings_) {
@@ -94,8 +109,7 @@ void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
       continue;
     }
     if ((s.position_W - camera_W).norm() > config_.close_range_m) continue;
-    if (!inImage(T_W_C, s.position_W)) continue;
-    if (lineOfSight(grid, camera_W, s.position_W, RayBlocking::kOccupied)) s.open = false;
+    if (seesTarget(grid, T_W_C, s, RayBlocking::kOccupied)) s.open = false;
   }
   if (count < config_.min_pixels) return;
   const Vec3 centre = sum / static_cast<double>(count);
@@ -105,10 +119,19 @@ void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
     const double w = static_cast<double>(count) / static_cast<double>(s.points + count);
     s.position_W += w * (centre - s.position_W);
     s.points += count;
+    std::vector<VoxelAddress> merged;
+    std::set_union(s.voxels.begin(), s.voxels.end(), voxels.begin(), voxels.end(),
+                   std::back_inserter(merged));
+    s.voxels = std::move(merged);
     return;
   }
-  sightings_.push_back(
-      TargetSighting{static_cast<int>(sightings_.size()), centre, count, t_s, true});
+  TargetSighting opened;
+  opened.id = static_cast<int>(sightings_.size());
+  opened.position_W = centre;
+  opened.points = count;
+  opened.voxels = std::move(voxels);
+  opened.opened_s = t_s;
+  sightings_.push_back(std::move(opened));
 }
 
 std::optional<SightingViewpoint> TargetSightings::viewpoint(int id, const OccupancyGrid& grid,
@@ -117,7 +140,8 @@ std::optional<SightingViewpoint> TargetSightings::viewpoint(int id, const Occupa
   if (id < 0 || id >= static_cast<int>(sightings_.size()) || !sightings_[id].open) {
     return std::nullopt;
   }
-  const Vec3 s = sightings_[static_cast<std::size_t>(id)].position_W;
+  const TargetSighting& sighting = sightings_[static_cast<std::size_t>(id)];
+  const Vec3 s = sighting.position_W;
   // Pass 0: line of sight through known free space; pass 1: unknown space is transparent.
   for (const RayBlocking rule : {RayBlocking::kOccupiedOrUnknown, RayBlocking::kOccupied}) {
     for (const double r : config_.ring_radii_m) {
@@ -132,8 +156,7 @@ std::optional<SightingViewpoint> TargetSightings::viewpoint(int id, const Occupa
           if (!frontiers.isAdmissibleViewpoint(grid, q)) continue;
           const double yaw = wrapAngle(phi + kPi);
           const Transform T_W_C = Pose{q, yaw}.toTransform() * T_B_C_;
-          if (!inImage(T_W_C, s)) continue;
-          if (!lineOfSight(grid, T_W_C.translation(), s, rule)) continue;
+          if (!seesTarget(grid, T_W_C, sighting, rule)) continue;
           best = SightingViewpoint{id, q, yaw};
           best_distance = distance;
         }

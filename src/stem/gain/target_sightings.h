@@ -14,21 +14,21 @@
 //     (point-count-weighted mean position); otherwise it opens a new sighting, unless a closed one
 //     lies within merge_radius_m (a spot looked at closely is not chased again).
 //  3. Every open sighting is closed when this frame looked at it closely without detecting the
-//     target: the camera is within close_range_m of it, it projects into the image (image_margin
-//     from the borders) and the segment
-//     from the camera to it meets no OCCUPIED voxel farther than target_radius_m from it. Sightings
+//     target: the camera is within close_range_m of it and sees it, i.e. one of its voxels (the map
+//     voxels its target points fell into; 16 of them, evenly spread) projects into the image
+//     (image_margin from the borders) and the ray to it meets no OCCUPIED voxel before a voxel of
+//     the sighting (a wall in front of the person blocks, the person itself does not). Sightings
 //     also close after max_age_s open. The planner postpones a sighting whose viewpoint it cannot
 //     reach (postpone()).
 //
 // viewpoint(): body positions on rings of radius ring_radii_m around the sighting, num_azimuths per
 // ring, at the sighting's height + height_offsets_m; yaw faces the sighting. Admissible: the
 // frontier map's viewpoint test (free, known, clearance; frontier::FrontierMap::
-// isAdmissibleViewpoint), the sighting in the image of the camera at that pose, and a clear line of
-// sight to it through known free space (up to target_radius_m from it), or, when no candidate has
-// one, through free or unknown space. The innermost ring with an admissible candidate wins, on it
-// the candidate nearest to `from_W` (ties: height, azimuth order). The rings lie within
-// close_range_m, so arriving at the viewpoint closes the sighting when the target is still not
-// detected there.
+// isAdmissibleViewpoint) and the camera at that pose seeing the sighting as in 3., with UNKNOWN
+// voxels blocking too, or, when no candidate does, with only OCCUPIED ones blocking. The innermost
+// ring with an admissible candidate wins, on it the candidate nearest to `from_W` (ties: height,
+// azimuth order). The rings lie within close_range_m, so arriving at the viewpoint closes the
+// sighting when the target is still not detected there.
 //
 // Frames: world W (z up), metres; camera optical frame C. Deterministic (list order, no hashing).
 // Thread-safety: none; owned and driven by the planning loop.
@@ -55,14 +55,10 @@ struct TargetSightingConfig {
   double range_m = 6.0;         ///< target pixels farther than this [m] are ignored, > 0
   double merge_radius_m = 1.0;  ///< same sighting within this [m], > 0
   double close_range_m = 1.6;   ///< "looked at closely" [m], > 0
-  /// Radius of the target around a sighting [m], >= 0 (half the length of a lying person): a line
-  /// of sight is clear when its first blocking voxel lies this close to the sighting (the target
-  /// itself) or it meets none.
-  double target_radius_m = 0.6;
-  double max_age_s = 60.0;  ///< open sightings close after this [s], > 0
+  double max_age_s = 60.0;      ///< open sightings close after this [s], > 0
   /// A sighting without an admissible viewpoint lends its belief to the planner node nearest to it
   /// within this distance [m], > 0 (the planner's SearchConfig::target_sightings).
-  double approach_radius_m = 3.0;
+  double approach_radius_m = 6.0;
   std::vector<double> ring_radii_m{1.0, 1.5};           ///< each in (0, close_range_m]
   std::vector<double> height_offsets_m{0.3, 0.0, 0.6};  ///< above the sighting [m], finite
   int num_azimuths = 12;                                ///< per ring, in [1, 360]
@@ -78,7 +74,9 @@ struct TargetSighting {
   int id = -1;                     ///< increasing in opening order
   Vec3 position_W = Vec3::Zero();  ///< mean of the target points [m, world]
   int points = 0;                  ///< target points merged into it
-  double opened_s = 0.0;           ///< time of the first frame [s]
+  /// Map voxels the target points fell into, ascending (the target's seen surface).
+  std::vector<VoxelAddress> voxels;
+  double opened_s = 0.0;  ///< time of the first frame [s]
   bool open = true;
   /// The planner skips the sighting until this time [s] (its viewpoint could not be reached).
   double postponed_until_s = -std::numeric_limits<double>::infinity();
@@ -114,10 +112,14 @@ class TargetSightings {
   const TargetSightingConfig& config() const { return config_; }
 
  private:
+  /// Rays to this many of a sighting's voxels, evenly spread, decide whether a pose sees it.
+  static constexpr std::size_t kLineOfSightSamples = 16;
   /// True when p_W projects into the image of the camera at T_W_C, image_margin from the borders.
   bool inImage(const Transform& T_W_C, const Vec3& p_W) const;
-  bool lineOfSight(const OccupancyGrid& grid, const Vec3& camera_W, const Vec3& target_W,
-                   RayBlocking rule) const;
+  /// True when the camera at T_W_C sees one of the sampled voxels of `sighting`: in the image, and
+  /// the ray to it (blocked by `rule`) meets no voxel before a voxel of the sighting.
+  bool seesTarget(const OccupancyGrid& grid, const Transform& T_W_C, const TargetSighting& sighting,
+                  RayBlocking rule) const;
 
   TargetSightingConfig config_;
   CameraIntrinsics camera_;

@@ -254,7 +254,6 @@ void readSearch(ConfigNode& node, SearchConfig& c) {
     sighting->read("range_m", t.range_m);
     sighting->read("merge_radius_m", t.merge_radius_m);
     sighting->read("close_range_m", t.close_range_m);
-    sighting->read("target_radius_m", t.target_radius_m);
     sighting->read("max_age_s", t.max_age_s);
     sighting->read("approach_radius_m", t.approach_radius_m);
     sighting->read("ring_radii_m", t.ring_radii_m);

@@ -418,34 +418,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
       if (!unreachable_.count(node.cluster)) nodes.push_back(node);
     }
   }
-  // Target sightings follow the frontier (or object) nodes: nodes[first_sighting_node + k] looks
-  // at sighting sighting_of_node[k]. A sighting without an admissible viewpoint yet (its
-  // surroundings unexplored) or whose viewpoint could not be reached lends its belief to the node
-  // nearest to it within approach_radius_m instead (approaching[i] sightings to nodes[i]).
-  const std::size_t first_sighting_node = nodes.size();
-  std::vector<int> sighting_of_node;
-  std::vector<int> approaching(first_sighting_node, 0);
-  if (sightings_ && !target_found_time_) {
-    for (const gain::TargetSighting& s : sightings_->sightings()) {
-      if (!s.open) continue;
-      const bool postponed = s.postponed_until_s > t_s;
-      if (const auto vp =
-              postponed ? std::nullopt
-                        : sightings_->viewpoint(s.id, *occupancy_, *frontiers_, start.position_W)) {
-        nodes.push_back(gain::PlannerNode{frontier::kNoCluster, next_object_node_id_++,
-                                          vp->position_W, vp->yaw_rad, 0.0, 0});
-        sighting_of_node.push_back(s.id);
-        continue;
-      }
-      double nearest = sightings_->config().approach_radius_m;
-      std::size_t nearest_node = first_sighting_node;
-      for (std::size_t i = 0; i < first_sighting_node; ++i) {
-        const double d = (nodes[i].position_W - s.position_W).norm();
-        if (d <= nearest) nearest = d, nearest_node = i;
-      }
-      if (nearest_node < first_sighting_node) ++approaching[nearest_node];
-    }
-  }
+  const SightingNodes sighting_nodes = addSightingNodes(t_s, start.position_W, nodes);
+  const std::size_t first_sighting_node = sighting_nodes.first;
   timings.gain_ms = watch.elapsedMs();
   record.clusters = static_cast<int>(frontiers_->clusters().size());
   record.nodes = static_cast<int>(nodes.size());
@@ -502,20 +476,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   } else {
     for (std::size_t i = 0; i < search_nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
   }
-  if (sightings_) {
-    // An open sighting holds the belief b, everything else 1 - b: relative to the other weights
-    // together (W), a sighting's belief weighs b / (1 - b) W (1 when W is 0).
-    double rest = problem.end_weight;
-    for (std::size_t i = 0; i < first_sighting_node; ++i) rest += problem.weights[i + 1];
-    const double b = sightings_->config().belief;
-    const double weight = rest > 0.0 ? b / (1.0 - b) * rest : 1.0;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const int lent = i < first_sighting_node ? approaching[i] : 1;
-      if (lent == 0) continue;
-      problem.weights[i + 1] += lent * weight;
-      nodes[i].gain = problem.weights[i + 1];
-    }
-  }
+  weighSightings(sighting_nodes, problem, nodes);
   const route::RouteResult result =
       (coverage ? *coverage_solver_ : *solver_)
           .solve(problem, config_.route.stop,
@@ -540,7 +501,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
     const auto mark_unreachable = [&] {
       if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
       if (goal_index >= first_sighting_node) {
-        sightings_->postpone(sighting_of_node[goal_index - first_sighting_node],
+        sightings_->postpone(sighting_nodes.sighting[goal_index - first_sighting_node],
                              t_s + config_.loop.unreachable_retry_s);
       }
     };
@@ -621,6 +582,51 @@ motion::Trajectory SearchPlanner::motionAlong(const motion::MotionStart& start,
   if (continuesFrom(next, start)) return next;
   rule_used = std::string(motion::toString(motion::UnknownPolicy::kBlocked));
   return motionUnder(motion::UnknownPolicy::kBlocked, 0.0);
+}
+
+SearchPlanner::SightingNodes SearchPlanner::addSightingNodes(
+    double t_s, const Vec3& from_W, std::vector<gain::PlannerNode>& nodes) {
+  SightingNodes out;
+  out.first = nodes.size();
+  out.lent.assign(out.first, 0);
+  if (!sightings_ || target_found_time_) return out;
+  for (const gain::TargetSighting& s : sightings_->sightings()) {
+    if (!s.open) continue;
+    const bool postponed = s.postponed_until_s > t_s;
+    if (const auto vp = postponed ? std::nullopt
+                                  : sightings_->viewpoint(s.id, *occupancy_, *frontiers_, from_W)) {
+      nodes.push_back(gain::PlannerNode{frontier::kNoCluster, next_object_node_id_++,
+                                        vp->position_W, vp->yaw_rad, 0.0, 0});
+      out.sighting.push_back(s.id);
+      continue;
+    }
+    double nearest = sightings_->config().approach_radius_m;
+    std::size_t nearest_node = out.first;
+    for (std::size_t i = 0; i < out.first; ++i) {
+      const double d = (nodes[i].position_W - s.position_W).norm();
+      if (d <= nearest) nearest = d, nearest_node = i;
+    }
+    if (nearest_node < out.first) ++out.lent[nearest_node];
+  }
+  return out;
+}
+
+void SearchPlanner::weighSightings(const SightingNodes& sighting_nodes,
+                                   route::RouteProblem& problem,
+                                   std::vector<gain::PlannerNode>& nodes) const {
+  if (!sightings_) return;
+  // An open sighting holds the belief b, everything else 1 - b: relative to the other weights
+  // together (W), a sighting's belief weighs b / (1 - b) W (1 when W is 0).
+  double rest = problem.end_weight;
+  for (std::size_t i = 0; i < sighting_nodes.first; ++i) rest += problem.weights[i + 1];
+  const double b = sightings_->config().belief;
+  const double weight = rest > 0.0 ? b / (1.0 - b) * rest : 1.0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const int lent = i < sighting_nodes.first ? sighting_nodes.lent[i] : 1;
+    if (lent == 0) continue;
+    problem.weights[i + 1] += lent * weight;
+    nodes[i].gain = problem.weights[i + 1];
+  }
 }
 
 std::vector<gain::PlannerNode> SearchPlanner::objectNodes() {

@@ -191,6 +191,21 @@ class SearchPlanner {
   IndexBox integrateSemantics(const SensorFrame& frame, const IndexBox& update);
   /// The trigger that fires at t_s, if any (checked in the order of ReplanTrigger).
   std::optional<ReplanTrigger> shouldReplan(double t_s) const;
+  /// Target sightings' nodes of one iteration: nodes[first + k] looks at sighting sighting[k]; a
+  /// sighting without an admissible or reachable viewpoint lends its belief to the node nearest
+  /// to it within TargetSightingConfig::approach_radius_m instead (lent[i] sightings to nodes[i],
+  /// i < first).
+  struct SightingNodes {
+    std::size_t first = 0;
+    std::vector<int> sighting;
+    std::vector<int> lent;
+  };
+  /// Appends the viewpoints of the open sightings to `nodes` (none once the target is found).
+  SightingNodes addSightingNodes(double t_s, const Vec3& from_W,
+                                 std::vector<gain::PlannerNode>& nodes);
+  /// Adds the sightings' belief to the route weights (and the nodes' gains).
+  void weighSightings(const SightingNodes& sighting_nodes, route::RouteProblem& problem,
+                      std::vector<gain::PlannerNode>& nodes) const;
   /// Object mode: planner nodes for the current object viewpoints (empty when there are none).
   std::vector<gain::PlannerNode> objectNodes();
   /// Local refinement: the refined goal for the first node of `order` (FUEL 5.4).

@@ -1,8 +1,15 @@
 #include "stem/core/config.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <sstream>
+#include <type_traits>
 
 namespace stem {
+
+struct ConfigNode::Yaml {
+  YAML::Node node;
+};
 
 namespace {
 /// The text of a map key; a key that is itself a list or map (`? [a, b] : 1`) is an error.
@@ -14,10 +21,21 @@ std::string keyText(const YAML::Node& key, const std::string& source, const std:
   return key.Scalar();
 }
 
-ConfigNode checkedRoot(YAML::Node node, const std::string& source) {
+}  // namespace
+
+ConfigNode::ConfigNode(std::shared_ptr<const Yaml> node, std::string source, std::string path)
+    : node_(std::move(node)), source_(std::move(source)), path_(std::move(path)) {
+  if (!node_->node.IsMap()) {
+    fail(source_, ": ", path_.empty() ? "top level" : path_, ": expected a map");
+  }
+}
+
+namespace {
+/// The document root as a map (an empty document is an empty map).
+YAML::Node checkedRoot(YAML::Node node, const std::string& source) {
   if (!node.IsDefined() || node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap()) fail(source, ": top level must be a map of keys");
-  return ConfigNode(node, source, "");
+  return node;
 }
 }  // namespace
 
@@ -31,7 +49,7 @@ ConfigNode ConfigNode::loadFile(const std::string& path) {
     fail(path, ": YAML syntax error at line ", e.mark.line + 1, ", column ", e.mark.column + 1,
          ": ", e.msg);
   }
-  return checkedRoot(node, path);
+  return ConfigNode(std::make_shared<const Yaml>(Yaml{checkedRoot(node, path)}), path, "");
 }
 
 ConfigNode ConfigNode::loadString(const std::string& text, const std::string& source_name) {
@@ -42,16 +60,12 @@ ConfigNode ConfigNode::loadString(const std::string& text, const std::string& so
     fail(source_name, ": YAML syntax error at line ", e.mark.line + 1, ", column ",
          e.mark.column + 1, ": ", e.msg);
   }
-  return checkedRoot(node, source_name);
-}
-
-ConfigNode::ConfigNode(YAML::Node node, std::string source, std::string path)
-    : node_(std::move(node)), source_(std::move(source)), path_(std::move(path)) {
-  if (!node_.IsMap()) fail(source_, ": ", path_.empty() ? "top level" : path_, ": expected a map");
+  return ConfigNode(std::make_shared<const Yaml>(Yaml{checkedRoot(node, source_name)}), source_name,
+                    "");
 }
 
 bool ConfigNode::has(const std::string& key) const {
-  const YAML::Node item = node_[key];
+  const YAML::Node item = node_->node[key];
   return item.IsDefined();
 }
 
@@ -75,13 +89,13 @@ void ConfigNode::noteRead(const std::string& key, bool section) {
 
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> out;
-  for (const auto& item : node_) out.push_back(keyText(item.first, source_, path_));
+  for (const auto& item : node_->node) out.push_back(keyText(item.first, source_, path_));
   return out;
 }
 
 bool ConfigNode::readVec3(const std::string& key, Vec3& value) {
   noteRead(key, false);
-  const YAML::Node item = node_[key];
+  const YAML::Node item = node_->node[key];
   if (!item.IsDefined() || item.IsNull()) return false;
   if (!item.IsSequence() || item.size() != 3) fail(typeError(key, "a list of 3 numbers [x, y, z]"));
   try {
@@ -94,25 +108,72 @@ bool ConfigNode::readVec3(const std::string& key, Vec3& value) {
 
 std::optional<ConfigNode> ConfigNode::child(const std::string& key) {
   noteRead(key, true);
-  const YAML::Node item = node_[key];
+  const YAML::Node item = node_->node[key];
   if (!item.IsDefined() || item.IsNull()) return std::nullopt;
   if (!item.IsMap()) fail(typeError(key, "a map of keys"));
-  return ConfigNode(item, source_, path_.empty() ? key : path_ + "." + key);
+  return ConfigNode(std::make_shared<const Yaml>(Yaml{item}), source_,
+                    path_.empty() ? key : path_ + "." + key);
 }
 
-std::vector<YAML::Node> ConfigNode::list(const std::string& key) {
+bool ConfigNode::readVec2(const std::string& key, Vec2& value) {
   noteRead(key, false);
-  const YAML::Node item = node_[key];
+  const YAML::Node item = node_->node[key];
+  if (!item.IsDefined() || item.IsNull()) return false;
+  if (!item.IsSequence() || item.size() != 2) fail(typeError(key, "a list of 2 numbers [x, y]"));
+  try {
+    for (int i = 0; i < 2; ++i) value[i] = item[i].as<double>();
+  } catch (const YAML::Exception&) {
+    fail(typeError(key, "a list of 2 numbers [x, y]"));
+  }
+  return true;
+}
+
+bool ConfigNode::isScalar(const std::string& key) const {
+  const YAML::Node item = node_->node[key];
+  return item.IsDefined() && item.IsScalar();
+}
+
+namespace {
+/// Elements of the list at `key` of `node`; empty when absent; `error` when it is not a list.
+template <typename Error>
+std::vector<YAML::Node> listElements(const YAML::Node& node, const std::string& key, Error error) {
+  const YAML::Node item = node[key];
   std::vector<YAML::Node> out;
   if (!item.IsDefined() || item.IsNull()) return out;
-  if (!item.IsSequence()) fail(typeError(key, "a list"));
+  if (!item.IsSequence()) error();
   for (const auto& element : item) out.push_back(element);
+  return out;
+}
+}  // namespace
+
+std::vector<ConfigNode> ConfigNode::mapList(const std::string& key) {
+  noteRead(key, false);
+  const auto elements = listElements(node_->node, key, [&] { fail(typeError(key, "a list")); });
+  const std::string base = path_.empty() ? key : path_ + "." + key;
+  std::vector<ConfigNode> out;
+  out.reserve(elements.size());
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    out.push_back(ConfigNode(std::make_shared<const Yaml>(Yaml{elements[i]}), source_,
+                             base + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+std::vector<std::string> ConfigNode::scalarList(const std::string& key, const char* not_scalar) {
+  noteRead(key, false);
+  const auto elements = listElements(node_->node, key, [&] { fail(typeError(key, "a list")); });
+  std::vector<std::string> out;
+  out.reserve(elements.size());
+  for (const YAML::Node& element : elements) {
+    if (!element.IsScalar()) fail(where(key), ": ", not_scalar);
+    out.push_back(element.Scalar());
+  }
   return out;
 }
 
 void ConfigNode::finish() const {
   std::vector<std::string> unknown;
-  for (const auto& item : node_) {
+  for (const auto& item : node_->node) {
     const std::string key = keyText(item.first, source_, path_);
     if (!read_keys_.count(key)) unknown.push_back(key);
   }
@@ -130,6 +191,43 @@ void ConfigNode::finish() const {
   throw Error(message.str());
 }
 
+template <typename T>
+bool ConfigNode::read(const std::string& key, T& value) {
+  noteRead(key, false);
+  const YAML::Node item = node_->node[key];
+  if (!item.IsDefined() || item.IsNull()) return false;
+  try {
+    value = item.as<T>();
+  } catch (const YAML::Exception&) {
+    if constexpr (std::is_same_v<T, bool>) {
+      fail(typeError(key, "a boolean (true/false)"));
+    } else if constexpr (std::is_integral_v<T>) {
+      fail(typeError(key, "an integer"));
+    } else if constexpr (std::is_floating_point_v<T>) {
+      fail(typeError(key, "a number"));
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      fail(typeError(key, "a string"));
+    } else {
+      fail(typeError(key, "a value of another type"));
+    }
+  }
+  return true;
+}
+
+template bool ConfigNode::read(const std::string&, bool&);
+template bool ConfigNode::read(const std::string&, int&);
+template bool ConfigNode::read(const std::string&, unsigned&);
+template bool ConfigNode::read(const std::string&, long&);
+template bool ConfigNode::read(const std::string&, unsigned long&);
+template bool ConfigNode::read(const std::string&, long long&);
+template bool ConfigNode::read(const std::string&, unsigned long long&);
+template bool ConfigNode::read(const std::string&, float&);
+template bool ConfigNode::read(const std::string&, double&);
+template bool ConfigNode::read(const std::string&, std::string&);
+template bool ConfigNode::read(const std::string&, std::vector<double>&);
+template bool ConfigNode::read(const std::string&, std::vector<int>&);
+template bool ConfigNode::read(const std::string&, std::vector<std::string>&);
+
 std::string ConfigNode::where(const std::string& key) const {
   return source_ + ": " + (path_.empty() ? key : path_ + "." + key);
 }
@@ -137,7 +235,7 @@ std::string ConfigNode::where(const std::string& key) const {
 std::string ConfigNode::typeError(const std::string& key, const char* expected) const {
   std::ostringstream message;
   message << where(key) << ": expected " << expected;
-  const YAML::Node item = node_[key];
+  const YAML::Node item = node_->node[key];
   if (item.IsScalar()) message << ", got '" << item.Scalar() << "'";
   return message.str();
 }

@@ -11,14 +11,15 @@
 //   }
 //   root.finish();
 //   map.validate();
+//
+// yaml-cpp stays inside config.cpp: no header of stem includes it (issue 18). read() accepts bool,
+// the integer types, float, double, std::string and std::vector of double, int or std::string.
 
-#include <yaml-cpp/yaml.h>
-
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "stem/core/error.h"
@@ -33,8 +34,6 @@ class ConfigNode {
   static ConfigNode loadFile(const std::string& path);
   /// Parses YAML text; `source_name` stands in for the file name in messages.
   static ConfigNode loadString(const std::string& text, const std::string& source_name);
-  /// Wraps an existing YAML map node (e.g. a list element).
-  ConfigNode(YAML::Node node, std::string source, std::string path);
 
   const std::string& source() const { return source_; }
   /// Dotted key path of this node from the document root ("" for the root).
@@ -55,8 +54,16 @@ class ConfigNode {
 
   /// Nested map at `key` (marked as read), or nullopt when absent. Throws if not a map.
   std::optional<ConfigNode> child(const std::string& key);
-  /// Elements of the sequence at `key` (marked as read); empty when absent. Throws if not a list.
-  std::vector<YAML::Node> list(const std::string& key);
+  /// Reads a 2-vector written as [x, y].
+  bool readVec2(const std::string& key, Vec2& value);
+  /// True when `key` is present and a single value (not a list or a map).
+  bool isScalar(const std::string& key) const;
+  /// The maps of the list at `key` (marked as read), each a ConfigNode with the path
+  /// "<path.key>[i]"; empty when absent. Throws if it is not a list or an element not a map.
+  std::vector<ConfigNode> mapList(const std::string& key);
+  /// The single values of the list at `key` (marked as read); empty when absent. Throws if it is
+  /// not a list, and "<file>: <path.key>: <not_scalar>" if an element is a list or a map.
+  std::vector<std::string> scalarList(const std::string& key, const char* not_scalar);
   /// Marks a key as handled without reading it (for keys consumed elsewhere).
   void markRead(const std::string& key) { noteRead(key, false); }
 
@@ -65,14 +72,15 @@ class ConfigNode {
 
   /// "<file>: <path.key>" for error messages.
   std::string where(const std::string& key) const;
-  const YAML::Node& yaml() const { return node_; }
 
  private:
+  struct Yaml;  // the wrapped YAML map (config.cpp)
+  ConfigNode(std::shared_ptr<const Yaml> node, std::string source, std::string path);
   /// Marks `key` as read (and tells a live ConfigKeyRecorder; `section`: a nested map).
   void noteRead(const std::string& key, bool section);
   std::string typeError(const std::string& key, const char* expected) const;
 
-  YAML::Node node_;
+  std::shared_ptr<const Yaml> node_;
   std::string source_;
   std::string path_;
   std::set<std::string> read_keys_;
@@ -95,29 +103,6 @@ class ConfigKeyRecorder {
   std::set<std::string> values_;
   std::set<std::string> sections_;
 };
-
-template <typename T>
-bool ConfigNode::read(const std::string& key, T& value) {
-  noteRead(key, false);
-  const YAML::Node item = node_[key];
-  if (!item.IsDefined() || item.IsNull()) return false;
-  try {
-    value = item.as<T>();
-  } catch (const YAML::Exception&) {
-    if constexpr (std::is_same_v<T, bool>) {
-      fail(typeError(key, "a boolean (true/false)"));
-    } else if constexpr (std::is_integral_v<T>) {
-      fail(typeError(key, "an integer"));
-    } else if constexpr (std::is_floating_point_v<T>) {
-      fail(typeError(key, "a number"));
-    } else if constexpr (std::is_same_v<T, std::string>) {
-      fail(typeError(key, "a string"));
-    } else {
-      fail(typeError(key, "a value of another type"));
-    }
-  }
-  return true;
-}
 
 template <typename T>
 T ConfigNode::require(const std::string& key) {

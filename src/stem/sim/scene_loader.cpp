@@ -76,8 +76,7 @@ AlignedBox readBox(ConfigNode node) {
 
 Vec3 readScale(ConfigNode& node, const std::string& key) {
   Vec3 scale = Vec3::Ones();
-  const YAML::Node item = node.yaml()[key];
-  if (item.IsDefined() && item.IsScalar()) {
+  if (node.isScalar(key)) {
     double s = 1;
     node.read(key, s);
     scale = Vec3::Constant(s);
@@ -121,14 +120,10 @@ struct Parser {
   /// A string or a list of strings at `key` (empty when absent).
   static std::vector<std::string> stringList(ConfigNode& node, const std::string& key) {
     std::vector<std::string> out;
-    const YAML::Node item = node.yaml()[key];
-    if (item.IsDefined() && item.IsScalar()) {
+    if (node.isScalar(key)) {
       out.push_back(node.require<std::string>(key));
     } else {
-      for (const auto& element : node.list(key)) {
-        if (!element.IsScalar()) fail(node.where(key), ": expected a file name or a list of them");
-        out.push_back(element.as<std::string>());
-      }
+      out = node.scalarList(key, "expected a file name or a list of them");
     }
     for (const auto& text : out) {
       if (text.empty()) fail(node.where(key), ": file names must not be empty");
@@ -201,15 +196,8 @@ struct Parser {
       if (rings < 2 || rings > 512) fail(node.where("rings"), ": must be in [2, 512]");
       scene.addMesh(id, makeSphere(r, rings), T_W_S);
     } else if (type == "plane") {
-      const YAML::Node size = node.yaml()["size"];
-      node.markRead("size");
       Vec2 s(0, 0);
-      try {
-        if (!size.IsSequence() || size.size() != 2) throw YAML::Exception(YAML::Mark(), "");
-        s = Vec2(size[0].as<double>(), size[1].as<double>());
-      } catch (const YAML::Exception&) {
-        fail(node.where("size"), ": expected a list of 2 numbers [x, y]");
-      }
+      if (!node.readVec2("size", s)) fail(node.where("size"), ": required key is missing");
       if (!s.allFinite() || (s.array() <= 0).any())
         fail(node.where("size"), ": must be finite and > 0");
       scene.addMesh(id, makePlane(s), T_W_S);
@@ -261,16 +249,10 @@ struct Parser {
     const ObjectId id = scene.addObject(object);
     if (target) scene.targets.push_back(id);
     const Transform T_W_O = readOptionalPose(node, "pose");
-    const auto shapes = node.list("shapes");
-    for (std::size_t i = 0; i < shapes.size(); ++i) {
-      parseShape(
-          scene, id,
-          ConfigNode(shapes[i], node.source(), node.path() + ".shapes[" + std::to_string(i) + "]"),
-          T_W_O, base_dir, options);
-    }
-    const auto markers = node.list("markers");
-    for (std::size_t i = 0; i < markers.size(); ++i) {
-      ConfigNode m(markers[i], node.source(), node.path() + ".markers[" + std::to_string(i) + "]");
+    std::vector<ConfigNode> shapes = node.mapList("shapes");
+    for (ConfigNode& shape : shapes) parseShape(scene, id, shape, T_W_O, base_dir, options);
+    std::vector<ConfigNode> markers = node.mapList("markers");
+    for (ConfigNode& m : markers) {
       Vec3 position = Vec3::Zero();
       if (!m.readVec3("position", position)) fail(m.where("position"), ": required key is missing");
       requireFinite(position, m, "position");
@@ -310,14 +292,10 @@ struct Parser {
       }
     }
     std::vector<std::string> includes;
-    const YAML::Node inc = root.yaml()["include"];
-    if (inc.IsDefined() && inc.IsScalar()) {
+    if (root.isScalar("include")) {
       includes.push_back(root.require<std::string>("include"));
     } else {
-      for (const auto& item : root.list("include")) {
-        if (!item.IsScalar()) fail(root.where("include"), ": expected a list of file names");
-        includes.push_back(item.as<std::string>());
-      }
+      includes = root.scalarList("include", "expected a list of file names");
     }
     for (const auto& file : includes) {
       const std::string path = resolve(file, base_dir, options);
@@ -338,10 +316,9 @@ struct Parser {
     std::string name;
     if (root.read("name", name)) scene.name = name;
     root.read("description", scene.description);
-    for (const auto& item : root.list("labels")) {
-      if (!item.IsScalar() || item.Scalar().empty())
-        fail(root.where("labels"), ": expected a list of names");
-      scene.labelValue(item.Scalar());
+    for (const std::string& label : root.scalarList("labels", "expected a list of names")) {
+      if (label.empty()) fail(root.where("labels"), ": expected a list of names");
+      scene.labelValue(label);
     }
     if (auto box = root.child("map_bounds")) scene.map_bounds = readBox(*box);
     if (auto box = root.child("exploration_box")) scene.exploration_box = readBox(*box);
@@ -358,18 +335,12 @@ struct Parser {
     std::vector<std::string> target_objects;
     if (auto target = root.child("target")) {
       target->read("label", scene.target_label);
-      for (const auto& item : target->list("objects")) {
-        if (!item.IsScalar()) fail(target->where("objects"), ": expected a list of object names");
-        target_objects.push_back(item.Scalar());
-      }
+      target_objects = target->scalarList("objects", "expected a list of object names");
       target->finish();
       if (!scene.target_label.empty()) scene.labelValue(scene.target_label);
     }
-    const auto objects = root.list("objects");
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      parseObject(scene,
-                  ConfigNode(objects[i], root.source(), "objects[" + std::to_string(i) + "]"),
-                  base_dir, options);
+    for (ConfigNode& object : root.mapList("objects")) {
+      parseObject(scene, object, base_dir, options);
     }
     for (const auto& object_name : target_objects) {
       const ObjectId id = scene.findObject(object_name);

@@ -66,9 +66,7 @@ LabelMap loadLabelMap(const std::string& path) {
   LabelMap map;
   if (path.empty()) return map;
   ConfigNode root = ConfigNode::loadFile(path);
-  const auto rules = root.list("rules");
-  for (std::size_t i = 0; i < rules.size(); ++i) {
-    ConfigNode rule(rules[i], path, "rules[" + std::to_string(i) + "]");
+  for (ConfigNode& rule : root.mapList("rules")) {
     LabelRule r;
     r.pattern = rule.require<std::string>("pattern");
     r.label = rule.require<std::string>("label");

@@ -11,7 +11,6 @@
 #include "stem/motion/fly_through.h"
 #include "stem/perception/priority_cloud.h"
 #include "stem/planner/path_planning.h"
-#include "stem/route/local_refinement.h"
 #include "stem/route/problem.h"
 
 namespace stem::planner {
@@ -311,63 +310,6 @@ std::optional<ReplanTrigger> SearchPlanner::shouldReplan(double t_s) const {
   return std::nullopt;
 }
 
-bool SearchPlanner::segmentFree(const Vec3& a_W, const Vec3& b_W) const {
-  return isExecutableSegment(*occupancy_, a_W, b_W);
-}
-
-bool SearchPlanner::trajectoryCollides(double t_s) const {
-  const auto& samples = trajectory_.samples();
-  double travelled = 0.0;
-  Vec3 previous = trajectory_.at(t_s).position_W;
-  for (const auto& s : samples) {
-    if (s.t_s <= t_s) continue;
-    if (!occupancy_->isSegmentClear(previous, s.position_W, RayBlocking::kInflated)) return true;
-    travelled += (s.position_W - previous).norm();
-    previous = s.position_W;
-    if (travelled > config_.loop.collision_check_distance_m) break;
-  }
-  return false;
-}
-
-void SearchPlanner::adoptTrajectory(const motion::Trajectory& next, double start_t_s) {
-  std::vector<motion::TrajectorySample> samples;
-  if (!trajectory_.empty() && start_t_s > trajectory_.startTime()) {
-    // Keep the part of the current trajectory that is still ahead of "now" (start_t_s minus the
-    // horizon) up to the start of the new plan, so the vehicle's reference is continuous.
-    const double keep_from = start_t_s - config_.loop.start_horizon_s - 0.1;
-    const motion::Trajectory current = trajectory_.truncatedAt(start_t_s);
-    for (const auto& s : current.samples()) {
-      if (s.t_s >= keep_from && s.t_s < start_t_s) samples.push_back(s);
-    }
-  }
-  for (const auto& s : next.samples()) {
-    if (samples.empty() || s.t_s > samples.back().t_s) samples.push_back(s);
-  }
-  trajectory_ = motion::Trajectory(std::move(samples));
-  trajectory_start_s_ = start_t_s;
-}
-
-bool SearchPlanner::continuesFrom(const motion::Trajectory& next,
-                                  const motion::MotionStart& start) {
-  return !next.empty() && (next.samples().front().velocity_W - start.velocity_W).norm() < 1e-6;
-}
-
-void SearchPlanner::holdPosition(const motion::MotionStart& start) {
-  motion::Trajectory hold(
-      {motion::TrajectorySample{start.t_s, start.position_W, Vec3::Zero(), start.yaw_rad, 0.0},
-       motion::TrajectorySample{start.t_s + 1.0, start.position_W, Vec3::Zero(), start.yaw_rad,
-                                0.0}});
-  // A hold must not jump: if the vehicle is moving, brake along the current trajectory instead.
-  if (!trajectory_.empty() && start.velocity_W.norm() > 1e-6) {
-    const motion::Trajectory brake =
-        motion::planTrajectory(start, {}, start.yaw_rad, config_.motion,
-                               [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); });
-    if (continuesFrom(brake, start)) adoptTrajectory(brake, start.t_s);
-    return;
-  }
-  adoptTrajectory(hold, start.t_s);
-}
-
 void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
                          ReplanTrigger trigger, StageTimings& timings) {
   ++planning_iteration_;
@@ -552,128 +494,6 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   observe(PlanOutcome::kUnreachable);
   record.timings = timings;
   records_.push_back(record);
-}
-
-motion::Trajectory SearchPlanner::motionAlong(const motion::MotionStart& start,
-                                              const std::vector<motion::MotionLeg>& legs,
-                                              motion::UnknownPolicy path_rule,
-                                              std::string& rule_used) const {
-  // Segments within entry_m of the start may only avoid unknown space (relaxed), all others
-  // are checked under `rule`.
-  const auto motionUnder = [&](motion::UnknownPolicy rule, double entry_m) {
-    return motion::planMotion(
-        start, legs, config_.motion, [this, rule, entry_m, &start](const Vec3& a, const Vec3& b) {
-          const bool in_entry =
-              (a - start.position_W).norm() <= entry_m && (b - start.position_W).norm() <= entry_m;
-          return isExecutableSegment(*occupancy_, a, b,
-                                     in_entry ? motion::UnknownPolicy::kBlocked : rule);
-        });
-  };
-  rule_used = std::string(motion::toString(path_rule));
-  motion::Trajectory next = motionUnder(path_rule, 0.0);
-  if (path_rule != motion::UnknownPolicy::kClear || continuesFrom(next, start)) return next;
-  // The entry from the current velocity may pass near unknown space that the path avoids: only
-  // that unavoidable part (the braking distance plus one corner blend) is relaxed.
-  const double braking_m_s2 =
-      config_.motion.limits.max_acceleration_m_s2 * config_.motion.acceleration_share;
-  const double v0 = start.velocity_W.norm();
-  next = motionUnder(path_rule, v0 * v0 / (2 * braking_m_s2) + config_.motion.corner_blend_m);
-  rule_used = "clear-after-entry";
-  if (continuesFrom(next, start)) return next;
-  rule_used = std::string(motion::toString(motion::UnknownPolicy::kBlocked));
-  return motionUnder(motion::UnknownPolicy::kBlocked, 0.0);
-}
-
-SearchPlanner::SightingNodes SearchPlanner::addSightingNodes(
-    double t_s, const Vec3& from_W, std::vector<gain::PlannerNode>& nodes) {
-  SightingNodes out;
-  out.first = nodes.size();
-  out.lent.assign(out.first, 0);
-  if (!sightings_ || target_found_time_) return out;
-  for (const gain::TargetSighting& s : sightings_->sightings()) {
-    if (!s.open) continue;
-    const bool postponed = s.postponed_until_s > t_s;
-    if (const auto vp = postponed ? std::nullopt
-                                  : sightings_->viewpoint(s.id, *occupancy_, *frontiers_, from_W)) {
-      nodes.push_back(gain::PlannerNode{frontier::kNoCluster, next_object_node_id_++,
-                                        vp->position_W, vp->yaw_rad, 0.0, 0});
-      out.sighting.push_back(s.id);
-      continue;
-    }
-    double nearest = sightings_->config().approach_radius_m;
-    std::size_t nearest_node = out.first;
-    for (std::size_t i = 0; i < out.first; ++i) {
-      const double d = (nodes[i].position_W - s.position_W).norm();
-      if (d <= nearest) nearest = d, nearest_node = i;
-    }
-    if (nearest_node < out.first) ++out.lent[nearest_node];
-  }
-  return out;
-}
-
-void SearchPlanner::weighSightings(const SightingNodes& sighting_nodes,
-                                   route::RouteProblem& problem,
-                                   std::vector<gain::PlannerNode>& nodes) const {
-  if (!sightings_) return;
-  // An open sighting holds the belief b, everything else 1 - b: relative to the other weights
-  // together (W), a sighting's belief weighs b / (1 - b) W (1 when W is 0).
-  double rest = problem.end_weight;
-  for (std::size_t i = 0; i < sighting_nodes.first; ++i) rest += problem.weights[i + 1];
-  const double b = sightings_->config().belief;
-  const double weight = rest > 0.0 ? b / (1.0 - b) * rest : 1.0;
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const int lent = i < sighting_nodes.first ? sighting_nodes.lent[i] : 1;
-    if (lent == 0) continue;
-    problem.weights[i + 1] += lent * weight;
-    nodes[i].gain = problem.weights[i + 1];
-  }
-}
-
-std::vector<gain::PlannerNode> SearchPlanner::objectNodes() {
-  const std::vector<gain::ObjectViewpoint>& viewpoints = object_viewpoints_->update(
-      objects_->objects(), object_bound_, *occupancy_, *frontiers_, gain_->diffusion());
-  object_bound_ = IndexBox{};
-  std::vector<gain::PlannerNode> out;
-  for (const gain::ObjectViewpoint& vp : viewpoints) {
-    // Object viewpoints move when objects merge: fresh travel-time ids every iteration.
-    out.push_back(gain::PlannerNode{frontier::kNoCluster, next_object_node_id_++, vp.position_W,
-                                    vp.yaw_rad, vp.gain, 0});
-  }
-  return out;
-}
-
-gain::PlannerNode SearchPlanner::refinedGoal(const std::vector<gain::PlannerNode>& nodes,
-                                             const std::vector<int>& order,
-                                             const motion::MotionStart& start) {
-  const gain::PlannerNode& first = nodes[static_cast<std::size_t>(order[1] - 1)];
-  std::vector<route::RefinementCluster> tour;
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const gain::PlannerNode& node = nodes[static_cast<std::size_t>(order[k] - 1)];
-    const frontier::FrontierCluster* cluster = frontiers_->find(node.cluster);
-    const gain::ClusterGains* gains = gain_->clusterGains(node.cluster);
-    route::RefinementCluster rc;
-    if (cluster != nullptr && gains != nullptr) {
-      for (std::size_t v = 0; v < cluster->viewpoints.size(); ++v) {
-        if (!gain_->evaluator().keeps(gains->gains[v])) continue;
-        rc.viewpoints.push_back(route::RefinementViewpoint{
-            cluster->viewpoints[v].position_W, cluster->viewpoints[v].yaw_rad, gains->gains[v]});
-      }
-    }
-    if (rc.viewpoints.empty()) {
-      rc.viewpoints.push_back(route::RefinementViewpoint{node.position_W, node.yaw_rad, node.gain});
-    }
-    tour.push_back(std::move(rc));
-  }
-  route::LocalRefinementConfig rc;
-  rc.max_speed_m_s = config_.motion.limits.max_speed_m_s;
-  rc.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
-  const route::RefinementResult r = route::refineLocalTour(
-      route::RefinementStart{start.position_W, start.yaw_rad, start.velocity_W}, tour, rc);
-  gain::PlannerNode goal = first;
-  goal.position_W = r.goal.position_W;
-  goal.yaw_rad = r.goal.yaw_rad;
-  goal.gain = r.goal.gain;
-  return goal;
 }
 
 }  // namespace stem::planner

@@ -6,7 +6,8 @@ endif()
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(app_dir ${PROJECT_SOURCE_DIR}/apps/stem)
 add_executable(test_apps ${sources}
-  ${app_dir}/bench_runner.cpp ${app_dir}/bench_plots.cpp
+  ${app_dir}/bench_runner.cpp ${app_dir}/bench_config.cpp ${app_dir}/bench_reports.cpp
+  ${app_dir}/bench_common.cpp ${app_dir}/bench_plots.cpp
   ${app_dir}/mission_output.cpp ${app_dir}/topdown_plot.cpp ${app_dir}/view_server.cpp)
 target_include_directories(test_apps PRIVATE ${app_dir} ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_apps PRIVATE stem::mission nlohmann_json::nlohmann_json PkgConfig::PLPLOT

@@ -21,7 +21,9 @@ function(stem_fuzz_link target name)
   elseif(name STREQUAL "method_config")
     target_link_libraries(${target} PRIVATE stem::planner)
   elseif(name STREQUAL "bench_manifest")
-    target_sources(${target} PRIVATE ${app_dir}/bench_runner.cpp ${app_dir}/bench_plots.cpp
+    target_sources(${target} PRIVATE ${app_dir}/bench_runner.cpp ${app_dir}/bench_config.cpp
+                                     ${app_dir}/bench_reports.cpp ${app_dir}/bench_common.cpp
+                                     ${app_dir}/bench_plots.cpp
                                      ${app_dir}/mission_output.cpp ${app_dir}/topdown_plot.cpp)
     target_include_directories(${target} PRIVATE ${app_dir})
     target_link_libraries(${target} PRIVATE stem::mission nlohmann_json::nlohmann_json

@@ -1,0 +1,147 @@
+// The cave-gen family (scene_generators.h, docs/scenes.md).
+
+#include "stem/sim/generator_parts.h"
+#include "stem/sim/scene_generators.h"
+
+namespace stem::sim {
+
+using namespace detail;
+
+// cave-gen: branching tunnels on a 7.5 m lattice with height changes.
+
+Scene makeCaveGen(std::uint64_t seed) {
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    Random rng = Random(seed).split(static_cast<std::uint64_t>(attempt));
+    Scene scene;
+    scene.name = "cave-gen:" + std::to_string(seed);
+    scene.description = "procedural cave (branching tunnels 2.6-3.2 m wide with height changes)";
+    scene.map_bounds = {Vec3(-4, -13, -0.2), Vec3(26, 13, 3.4)};
+    scene.exploration_box = {Vec3(-4, -13, 0), Vec3(26, 13, 2.6)};
+    scene.target_label = "human";
+    const double pitch = 7.5;
+    const int nx = 4, ny = 3;  // lattice nodes i in [0, 3] (x = 7.5 i), j in [-1, 1] (y = 7.5 j)
+    auto nodeId = [&](int i, int j) { return i * ny + (j + 1); };
+    std::vector<double> floor(nx * ny, 0.0);
+    std::vector<std::vector<int>> adj(nx * ny);
+    // Random spanning tree from the start node (0, 0) by randomized Prim, then 1-2 extra loops.
+    std::vector<char> in_tree(nx * ny, 0);
+    std::vector<std::pair<int, int>> edges, frontier;
+    auto neighbours = [&](int n) {
+      std::vector<int> out;
+      const int i = n / ny, j = n % ny - 1;
+      if (i > 0) out.push_back(nodeId(i - 1, j));
+      if (i + 1 < nx) out.push_back(nodeId(i + 1, j));
+      if (j > -1) out.push_back(nodeId(i, j - 1));
+      if (j < 1) out.push_back(nodeId(i, j + 1));
+      return out;
+    };
+    const int start_node = nodeId(0, 0);
+    in_tree[start_node] = 1;
+    for (int m : neighbours(start_node)) frontier.emplace_back(start_node, m);
+    const int target_tree_size = static_cast<int>(rng.uniformInt(8, nx * ny));
+    int tree_size = 1;
+    while (!frontier.empty() && tree_size < target_tree_size) {
+      const auto k = static_cast<std::size_t>(
+          rng.uniformInt(0, static_cast<std::int64_t>(frontier.size()) - 1));
+      const auto [a, b] = frontier[k];
+      frontier.erase(frontier.begin() + static_cast<std::ptrdiff_t>(k));
+      if (in_tree[b]) continue;
+      in_tree[b] = 1;
+      ++tree_size;
+      edges.emplace_back(a, b);
+      // Height change along the edge: floor steps of -0.3 .. +0.3 m, kept in [0, 0.6].
+      floor[b] = std::clamp(floor[a] + rng.uniform(-0.3, 0.3), 0.0, 0.6);
+      for (int m : neighbours(b))
+        if (!in_tree[m]) frontier.emplace_back(b, m);
+    }
+    const int loops = static_cast<int>(rng.uniformInt(0, 2));
+    for (int l = 0; l < loops; ++l) {
+      const int a = static_cast<int>(rng.uniformInt(0, nx * ny - 1));
+      if (!in_tree[a]) continue;
+      for (int b : neighbours(a)) {
+        if (!in_tree[b]) continue;
+        if (std::find(edges.begin(), edges.end(), std::make_pair(a, b)) != edges.end() ||
+            std::find(edges.begin(), edges.end(), std::make_pair(b, a)) != edges.end())
+          continue;
+        edges.emplace_back(a, b);
+        break;
+      }
+    }
+    for (const auto& [a, b] : edges) {
+      adj[a].push_back(b);
+      adj[b].push_back(a);
+    }
+    auto pos = [&](int n) { return Vec2(pitch * (n / ny), pitch * (n % ny - 1)); };
+    TunnelCarver carver({scene.map_bounds.min, scene.map_bounds.max}, 0.2, rng.engine()(), 0.25);
+    std::vector<double> half_width(edges.size());
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      half_width[e] = rng.uniform(1.3, 1.6);
+      const auto [a, b] = edges[e];
+      carver.add(
+          TunnelSegment{pos(a), pos(b), floor[a], floor[b], half_width[e], rng.uniform(2.3, 2.7)});
+    }
+    for (int n = 0; n < nx * ny; ++n) {
+      if (!in_tree[n]) continue;
+      const double r = adj[n].size() >= 3 ? rng.uniform(2.2, 2.8) : 1.6;
+      carver.add(Chamber{pos(n), r, floor[n], 2.6});
+    }
+    const ObjectId rock =
+        scene.addObject({"cave_rock", scene.labelValue("wall"), SegmentationMode::kMarker});
+    scene.addMesh(rock, carver.surface());
+    scene.start = Pose{Vec3(0, 0, floor[start_node] + 1.0), 0.0};
+    // Target: at the tree node farthest (in hops) from the start, offset up to 0.8 m from its
+    // centre.
+    std::vector<int> hops(nx * ny, -1);
+    std::deque<int> queue{start_node};
+    hops[start_node] = 0;
+    while (!queue.empty()) {
+      const int n = queue.front();
+      queue.pop_front();
+      for (int m : adj[n])
+        if (hops[m] < 0) {
+          hops[m] = hops[n] + 1;
+          queue.push_back(m);
+        }
+    }
+    const int far_node =
+        static_cast<int>(std::max_element(hops.begin(), hops.end()) - hops.begin());
+    if (hops[far_node] < 2) continue;
+    const Vec2 target_xy = pos(far_node) + Vec2(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8));
+    const auto target_floor = carver.floorHeight(target_xy, floor[far_node]);
+    if (!target_floor || !carver.isFree(Vec3(target_xy.x(), target_xy.y(), *target_floor + 0.5)))
+      continue;
+    addProp(scene, "human", "human", target_xy, *target_floor, rng.uniform(-kPi, kPi), true);
+    // Clues: candidate floor points on random tunnel axes with a lateral offset; the floor height
+    // is the tunnel's floor there, and the prop's full height must be free space.
+    auto candidate = [&](Random& r) -> std::optional<Vec3> {
+      const auto e =
+          static_cast<std::size_t>(r.uniformInt(0, static_cast<std::int64_t>(edges.size()) - 1));
+      const auto [a, b] = edges[e];
+      const double t = r.uniform(0, 1);
+      const Vec2 axis = pos(b) - pos(a);
+      const Vec2 normal = Vec2(-axis.y(), axis.x()).normalized();
+      const Vec2 xy = pos(a) + t * axis + r.uniform(-0.5, 0.5) * half_width[e] * normal;
+      const double z = floor[a] + t * (floor[b] - floor[a]);
+      const auto ground = carver.floorHeight(xy, z);
+      if (!ground) return std::nullopt;
+      for (double h = 0.1; h < 1.0; h += 0.2) {
+        if (!carver.isFree(Vec3(xy.x(), xy.y(), *ground + h))) return std::nullopt;
+      }
+      return Vec3(xy.x(), xy.y(), *ground);
+    };
+    try {
+      placeClues(scene, rng, target_xy, defaultClueRules(), candidate);
+    } catch (const Error&) {
+      continue;
+    }
+    if (isTargetVisibleFrom(scene, scene.start.position_W)) continue;
+    if (!isReachable(scene, scene.start.position_W,
+                     Vec3(target_xy.x(), target_xy.y(), floor[far_node] + 1.0), 0.3, 0.3)) {
+      continue;
+    }
+    return scene;
+  }
+  fail("cave-gen: seed ", seed, ": no valid layout in 50 attempts");
+}
+
+}  // namespace stem::sim

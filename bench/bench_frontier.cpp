@@ -17,7 +17,7 @@
 #include "frontier/frontier_scenes.h"
 #include "stem/core/timer.h"
 #include "stem/frontier/frontier_map.h"
-#include "stem/route/travel_time.h"
+#include "stem/planner/travel_time.h"
 #include "stem/sim/renderer.h"
 #include "stem/sim/scene_generators.h"
 
@@ -79,7 +79,7 @@ void runFlight(benchmark::State& state, const std::string& name, bool large, boo
   for (auto _ : state) {
     test::FlightRecorder recorder(rec.scene, camera, occupancy);
     frontier::FrontierMap map(config, recorder.grid());
-    route::TravelTimeMatrix matrix;
+    planner::TravelTimeMatrix matrix;
     frontier_ms.clear();
     matrix_ms.clear();
     double total = 0.0;
@@ -94,7 +94,7 @@ void runFlight(benchmark::State& state, const std::string& name, bool large, boo
       rays += static_cast<double>(map.lastStats().rays_cast);
       candidates += map.lastStats().candidates_admissible;
       if (with_matrix) {
-        std::vector<route::TravelNode> nodes;
+        std::vector<planner::TravelNode> nodes;
         for (const frontier::FrontierCluster& k : map.clusters()) {
           if (k.dormant()) continue;
           const frontier::Viewpoint& v = k.viewpoints.front();

@@ -59,7 +59,7 @@ struct PathSearchConfig {
   /// small pocket fails fast instead of exhausting the budget (motion::AStarConfig); 0 = off.
   int pocket_check_expansions = 1000;
   /// A failed travel-time search (robot or viewpoint to viewpoint) is not repeated from within
-  /// this distance of its start [m] (route::TravelTimeConfig::retry_unreachable_after_m).
+  /// this distance of its start [m] (TravelTimeConfig::retry_unreachable_after_m).
   double travel_time_retry_after_m = 1.0;
   /// Travel-time estimates treat unknown space as free (FUEL's optimistic cost search).
   bool optimistic_costs = true;

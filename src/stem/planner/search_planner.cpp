@@ -98,7 +98,7 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   if (config_.search.coverage_after_target) {
     coverage_solver_ = route::makeRouteSolver(route::SolverType::kTsp, config_.route.solvers);
   }
-  route::TravelTimeConfig travel;
+  TravelTimeConfig travel;
   travel.max_speed_m_s = config_.motion.limits.max_speed_m_s;
   travel.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
   travel.astar.unknown = config_.path.optimistic_costs ? motion::UnknownPolicy::kOptimistic
@@ -106,7 +106,7 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   travel.astar.max_expansions = config_.path.travel_time_max_expansions;
   travel.astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
   travel.retry_unreachable_after_m = config_.path.travel_time_retry_after_m;
-  travel_ = std::make_unique<route::TravelTimeMatrix>(travel);
+  travel_ = std::make_unique<TravelTimeMatrix>(travel);
   motion::AStarConfig astar;
   astar.unknown = motion::UnknownPolicy::kBlocked;
   astar.max_expansions = config_.path.max_expansions;
@@ -401,7 +401,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   watch.restart();
   route::RouteProblem problem;
   problem.objective = coverage ? route::Objective::kTspOpen : config_.route.objective;
-  std::vector<route::TravelNode> travel_nodes;
+  std::vector<TravelNode> travel_nodes;
   travel_nodes.reserve(nodes.size());
   for (const auto& node : nodes)
     travel_nodes.push_back({node.viewpoint, node.position_W, node.yaw_rad});

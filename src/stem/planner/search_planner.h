@@ -44,8 +44,8 @@
 #include "stem/motion/fly_through.h"
 #include "stem/motion/trajectory.h"
 #include "stem/planner/planner_config.h"
+#include "stem/planner/travel_time.h"
 #include "stem/route/solver.h"
-#include "stem/route/travel_time.h"
 #include "stem/semantics/priority_table.h"
 
 namespace stem::planner {
@@ -241,7 +241,7 @@ class SearchPlanner {
   std::unique_ptr<route::RouteSolver> solver_;
   /// Coverage route once the target is found (SearchConfig::coverage_after_target), else null.
   std::unique_ptr<route::RouteSolver> coverage_solver_;
-  std::unique_ptr<route::TravelTimeMatrix> travel_;
+  std::unique_ptr<TravelTimeMatrix> travel_;
   std::unique_ptr<motion::GridAStar> astar_;
   /// SearchConfig::object_viewpoints (else null): objects and their viewpoints.
   std::unique_ptr<gain::ObjectFinder> objects_;

@@ -1,1 +1,1 @@
-stem_add_module(route DEPS stem::core stem::map stem::motion)
+stem_add_module(route DEPS stem::core stem::map)

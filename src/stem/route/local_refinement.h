@@ -63,7 +63,7 @@ struct LocalRefinementConfig {
   double max_speed_m_s = 0.5;       ///< v_max [m/s], > 0
   double max_yaw_rate_rad_s = 0.7;  ///< omega_max [rad/s], > 0
   /// FUEL's + w_dir * angle(v, p_j - p_0) on edges leaving the start when |v| > 1e-3 m/s. Off by
-  /// default, as route::TravelTimeConfig.
+  /// default, as planner::TravelTimeConfig.
   bool velocity_direction_term = false;
   double direction_weight_s_per_rad = 1.5;  ///< w_dir [s/rad], >= 0
 

@@ -1,4 +1,4 @@
-#include "stem/route/travel_time.h"
+#include "stem/planner/travel_time.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include "stem/core/error.h"
 #include "stem/core/random.h"
 
-namespace stem::route {
+namespace stem::planner {
 namespace {
 
 /// 4 x 4 x 1 m free map with a wall across x = 2 m (open for y > 3 m).
@@ -50,7 +50,7 @@ TEST(TravelTimeMatrix, SymmetricLengthsDetoursAndYawWrap) {
   TravelTimeMatrix m;
   const Pose robot{Vec3(0.5, 0.5, 0.5), 3.1};
   m.update(grid, robot, nodes);
-  const CostMatrix& c = m.costs();
+  const route::CostMatrix& c = m.costs();
   ASSERT_EQ(c.size(), 13);
   EXPECT_NO_THROW(c.validate());
   for (int i = 0; i < 13; ++i) {
@@ -190,4 +190,4 @@ TEST(TravelTimeMatrix, VelocityTermUnreachableAndBadInput) {
 }
 
 }  // namespace
-}  // namespace stem::route
+}  // namespace stem::planner

@@ -1,11 +1,11 @@
-#include "stem/route/travel_time.h"
+#include "stem/planner/travel_time.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "stem/core/error.h"
 
-namespace stem::route {
+namespace stem::planner {
 
 void TravelTimeConfig::validate() const {
   constexpr const char* kOwner = "TravelTimeConfig";
@@ -144,7 +144,7 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
   lengths_ = std::move(lengths);
   ok_ = std::move(ok);
 
-  costs_ = CostMatrix(n, 0.0);
+  costs_ = route::CostMatrix(n, 0.0);
   auto yawOf = [&](int i) {
     return i == 0 ? robot.yaw_rad : viewpoints[static_cast<std::size_t>(i - 1)].yaw_rad;
   };
@@ -185,4 +185,4 @@ bool TravelTimeMatrix::reachable(int from, int to) const {
              static_cast<std::size_t>(to)] != 0;
 }
 
-}  // namespace stem::route
+}  // namespace stem::planner

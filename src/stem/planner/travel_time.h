@@ -22,7 +22,7 @@
 #include "stem/motion/astar.h"
 #include "stem/route/cost_matrix.h"
 
-namespace stem::route {
+namespace stem::planner {
 
 struct TravelTimeConfig {
   double max_speed_m_s = 0.5;       ///< v_max (paper's table), > 0
@@ -79,7 +79,7 @@ class TravelTimeMatrix {
   void clearCache();
 
   /// (n + 1) x (n + 1) travel times [s] of the last update (row = from).
-  const CostMatrix& costs() const { return costs_; }
+  const route::CostMatrix& costs() const { return costs_; }
   /// Path length L(i, j) [m] of the last update (node indices as in costs()).
   double pathLength(int from, int to) const;
   /// False when no path was found for (i, j) (its length is unreachable_length_m).
@@ -103,8 +103,8 @@ class TravelTimeMatrix {
   std::vector<std::int64_t> ids_;  ///< node ids of the last update (index 0 = robot, id -1)
   std::vector<double> lengths_;    ///< (n + 1)^2 row-major path lengths
   std::vector<std::uint8_t> ok_;   ///< (n + 1)^2 reachability
-  CostMatrix costs_;
+  route::CostMatrix costs_;
   int last_computed_ = 0;
 };
 
-}  // namespace stem::route
+}  // namespace stem::planner

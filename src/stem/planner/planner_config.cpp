@@ -73,8 +73,10 @@ void PlannerConfig::validate() const {
   motion.validate();
   loop.validate();
   search.validate();
-  checkField(gain.diffusion.p_max == priority.p_max, "PlannerConfig", "gain.p_max",
-             gain.diffusion.p_max, "must equal priority.p_max");
+  // Not a key of its own: loadMethod / applyOverrides set it from priority.p_max; a config built
+  // in code must keep the two equal.
+  checkField(gain.diffusion.p_max == priority.p_max, "PlannerConfig", "gain.diffusion.p_max",
+             gain.diffusion.p_max, "must equal priority.p_max (the one source of p_max)");
   checkField(frontier.min_coverage <= gain.evaluator.min_gain || gain.evaluator.gamma == 0,
              "PlannerConfig", "frontier.min_coverage", frontier.min_coverage,
              "must be <= gain.min_gain (I_min) when gamma > 0, or semantically hot viewpoints "

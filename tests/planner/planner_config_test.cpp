@@ -1,0 +1,36 @@
+// Cross-field rules of PlannerConfig::validate.
+
+#include "stem/planner/planner_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "stem/core/error.h"
+
+namespace stem::planner {
+namespace {
+
+std::string errorOf(const PlannerConfig& config) {
+  try {
+    config.validate();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// p_max has one source, priority.p_max: a method file sets it for the diffusion too, and a config
+// built in code that lets the two differ is refused.
+TEST(PlannerConfig, PMaxHasOneSource) {
+  ConfigNode file = ConfigNode::loadString("priority: {p_max: 6}\n", "method.yaml");
+  PlannerConfig config = loadMethod("stem-paper");
+  applyOverrides(config, file);
+  EXPECT_EQ(config.gain.diffusion.p_max, 6);
+  EXPECT_EQ(errorOf(config), "");
+  config.gain.diffusion.p_max = 8;
+  EXPECT_NE(errorOf(config).find("gain.diffusion.p_max"), std::string::npos) << errorOf(config);
+}
+
+}  // namespace
+}  // namespace stem::planner

@@ -32,5 +32,17 @@ TEST(PlannerConfig, PMaxHasOneSource) {
   EXPECT_NE(errorOf(config).find("gain.diffusion.p_max"), std::string::npos) << errorOf(config);
 }
 
+// A semantic range below the map's would silently be the map's range (the planner takes the
+// larger).
+TEST(PlannerConfig, SemanticRangeIsZeroOrReachesTheMapRange) {
+  PlannerConfig config = loadMethod("stem");
+  config.search.semantic_range_m = 0.0;
+  EXPECT_EQ(errorOf(config), "");
+  config.search.semantic_range_m = config.map.max_ray_length_m;
+  EXPECT_EQ(errorOf(config), "");
+  config.search.semantic_range_m = 0.5 * config.map.max_ray_length_m;
+  EXPECT_NE(errorOf(config).find("search.semantic_range_m"), std::string::npos) << errorOf(config);
+}
+
 }  // namespace
 }  // namespace stem::planner

@@ -81,6 +81,10 @@ void PlannerConfig::validate() const {
              "PlannerConfig", "frontier.min_coverage", frontier.min_coverage,
              "must be <= gain.min_gain (I_min) when gamma > 0, or semantically hot viewpoints "
              "would be dropped before they are scored");
+  // The semantic range extends the map's range; a shorter one would silently be the map's.
+  checkField(search.semantic_range_m == 0 || search.semantic_range_m >= map.max_ray_length_m,
+             "PlannerConfig", "search.semantic_range_m", search.semantic_range_m,
+             "must be 0 (the map's range) or >= map.max_ray_length_m");
   if (search.expected_time) {
     checkField(gain.weighting == gain::GainWeighting::kBelief, "PlannerConfig",
                "search.expected_time", "true",

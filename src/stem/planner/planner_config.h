@@ -163,7 +163,8 @@ struct PlannerConfig {
   SearchConfig search;
 
   /// Validates every part; also the cross-field rules (p_max of priority and diffusion agree,
-  /// the frontier's coverage filter does not exceed I_min, the sensor ranges agree).
+  /// the frontier's coverage filter does not exceed I_min, the semantic range is 0 or reaches at
+  /// least the map's range, the expected-time objective has the belief and the WMLP).
   void validate() const;
 };
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "gain_test_util.h"
 #include "stem/core/error.h"
 #include "stem/frontier/frontier_map.h"
 #include "stem/gain/semantic_gain.h"
@@ -15,15 +16,7 @@
 namespace stem::gain {
 namespace {
 
-template <typename F>
-void expectErrorNaming(F&& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no stem::Error mentioning " << text;
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
+using test::expectErrorNaming;
 
 const GridGeometry kGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(10, 10, 2)}, 0.1);
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "gain_test_util.h"
 #include "stem/core/error.h"
 #include "stem/map/occupancy_grid.h"
 #include "stem/map/priority_grid.h"
@@ -33,15 +34,7 @@ struct Maps {
   IndexBox all() const { return occupancy.geometry().indexBounds(); }
 };
 
-template <typename F>
-void expectErrorNaming(F&& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no stem::Error mentioning " << text;
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
+using test::expectErrorNaming;
 
 void expectBox(const AlignedBox& box, const Vec3& min, const Vec3& max) {
   for (int a = 0; a < 3; ++a) {

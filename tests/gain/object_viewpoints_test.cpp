@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "gain_test_util.h"
 #include "stem/core/error.h"
 #include "stem/core/pose.h"
 #include "stem/frontier/frontier_map.h"
@@ -22,21 +23,9 @@ namespace {
 const AlignedBox kMap{Vec3(0, 0, 0), Vec3(4.0, 4.0, 1.6)};      // 40 x 40 x 16 voxels at 0.1 m
 const Transform kMount = cameraMount(Vec3(0.065, 0.0, 0.065));  // the original's camera mount
 
-template <typename F>
-void expectErrorNaming(F&& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no stem::Error mentioning " << text;
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
+using test::expectErrorNaming;
 
-void fill(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState state) {
-  for (int x = lo.x(); x < hi.x(); ++x)
-    for (int y = lo.y(); y < hi.y(); ++y)
-      for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);
-}
+using test::fill;
 
 /// Inflation by the radius alone (2 voxels) and no floor prior: the voxel-exact cases below.
 OccupancyConfig exactInflation() {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "gain_test_util.h"
 #include "stem/core/error.h"
 #include "stem/core/random.h"
 #include "stem/frontier/frontier_map.h"
@@ -28,15 +29,7 @@ void fillBox(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState
       for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);
 }
 
-template <typename F>
-void expectErrorNaming(F&& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no stem::Error mentioning " << text;
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
+using test::expectErrorNaming;
 
 // ---------------------------------------------------------------------------------------------
 // ViewpointEvaluator

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "gain_test_util.h"
 #include "stem/core/error.h"
 #include "stem/core/pose.h"
 #include "stem/frontier/frontier_map.h"
@@ -27,11 +28,7 @@ CameraIntrinsics smallCamera() {
   return c;
 }
 
-void fill(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState state) {
-  for (int x = lo.x(); x < hi.x(); ++x)
-    for (int y = lo.y(); y < hi.y(); ++y)
-      for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);
-}
+using test::fill;
 
 OccupancyConfig noFloor() {
   OccupancyConfig c;
@@ -68,15 +65,7 @@ struct Frame {
   }
 };
 
-template <typename F>
-void expectErrorNaming(F&& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no stem::Error mentioning " << text;
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
+using test::expectErrorNaming;
 
 TEST(TargetSightings, TargetPixelsOpenASightingAtTheirCentroid) {
   World w;

@@ -93,17 +93,24 @@ std::vector<std::string> ConfigNode::keys() const {
   return out;
 }
 
-bool ConfigNode::readVec3(const std::string& key, Vec3& value) {
+bool ConfigNode::readNumbers(const std::string& key, double* values, int count,
+                             const char* expected) {
   noteRead(key, false);
   const YAML::Node item = node_->node[key];
   if (!item.IsDefined() || item.IsNull()) return false;
-  if (!item.IsSequence() || item.size() != 3) fail(typeError(key, "a list of 3 numbers [x, y, z]"));
+  if (!item.IsSequence() || item.size() != static_cast<std::size_t>(count)) {
+    fail(typeError(key, expected));
+  }
   try {
-    for (int i = 0; i < 3; ++i) value[i] = item[i].as<double>();
+    for (int i = 0; i < count; ++i) values[i] = item[i].as<double>();
   } catch (const YAML::Exception&) {
-    fail(typeError(key, "a list of 3 numbers [x, y, z]"));
+    fail(typeError(key, expected));
   }
   return true;
+}
+
+bool ConfigNode::readVec3(const std::string& key, Vec3& value) {
+  return readNumbers(key, value.data(), 3, "a list of 3 numbers [x, y, z]");
 }
 
 std::optional<ConfigNode> ConfigNode::child(const std::string& key) {
@@ -116,16 +123,7 @@ std::optional<ConfigNode> ConfigNode::child(const std::string& key) {
 }
 
 bool ConfigNode::readVec2(const std::string& key, Vec2& value) {
-  noteRead(key, false);
-  const YAML::Node item = node_->node[key];
-  if (!item.IsDefined() || item.IsNull()) return false;
-  if (!item.IsSequence() || item.size() != 2) fail(typeError(key, "a list of 2 numbers [x, y]"));
-  try {
-    for (int i = 0; i < 2; ++i) value[i] = item[i].as<double>();
-  } catch (const YAML::Exception&) {
-    fail(typeError(key, "a list of 2 numbers [x, y]"));
-  }
-  return true;
+  return readNumbers(key, value.data(), 2, "a list of 2 numbers [x, y]");
 }
 
 bool ConfigNode::isScalar(const std::string& key) const {

@@ -79,6 +79,8 @@ class ConfigNode {
   /// Marks `key` as read (and tells a live ConfigKeyRecorder; `section`: a nested map).
   void noteRead(const std::string& key, bool section);
   std::string typeError(const std::string& key, const char* expected) const;
+  /// readVec2 / readVec3: a list of exactly `count` numbers into values[0..count).
+  bool readNumbers(const std::string& key, double* values, int count, const char* expected);
 
   std::shared_ptr<const Yaml> node_;
   std::string source_;

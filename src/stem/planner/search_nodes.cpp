@@ -2,6 +2,8 @@
 // sightings (gain/target_sightings.h), the original's object viewpoints, and FUEL's local
 // refinement of the tour's first goal.
 
+#include <algorithm>
+
 #include "stem/planner/search_planner.h"
 #include "stem/route/local_refinement.h"
 
@@ -37,7 +39,9 @@ SearchPlanner::SightingNodes SearchPlanner::addSightingNodes(
 void SearchPlanner::weighSightings(const SightingNodes& sighting_nodes,
                                    route::RouteProblem& problem,
                                    std::vector<gain::PlannerNode>& nodes) const {
-  if (!sightings_) return;
+  const bool lent_any = std::any_of(sighting_nodes.lent.begin(), sighting_nodes.lent.end(),
+                                    [](int lent) { return lent > 0; });
+  if (sighting_nodes.sighting.empty() && !lent_any) return;
   // An open sighting holds the belief b, everything else 1 - b: relative to the other weights
   // together (W), a sighting's belief weighs b / (1 - b) W (1 when W is 0).
   double rest = problem.end_weight;

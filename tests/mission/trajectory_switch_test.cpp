@@ -31,7 +31,7 @@ struct Switch {
 struct Recorded {
   MissionResult result;
   std::vector<Switch> switches;
-  motion::MotionLimits limits;
+  MotionLimits limits;
   double start_horizon_s = 0.0;  ///< a new plan starts this long after the switch
 };
 

@@ -29,10 +29,8 @@ TrajectoryConfig flyConfig() {
 std::vector<sim::LimitViolation> flyWithVehicle(const Trajectory& trajectory, double t_begin_s,
                                                 const MotionLimits& limits, double extra_s = 0.5) {
   sim::VehicleConfig vehicle;
-  vehicle.limits.v_max_m_s = limits.max_speed_m_s;
-  vehicle.limits.a_max_m_s2 = limits.max_acceleration_m_s2;
-  vehicle.limits.omega_max_rad_s = limits.max_yaw_rate_rad_s;
-  vehicle.limits.tolerance = 1e-6;
+  vehicle.limits = limits;
+  vehicle.limit_tolerance = 1e-6;
   const TrajectorySample first = trajectory.at(t_begin_s);
   sim::Vehicle mav(vehicle, Pose{first.position_W, first.yaw_rad}, t_begin_s);
   auto shared = std::make_shared<const Trajectory>(trajectory);

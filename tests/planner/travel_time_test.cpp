@@ -177,10 +177,10 @@ TEST(TravelTimeMatrix, VelocityTermUnreachableAndBadInput) {
   EXPECT_EQ(m.costs().size(), 1);
   // Bad input.
   TravelTimeConfig bad;
-  bad.max_speed_m_s = 0;
+  bad.limits.max_speed_m_s = 0;
   EXPECT_THROW(TravelTimeMatrix{bad}, Error);
   bad = {};
-  bad.max_yaw_rate_rad_s = 0;
+  bad.limits.max_yaw_rate_rad_s = 0;
   EXPECT_THROW(TravelTimeMatrix{bad}, Error);
   std::vector<TravelNode> dup{{7, Vec3(1, 1, 0.5), 0}, {7, Vec3(1, 2, 0.5), 0}};
   EXPECT_THROW(m.update(grid, robot, dup), Error);

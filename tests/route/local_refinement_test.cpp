@@ -39,8 +39,8 @@ TEST(LocalRefinementConfig, DefaultsAreTheOriginalStemValues) {
   EXPECT_DOUBLE_EQ(c.radius_m, 3.0);
   EXPECT_EQ(c.max_viewpoints, 15);
   EXPECT_DOUBLE_EQ(c.max_decay, 0.8);
-  EXPECT_DOUBLE_EQ(c.max_speed_m_s, 0.5);
-  EXPECT_DOUBLE_EQ(c.max_yaw_rate_rad_s, 0.7);
+  EXPECT_DOUBLE_EQ(c.limits.max_speed_m_s, 0.5);
+  EXPECT_DOUBLE_EQ(c.limits.max_yaw_rate_rad_s, 0.7);
   EXPECT_NO_THROW(c.validate());
 }
 
@@ -56,9 +56,9 @@ TEST(LocalRefinementConfig, RejectsBadValuesNamingTheField) {
   bad([](auto& c) { c.max_viewpoints = 0; }, "max_viewpoints");
   bad([](auto& c) { c.max_decay = 1.5; }, "max_decay");
   bad([](auto& c) { c.min_distance_m = -1.0; }, "min_distance_m");
-  bad([](auto& c) { c.max_speed_m_s = 0.0; }, "max_speed_m_s");
-  bad([](auto& c) { c.max_yaw_rate_rad_s = std::numeric_limits<double>::infinity(); },
-      "max_yaw_rate_rad_s");
+  bad([](auto& c) { c.limits.max_speed_m_s = 0.0; }, "limits.max_speed_m_s");
+  bad([](auto& c) { c.limits.max_yaw_rate_rad_s = std::numeric_limits<double>::infinity(); },
+      "limits.max_yaw_rate_rad_s");
   bad([](auto& c) { c.direction_weight_s_per_rad = -0.1; }, "direction_weight_s_per_rad");
 }
 
@@ -229,8 +229,8 @@ double bruteForce(const RefinementStart& s, const std::vector<RefinementCluster>
       const auto ll = static_cast<std::size_t>(l);
       const int v = r.candidates[ll][static_cast<std::size_t>(idx[ll])];
       const RefinementViewpoint& q = tour[ll].viewpoints[static_cast<std::size_t>(v)];
-      cost += std::max((q.position_W - p).norm() / c.max_speed_m_s,
-                       angleDistance(yaw, q.yaw_rad) / c.max_yaw_rate_rad_s);
+      cost += std::max((q.position_W - p).norm() / c.limits.max_speed_m_s,
+                       angleDistance(yaw, q.yaw_rad) / c.limits.max_yaw_rate_rad_s);
       p = q.position_W;
       yaw = q.yaw_rad;
       choice.push_back(v);

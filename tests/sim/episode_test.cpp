@@ -81,7 +81,7 @@ TEST(Vehicle, LagConvergesAndBadInputThrows) {
                Error);
   EXPECT_THROW(Trajectory({{0.0, Vec3(std::nan(""), 0, 0), Vec3::Zero(), 0, 0}}), Error);
   EXPECT_THROW(Vehicle(config, Pose{Vec3(0, 0, std::nan("")), 0.0}), Error);
-  config.limits.v_max_m_s = -1;
+  config.limits.max_speed_m_s = -1;
   EXPECT_THROW(Vehicle(config, Pose{}), Error);
 }
 

@@ -140,9 +140,7 @@ sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
   episode.pose_drift_yaw_rad_per_sqrt_s = options.pose_noise.drift_yaw_rad_per_sqrt_s;
   episode.vehicle.radius_m = options.vehicle_radius_m;
   episode.vehicle.lag_time_constant_s = options.vehicle_lag_s;
-  episode.vehicle.limits.v_max_m_s = config.motion.limits.max_speed_m_s;
-  episode.vehicle.limits.a_max_m_s2 = config.motion.limits.max_acceleration_m_s2;
-  episode.vehicle.limits.omega_max_rad_s = config.motion.limits.max_yaw_rate_rad_s;
+  episode.vehicle.limits = config.motion.limits;
   return episode;
 }
 

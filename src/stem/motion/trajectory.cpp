@@ -8,17 +8,8 @@
 
 namespace stem::motion {
 
-void MotionLimits::validate() const {
-  checkField(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, "MotionLimits", "max_speed_m_s",
-             max_speed_m_s, "must be > 0");
-  checkField(std::isfinite(max_acceleration_m_s2) && max_acceleration_m_s2 > 0, "MotionLimits",
-             "max_acceleration_m_s2", max_acceleration_m_s2, "must be > 0");
-  checkField(std::isfinite(max_yaw_rate_rad_s) && max_yaw_rate_rad_s > 0, "MotionLimits",
-             "max_yaw_rate_rad_s", max_yaw_rate_rad_s, "must be > 0");
-}
-
 void TrajectoryConfig::validate() const {
-  limits.validate();
+  limits.validate("TrajectoryConfig.limits");
   checkField(sample_period_s > 0 && sample_period_s <= 1.0, "TrajectoryConfig", "sample_period_s",
              sample_period_s, "must be in (0, 1] s");
   checkField(corner_blend_m >= 0 && std::isfinite(corner_blend_m), "TrajectoryConfig",

@@ -8,22 +8,14 @@
 #include <functional>
 #include <vector>
 
+#include "stem/core/motion_limits.h"
 #include "stem/core/trajectory_sample.h"
 #include "stem/core/types.h"
 
 namespace stem::motion {
 
-/// Dynamic limits shared by every method (paper: v_max 0.5 m/s, a_max 0.5 m/s^2, omega_max 0.7
-/// rad/s).
-struct MotionLimits {
-  double max_speed_m_s = 0.5;
-  double max_acceleration_m_s2 = 0.5;
-  double max_yaw_rate_rad_s = 0.7;
-  void validate() const;
-};
-
 struct TrajectoryConfig {
-  MotionLimits limits;
+  MotionLimits limits;  ///< stem::MotionLimits (core/motion_limits.h)
   double sample_period_s = 0.05;  ///< spacing of the stored samples
   double corner_blend_m = 0.4;    ///< largest distance from a corner at which its blend starts
   double path_step_m = 0.02;      ///< arc-length step of the speed profile

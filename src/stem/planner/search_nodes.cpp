@@ -92,8 +92,7 @@ gain::PlannerNode SearchPlanner::refinedGoal(const std::vector<gain::PlannerNode
     tour.push_back(std::move(rc));
   }
   route::LocalRefinementConfig rc;
-  rc.max_speed_m_s = config_.motion.limits.max_speed_m_s;
-  rc.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
+  rc.limits = config_.motion.limits;
   const route::RefinementResult r = route::refineLocalTour(
       route::RefinementStart{start.position_W, start.yaw_rad, start.velocity_W}, tour, rc);
   gain::PlannerNode goal = first;

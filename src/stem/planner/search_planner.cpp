@@ -8,6 +8,7 @@
 #include "stem/core/error.h"
 #include "stem/core/timer.h"
 #include "stem/gain/expected_time.h"
+#include "stem/motion/continuation.h"
 #include "stem/motion/fly_through.h"
 #include "stem/perception/priority_cloud.h"
 #include "stem/planner/path_planning.h"
@@ -99,8 +100,7 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
     coverage_solver_ = route::makeRouteSolver(route::SolverType::kTsp, config_.route.solvers);
   }
   TravelTimeConfig travel;
-  travel.max_speed_m_s = config_.motion.limits.max_speed_m_s;
-  travel.max_yaw_rate_rad_s = config_.motion.limits.max_yaw_rate_rad_s;
+  travel.limits = config_.motion.limits;
   travel.astar.unknown = config_.path.optimistic_costs ? motion::UnknownPolicy::kOptimistic
                                                        : motion::UnknownPolicy::kBlocked;
   travel.astar.max_expansions = config_.path.travel_time_max_expansions;
@@ -319,38 +319,69 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   updateFrontiers(timings);
 
   // Start state: the current trajectory a short horizon ahead, or the vehicle itself.
-  motion::MotionStart start;
-  if (trajectory_.empty()) {
-    start = {t_s, body.position_W, velocity_W, body.yaw_rad};
-  } else {
-    const double t0 = t_s + config_.loop.start_horizon_s;
-    const motion::TrajectorySample s = trajectory_.at(t0);
-    start = {t0, s.position_W, s.velocity_W, s.yaw_rad, trajectory_.accelerationAt(t0)};
-  }
+  const motion::MotionStart start =
+      motion::continuationStart(trajectory_, t_s, config_.loop.start_horizon_s,
+                                {t_s, body.position_W, velocity_W, body.yaw_rad});
 
   Stopwatch watch;
+  // Coverage after the target: its belief is resolved, the gains become coverage counts and the
+  // route the shortest path.
+  const bool coverage = coverage_solver_ && target_found_time_.has_value();
+  if (coverage) gain_->resolveTarget();
+  RouteNodes route_nodes = routeNodes(t_s, start);
+  timings.gain_ms = watch.elapsedMs();
+  record.clusters = static_cast<int>(frontiers_->clusters().size());
+  record.nodes = static_cast<int>(route_nodes.nodes.size());
+
+  if (route_nodes.nodes.empty()) {
+    ++iterations_without_nodes_;
+    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations) {
+      status_ = SearchStatus::kExplorationComplete;
+      holdPosition(start);
+      record.outcome = PlanOutcome::kNoFrontier;
+    } else {
+      observe(start, PlanOutcome::kObserve, timings, record);
+    }
+    record.timings = timings;
+    records_.push_back(record);
+    return;
+  }
+  iterations_without_nodes_ = 0;
+
+  watch.restart();
+  const route::RouteResult result = solveRoute(route_nodes, start, coverage, record);
+  timings.route_ms = watch.elapsedMs();
+
+  watch.restart();
+  if (followTour(t_s, start, route_nodes, result.order, record)) {
+    timings.motion_ms = watch.elapsedMs();
+  } else {
+    record.path_rule.clear();  // no plan adopted
+    observe(start, PlanOutcome::kUnreachable, timings, record);
+  }
+  record.timings = timings;
+  records_.push_back(record);
+}
+
+SearchPlanner::RouteNodes SearchPlanner::routeNodes(double t_s, const motion::MotionStart& start) {
   // Forget unreachable marks of clusters that no longer exist or whose retry time has come.
   std::erase_if(unreachable_, [&](const auto& mark) {
     return frontiers_->find(mark.first) == nullptr ||
            t_s - mark.second >= config_.loop.unreachable_retry_s;
   });
-  // Coverage after the target: its belief is resolved, the gains become coverage counts and the
-  // route the shortest path.
-  const bool coverage = coverage_solver_ && target_found_time_.has_value();
-  if (coverage) gain_->resolveTarget();
-  std::vector<gain::PlannerNode> nodes;
+  RouteNodes out;
+  std::vector<gain::PlannerNode>& nodes = out.nodes;
   for (const auto& node :
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
     if (!unreachable_.count(node.cluster)) nodes.push_back(node);
   }
-  bool object_mode = false;
   if (objects_) {
     // Object mode replaces the frontier nodes while any object viewpoint exists; it never counts
     // towards exploration complete (stem_original.md 3.6).
     std::vector<gain::PlannerNode> object_nodes = objectNodes();
     if (!object_nodes.empty()) {
       nodes = std::move(object_nodes);
-      object_mode = true;
+      out.object_mode = true;
     }
   }
   if (nodes.empty() && config_.search.fallback_to_any_gain && !target_found_time_) {
@@ -360,45 +391,14 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
       if (!unreachable_.count(node.cluster)) nodes.push_back(node);
     }
   }
-  const SightingNodes sighting_nodes = addSightingNodes(t_s, start.position_W, nodes);
-  const std::size_t first_sighting_node = sighting_nodes.first;
-  timings.gain_ms = watch.elapsedMs();
-  record.clusters = static_cast<int>(frontiers_->clusters().size());
-  record.nodes = static_cast<int>(nodes.size());
+  out.sightings = addSightingNodes(t_s, start.position_W, nodes);
+  return out;
+}
 
-  const auto is_free = [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); };
-  const auto observe = [&](PlanOutcome outcome) {
-    // Turn in place to observe the surroundings (from rest at the start position).
-    watch.restart();
-    motion::Trajectory turn =
-        motion::planTrajectory(start, {}, wrapAngle(start.yaw_rad + config_.loop.observe_turn_rad),
-                               config_.motion, is_free);
-    // The current trajectory ends at rest: when the new one cannot continue its velocity (its
-    // braking prefix is blocked), keep following the current one and decide again later.
-    if (continuesFrom(turn, start)) adoptTrajectory(turn, start.t_s);
-    goal_cluster_ = frontier::kNoCluster;
-    tour_.clear();
-    timings.motion_ms = watch.elapsedMs();
-    record.outcome = outcome;
-  };
-
-  if (nodes.empty()) {
-    ++iterations_without_nodes_;
-    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations) {
-      status_ = SearchStatus::kExplorationComplete;
-      holdPosition(start);
-      record.outcome = PlanOutcome::kNoFrontier;
-    } else {
-      observe(PlanOutcome::kObserve);
-    }
-    record.timings = timings;
-    records_.push_back(record);
-    return;
-  }
-  iterations_without_nodes_ = 0;
-
-  // Route over {start} + nodes.
-  watch.restart();
+route::RouteResult SearchPlanner::solveRoute(RouteNodes& route_nodes,
+                                             const motion::MotionStart& start, bool coverage,
+                                             PlanningRecord& record) {
+  std::vector<gain::PlannerNode>& nodes = route_nodes.nodes;
   route::RouteProblem problem;
   problem.objective = coverage ? route::Objective::kTspOpen : config_.route.objective;
   std::vector<TravelNode> travel_nodes;
@@ -409,8 +409,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
                   start.velocity_W);
   problem.costs = travel_->costs();
   problem.weights.assign(nodes.size() + 1, 0.0);
-  const std::span<const gain::PlannerNode> search_nodes(nodes.data(), first_sighting_node);
-  if (config_.search.expected_time && !coverage && !object_mode) {
+  const std::span<const gain::PlannerNode> search_nodes(nodes.data(), route_nodes.sightings.first);
+  if (config_.search.expected_time && !coverage && !route_nodes.object_mode) {
     const gain::ExpectedTimeWeights belief = gain::expectedTimeWeights(
         *occupancy_, frontiers_->config().camera, search_nodes, gain_->clueMass());
     std::copy(belief.weights.begin(), belief.weights.end(), problem.weights.begin() + 1);
@@ -418,32 +418,38 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   } else {
     for (std::size_t i = 0; i < search_nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
   }
-  weighSightings(sighting_nodes, problem, nodes);
-  const route::RouteResult result =
+  weighSightings(route_nodes.sightings, problem, nodes);
+  route::RouteResult result =
       (coverage ? *coverage_solver_ : *solver_)
           .solve(problem, config_.route.stop,
                  seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
-  timings.route_ms = watch.elapsedMs();
   record.route_objective = std::string(route::toString(problem.objective));
   record.route_end_weight = problem.end_weight;
+  return result;
+}
 
-  // Motion to the first reachable node of the tour.
-  watch.restart();
+bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
+                               const RouteNodes& route_nodes, const std::vector<int>& order,
+                               PlanningRecord& record) {
+  const std::vector<gain::PlannerNode>& nodes = route_nodes.nodes;
+  const std::size_t first_sighting_node = route_nodes.sightings.first;
+  const auto node_at = [&](std::size_t k) -> const gain::PlannerNode& {
+    return nodes[static_cast<std::size_t>(order[k] - 1)];
+  };
   constexpr int kMaxGoalAttempts = 4;
   int attempts = 0;
-  const bool refine = config_.search.local_refinement && !object_mode && result.order.size() > 1;
-  const gain::PlannerNode refined =
-      refine ? refinedGoal(nodes, result.order, start) : gain::PlannerNode{};
-  for (std::size_t k = 1; k < result.order.size() && attempts < kMaxGoalAttempts; ++k, ++attempts) {
-    const gain::PlannerNode& goal =
-        refine && k == 1 ? refined : nodes[static_cast<std::size_t>(result.order[k] - 1)];
+  const bool refine =
+      config_.search.local_refinement && !route_nodes.object_mode && order.size() > 1;
+  const gain::PlannerNode refined = refine ? refinedGoal(nodes, order, start) : gain::PlannerNode{};
+  for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts; ++k, ++attempts) {
+    const gain::PlannerNode& goal = refine && k == 1 ? refined : node_at(k);
     const std::optional<ExecutablePath> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
-    const std::size_t goal_index = static_cast<std::size_t>(result.order[k] - 1);
+    const std::size_t goal_index = static_cast<std::size_t>(order[k] - 1);
     const auto mark_unreachable = [&] {
       if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
       if (goal_index >= first_sighting_node) {
-        sightings_->postpone(sighting_nodes.sighting[goal_index - first_sighting_node],
+        sightings_->postpone(route_nodes.sightings.sighting[goal_index - first_sighting_node],
                              t_s + config_.loop.unreachable_retry_s);
       }
     };
@@ -455,11 +461,11 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
     std::vector<motion::MotionLeg> legs{{waypoints, goal.yaw_rad}};
     // Corner blends keep to the rule the path was found under.
     motion::UnknownPolicy blend_rule = path->unknown;
-    if (config_.motion.fly_through && k + 1 < result.order.size() && !waypoints.empty() &&
+    if (config_.motion.fly_through && k + 1 < order.size() && !waypoints.empty() &&
         (waypoints.back() - goal.position_W).norm() < 1e-6) {
       // Fly through the goal towards the next node of the tour instead of stopping there; the
       // second leg is optional (the plan simply ends at the goal when it has no path).
-      const gain::PlannerNode& after = nodes[static_cast<std::size_t>(result.order[k + 1] - 1)];
+      const gain::PlannerNode& after = node_at(k + 1);
       if (auto onward = executablePath(*occupancy_, *astar_, goal.position_W, after.position_W,
                                        config_.path)) {
         if (onward->unknown != motion::UnknownPolicy::kClear) blend_rule = onward->unknown;
@@ -467,7 +473,7 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
       }
     }
     const motion::Trajectory next = motionAlong(start, legs, blend_rule, record.path_rule);
-    bool clear = continuesFrom(next, start);
+    bool clear = motion::continuesFrom(next, start);
     const auto& samples = next.samples();
     for (std::size_t i = 1; i < samples.size() && clear; ++i) {
       clear = occupancy_->isSegmentClear(samples[i - 1].position_W, samples[i].position_W,
@@ -477,23 +483,31 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
       mark_unreachable();
       continue;
     }
-    adoptTrajectory(next, start.t_s);
+    command(motion::splice(trajectory_, next, start.t_s, config_.loop.start_horizon_s), start.t_s);
     goal_cluster_ = goal.cluster;
     tour_.clear();
-    for (std::size_t j = k; j < result.order.size(); ++j) {
-      tour_.push_back(nodes[static_cast<std::size_t>(result.order[j] - 1)]);
-    }
+    for (std::size_t j = k; j < order.size(); ++j) tour_.push_back(node_at(j));
     record.goal_cluster = goal.cluster;
     record.outcome = PlanOutcome::kPlanned;
-    timings.motion_ms = watch.elapsedMs();
-    record.timings = timings;
-    records_.push_back(record);
-    return;
+    return true;
   }
-  record.path_rule.clear();  // no plan adopted
-  observe(PlanOutcome::kUnreachable);
-  record.timings = timings;
-  records_.push_back(record);
+  return false;
+}
+
+void SearchPlanner::observe(const motion::MotionStart& start, PlanOutcome outcome,
+                            StageTimings& timings, PlanningRecord& record) {
+  // Turn in place to observe the surroundings (from rest at the start position).
+  Stopwatch watch;
+  const motion::Trajectory turn = motion::planTrajectory(
+      start, {}, wrapAngle(start.yaw_rad + config_.loop.observe_turn_rad), config_.motion,
+      [this](const Vec3& a, const Vec3& b) { return segmentFree(a, b); });
+  // The current trajectory ends at rest: when the new one cannot continue its velocity (its
+  // braking prefix is blocked), keep following the current one and decide again later.
+  command(motion::continueWith(trajectory_, turn, start, config_.loop.start_horizon_s), start.t_s);
+  goal_cluster_ = frontier::kNoCluster;
+  tour_.clear();
+  timings.motion_ms = watch.elapsedMs();
+  record.outcome = outcome;
 }
 
 }  // namespace stem::planner

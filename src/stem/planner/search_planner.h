@@ -213,8 +213,28 @@ class SearchPlanner {
                                 const std::vector<int>& order, const motion::MotionStart& start);
   /// Gives the pending map changes to the frontier map (start of a planning iteration).
   void updateFrontiers(StageTimings& timings);
+  /// One planning iteration (FUEL's planning step): frontiers, route nodes, route, motion.
   void plan(double t_s, const Pose& body, const Vec3& velocity_W, ReplanTrigger trigger,
             StageTimings& timings);
+  /// The nodes a route is planned over, in route order 1..n (0 is the start).
+  struct RouteNodes {
+    std::vector<gain::PlannerNode> nodes;  ///< search nodes, then the sighting nodes
+    bool object_mode = false;              ///< the nodes are object viewpoints
+    SightingNodes sightings;               ///< where the sighting nodes begin, and whose they are
+  };
+  /// The route nodes from `start`: frontier viewpoints with gains (without clusters marked
+  /// unreachable), or the object viewpoints in object mode, then the sightings' viewpoints.
+  RouteNodes routeNodes(double t_s, const motion::MotionStart& start);
+  /// The travel-time matrix, the route weights and the tour over {start} + nodes.
+  route::RouteResult solveRoute(RouteNodes& route_nodes, const motion::MotionStart& start,
+                                bool coverage, PlanningRecord& record);
+  /// Commands the motion to the first reachable node of `order` (at most 4 tried; unreachable
+  /// ones are marked); false when none was reachable.
+  bool followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
+                  const std::vector<int>& order, PlanningRecord& record);
+  /// Turns in place to observe the surroundings and records `outcome`.
+  void observe(const motion::MotionStart& start, PlanOutcome outcome, StageTimings& timings,
+               PlanningRecord& record);
   bool trajectoryCollides(double t_s) const;
   bool segmentFree(const Vec3& a_W, const Vec3& b_W) const;
   /// The motion from `start` along `legs` whose paths met `path_rule`: corner blends under the
@@ -224,10 +244,11 @@ class SearchPlanner {
   motion::Trajectory motionAlong(const motion::MotionStart& start,
                                  const std::vector<motion::MotionLeg>& legs,
                                  motion::UnknownPolicy path_rule, std::string& rule_used) const;
-  void adoptTrajectory(const motion::Trajectory& next, double start_t_s);
+  /// Commands `next` (from motion::continueWith / motion::hold) from `start_t_s` on; std::nullopt
+  /// keeps the current trajectory. Returns whether a new one was commanded.
+  bool command(std::optional<motion::Trajectory> next, double start_t_s);
+  /// Holds position from `start` (motion::hold).
   void holdPosition(const motion::MotionStart& start);
-  /// True when `next` starts with the velocity of `start` (no jump at the splice).
-  static bool continuesFrom(const motion::Trajectory& next, const motion::MotionStart& start);
 
   PlannerConfig config_;
   CameraIntrinsics camera_;

@@ -9,10 +9,7 @@ namespace stem::planner {
 
 void TravelTimeConfig::validate() const {
   constexpr const char* kOwner = "TravelTimeConfig";
-  checkField(std::isfinite(max_speed_m_s) && max_speed_m_s > 0, kOwner, "max_speed_m_s",
-             max_speed_m_s, "must be finite and > 0 m/s");
-  checkField(std::isfinite(max_yaw_rate_rad_s) && max_yaw_rate_rad_s > 0, kOwner,
-             "max_yaw_rate_rad_s", max_yaw_rate_rad_s, "must be finite and > 0 rad/s");
+  limits.validate("TravelTimeConfig.limits");
   checkField(std::isfinite(direction_weight_s_per_rad) && direction_weight_s_per_rad >= 0, kOwner,
              "direction_weight_s_per_rad", direction_weight_s_per_rad, "must be finite and >= 0");
   checkField(std::isfinite(unreachable_length_m) && unreachable_length_m > 0, kOwner,
@@ -27,8 +24,8 @@ TravelTimeMatrix::TravelTimeMatrix(const TravelTimeConfig& config)
     : config_(config), astar_((config.validate(), config.astar)) {}
 
 double TravelTimeMatrix::travelTime(double length_m, double yaw_from_rad, double yaw_to_rad) const {
-  return std::max(length_m / config_.max_speed_m_s,
-                  angleDistance(yaw_from_rad, yaw_to_rad) / config_.max_yaw_rate_rad_s);
+  return std::max(length_m / config_.limits.max_speed_m_s,
+                  angleDistance(yaw_from_rad, yaw_to_rad) / config_.limits.max_yaw_rate_rad_s);
 }
 
 bool TravelTimeMatrix::failedNear(std::int64_t id, const Vec3& p_W) const {
@@ -153,7 +150,7 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
     for (int j = 0; j < n; ++j) {
       if (i == j) continue;
       const double l = lengths_[static_cast<std::size_t>(i) * sn + static_cast<std::size_t>(j)];
-      double t_pos = l / config_.max_speed_m_s;
+      double t_pos = l / config_.limits.max_speed_m_s;
       if (i == 0 && config_.velocity_direction_term && speed > 1e-3) {
         const Vec3 d = viewpoints[static_cast<std::size_t>(j - 1)].position_W - robot.position_W;
         if (d.norm() > 1e-9) {
@@ -162,7 +159,7 @@ void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
         }
       }
       costs_(i, j) =
-          std::max(t_pos, angleDistance(yawOf(i), yawOf(j)) / config_.max_yaw_rate_rad_s);
+          std::max(t_pos, angleDistance(yawOf(i), yawOf(j)) / config_.limits.max_yaw_rate_rad_s);
     }
   }
 }

@@ -17,6 +17,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "stem/core/motion_limits.h"
 #include "stem/core/pose.h"
 #include "stem/map/occupancy_grid.h"
 #include "stem/motion/astar.h"
@@ -25,8 +26,8 @@
 namespace stem::planner {
 
 struct TravelTimeConfig {
-  double max_speed_m_s = 0.5;       ///< v_max (paper's table), > 0
-  double max_yaw_rate_rad_s = 0.7;  ///< omega_max (paper's table), > 0
+  /// v_max and omega_max price a pair (max of the two times); a_max is not used.
+  MotionLimits limits;
   /// FUEL's velocity-direction term on edges leaving the robot: + w_dir * angle(v, p_j - p_0) when
   /// |v| > 1e-3 m/s. Off by default (the paper's equation has no such term).
   bool velocity_direction_term = false;

@@ -98,10 +98,7 @@ void LocalRefinementConfig::validate() const {
              max_decay, "must be in [0, 1]");
   checkField(std::isfinite(min_distance_m) && min_distance_m >= 0.0, kOwner, "min_distance_m",
              min_distance_m, "must be finite and >= 0 m");
-  checkField(std::isfinite(max_speed_m_s) && max_speed_m_s > 0.0, kOwner, "max_speed_m_s",
-             max_speed_m_s, "must be finite and > 0 m/s");
-  checkField(std::isfinite(max_yaw_rate_rad_s) && max_yaw_rate_rad_s > 0.0, kOwner,
-             "max_yaw_rate_rad_s", max_yaw_rate_rad_s, "must be finite and > 0 rad/s");
+  limits.validate("LocalRefinementConfig.limits");
   checkField(std::isfinite(direction_weight_s_per_rad) && direction_weight_s_per_rad >= 0.0, kOwner,
              "direction_weight_s_per_rad", direction_weight_s_per_rad,
              "must be finite and >= 0 s/rad");
@@ -110,7 +107,7 @@ void LocalRefinementConfig::validate() const {
 double refinementEdgeCost(const LocalRefinementConfig& config, const Vec3& from_W,
                           double from_yaw_rad, const Vec3& to_W, double to_yaw_rad, double length_m,
                           const Vec3& velocity_W) {
-  double t_pos = length_m / config.max_speed_m_s;
+  double t_pos = length_m / config.limits.max_speed_m_s;
   if (config.velocity_direction_term && velocity_W.norm() > 1e-3) {
     const Vec3 d = to_W - from_W;
     if (d.norm() > 0.0) {
@@ -118,7 +115,7 @@ double refinementEdgeCost(const LocalRefinementConfig& config, const Vec3& from_
       t_pos += config.direction_weight_s_per_rad * std::acos(c);
     }
   }
-  const double t_yaw = angleDistance(from_yaw_rad, to_yaw_rad) / config.max_yaw_rate_rad_s;
+  const double t_yaw = angleDistance(from_yaw_rad, to_yaw_rad) / config.limits.max_yaw_rate_rad_s;
   return std::max(t_pos, t_yaw);
 }
 

@@ -30,6 +30,7 @@
 #include <string_view>
 #include <vector>
 
+#include "stem/core/motion_limits.h"
 #include "stem/core/types.h"
 
 namespace stem::route {
@@ -55,13 +56,13 @@ struct RefinementStart {
 
 /// Parameters. Defaults: the original STEM values (stem_original.md 4.4, 8.2; fuel_spec.md 5.1).
 struct LocalRefinementConfig {
-  int max_clusters = 7;             ///< refined_num, >= 1
-  double radius_m = 3.0;            ///< refined_radius [m], > 0 (FUEL 5.0)
-  int max_viewpoints = 15;          ///< top_view_num, >= 1
-  double max_decay = 0.8;           ///< candidates need gain > max_decay * best, in [0, 1]
-  double min_distance_m = 0.5;      ///< min_candidate_dist [m], >= 0 (FUEL 0.75)
-  double max_speed_m_s = 0.5;       ///< v_max [m/s], > 0
-  double max_yaw_rate_rad_s = 0.7;  ///< omega_max [rad/s], > 0
+  int max_clusters = 7;         ///< refined_num, >= 1
+  double radius_m = 3.0;        ///< refined_radius [m], > 0 (FUEL 5.0)
+  int max_viewpoints = 15;      ///< top_view_num, >= 1
+  double max_decay = 0.8;       ///< candidates need gain > max_decay * best, in [0, 1]
+  double min_distance_m = 0.5;  ///< min_candidate_dist [m], >= 0 (FUEL 0.75)
+  /// v_max and omega_max price a move (max of the two times); a_max is not used.
+  MotionLimits limits;
   /// FUEL's + w_dir * angle(v, p_j - p_0) on edges leaving the start when |v| > 1e-3 m/s. Off by
   /// default, as planner::TravelTimeConfig.
   bool velocity_direction_term = false;

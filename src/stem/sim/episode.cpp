@@ -208,7 +208,7 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
   return metrics;
 }
 
-PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, VehicleLimits limits) {
+PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, MotionLimits limits) {
   limits.validate();
   auto end_time = std::make_shared<double>(std::numeric_limits<double>::quiet_NaN());
   return [waypoints = std::move(waypoints), limits, end_time](const Observation& obs) {
@@ -217,7 +217,8 @@ PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, VehicleLimits l
       std::vector<Pose> path{obs.pose};
       path.insert(path.end(), waypoints.begin(), waypoints.end());
       Trajectory trajectory = Trajectory::throughWaypoints(
-          path, obs.t_s, limits.v_max_m_s, limits.a_max_m_s2, limits.omega_max_rad_s);
+          path, obs.t_s, limits.max_speed_m_s, limits.max_acceleration_m_s2,
+          limits.max_yaw_rate_rad_s);
       *end_time = trajectory.empty() ? obs.t_s : trajectory.endTime();
       command.trajectory = std::move(trajectory);
     }

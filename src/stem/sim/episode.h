@@ -115,6 +115,6 @@ class Episode {
 /// A scripted planner for tests and demos: at the first frame it returns a rest-to-rest trajectory
 /// through `waypoints` (from the current pose) within `limits`, and reports exploration finished
 /// once that trajectory has been flown.
-PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, VehicleLimits limits = {});
+PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, MotionLimits limits = {});
 
 }  // namespace stem::sim

@@ -126,19 +126,10 @@ Trajectory Trajectory::throughWaypoints(const std::vector<Pose>& waypoints, doub
 
 // ---------------------------------------------------------------------------------------------
 
-void VehicleLimits::validate() const {
-  constexpr const char* kOwner = "VehicleLimits";
-  checkField(std::isfinite(v_max_m_s) && v_max_m_s > 0, kOwner, "v_max_m_s", v_max_m_s,
-             "must be finite and > 0");
-  checkField(std::isfinite(a_max_m_s2) && a_max_m_s2 > 0, kOwner, "a_max_m_s2", a_max_m_s2,
-             "must be finite and > 0");
-  checkField(std::isfinite(omega_max_rad_s) && omega_max_rad_s > 0, kOwner, "omega_max_rad_s",
-             omega_max_rad_s, "must be finite and > 0");
-  checkField(tolerance >= 0 && tolerance < 1, kOwner, "tolerance", tolerance, "must be in [0, 1)");
-}
-
 void VehicleConfig::validate() const {
-  limits.validate();
+  limits.validate("VehicleConfig.limits");
+  checkField(limit_tolerance >= 0 && limit_tolerance < 1, "VehicleConfig", "limit_tolerance",
+             limit_tolerance, "must be in [0, 1)");
   checkField(std::isfinite(lag_time_constant_s) && lag_time_constant_s >= 0, "VehicleConfig",
              "lag_time_constant_s", lag_time_constant_s, "must be finite and >= 0 s");
   checkField(std::isfinite(radius_m) && radius_m >= 0, "VehicleConfig", "radius_m", radius_m,
@@ -174,7 +165,7 @@ void Vehicle::setTrajectory(Trajectory trajectory) {
 
 void Vehicle::check(LimitKind kind, double value, double limit) {
   const int k = static_cast<int>(kind);
-  if (!(value > limit * (1.0 + config_.limits.tolerance))) {
+  if (!(value > limit * (1.0 + config_.limit_tolerance))) {
     active_[k] = false;
     return;
   }
@@ -218,9 +209,9 @@ void Vehicle::step(double dt_s) {
   state_.yaw_rad = yaw;
   state_.yaw_rate_rad_s = yaw_rate;
   ++steps_;
-  check(LimitKind::kVelocity, velocity.norm(), config_.limits.v_max_m_s);
-  check(LimitKind::kAcceleration, acceleration.norm(), config_.limits.a_max_m_s2);
-  check(LimitKind::kYawRate, std::abs(yaw_rate), config_.limits.omega_max_rad_s);
+  check(LimitKind::kVelocity, velocity.norm(), config_.limits.max_speed_m_s);
+  check(LimitKind::kAcceleration, acceleration.norm(), config_.limits.max_acceleration_m_s2);
+  check(LimitKind::kYawRate, std::abs(yaw_rate), config_.limits.max_yaw_rate_rad_s);
 }
 
 }  // namespace stem::sim

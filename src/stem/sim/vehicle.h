@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "stem/core/motion_limits.h"
 #include "stem/core/pose.h"
 #include "stem/core/trajectory_sample.h"
 
@@ -43,18 +44,12 @@ class Trajectory {
   double t_begin_ = 0.0, t_end_ = 0.0;
 };
 
-/// Dynamic limits of the paper: v_max 0.5 m/s, a_max 0.5 m/s^2, omega_max 0.7 rad/s.
-struct VehicleLimits {
-  double v_max_m_s = 0.5;
-  double a_max_m_s2 = 0.5;
-  double omega_max_rad_s = 0.7;
-  /// Relative tolerance before a value counts as a violation (absorbs the finite differences).
-  double tolerance = 0.02;
-  void validate() const;
-};
-
 struct VehicleConfig {
-  VehicleLimits limits;
+  /// The limits every flown step is checked against (core/motion_limits.h).
+  MotionLimits limits;
+  /// Relative tolerance before a value counts as a violation (absorbs the finite differences),
+  /// in [0, 1).
+  double limit_tolerance = 0.02;
   /// 0 = exact tracking; > 0 = first-order lag of position and yaw with this time constant [s].
   double lag_time_constant_s = 0.0;
   /// Collision sphere radius [m].

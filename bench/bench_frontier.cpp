@@ -71,8 +71,8 @@ void runFlight(benchmark::State& state, const std::string& name, bool large, boo
                frontier::FrontierConfig config = {}) {
   Recorded rec = record(name, 60);
   if (large) enlarge(rec.scene);
-  const CameraIntrinsics camera;  // D455 848 x 480, 3 m
-  OccupancyConfig occupancy;      // pixel skip 4 (STEM)
+  const CameraIntrinsics camera;   // D455 848 x 480, 3 m
+  map::OccupancyConfig occupancy;  // pixel skip 4 (STEM)
   std::vector<double> frontier_ms, matrix_ms;
   std::int64_t voxels = 0;
   double clusters = 0, scanned = 0, rays = 0, candidates = 0;

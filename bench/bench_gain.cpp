@@ -112,24 +112,25 @@ void report(benchmark::State& state, const std::string& name, const Samples& s) 
 void BM_FlightGain(benchmark::State& state, const std::string& scene_name,
                    const std::string& table_name) {
   const sim::Scene scene = sim::builtinScene(scene_name);
-  const PriorityTable table = PriorityTable::builtin(table_name);
+  const semantics::PriorityTable table = semantics::PriorityTable::builtin(table_name);
   const sim::Renderer renderer(scene);
   const std::vector<Pose> flight = recordFlight(scene, 7);
   const CameraIntrinsics camera;  // D455 848 x 480, 3 m
   for (auto _ : state) {
-    OccupancyGrid grid(OccupancyConfig{}, scene.map_bounds, scene.exploration_box);
+    map::OccupancyGrid grid(map::OccupancyConfig{}, scene.map_bounds, scene.exploration_box);
     const GridGeometry& g = grid.geometry();
-    PriorityGrid priorities(PriorityConfig{}, g);
+    map::PriorityGrid priorities(map::PriorityConfig{}, g);
     frontier::FrontierConfig fc;
     fc.min_coverage = 1;  // I_min is applied to the semantic gain
     frontier::FrontierMap frontiers(fc, grid);
     gain::SemanticGain semantic({}, g);
     gain::FrontierDiffusion full_diffusion({}, g);
     const gain::ViewpointEvaluator evaluator({});
-    const BackProjectionConfig bp = BackProjectionConfig::fromOccupancy(grid.config());
+    const perception::BackProjectionConfig bp =
+        perception::BackProjectionConfig::fromOccupancy(grid.config());
     sim::RenderedFrame frame;
     PriorityMask mask;
-    PriorityCloud cloud;
+    map::PriorityCloud cloud;
     std::vector<VoxelAddress> local;
     Samples update, diffuse, evaluate, wall;
     std::vector<double> frontier_counts;
@@ -140,8 +141,8 @@ void BM_FlightGain(benchmark::State& state, const std::string& scene_name,
       renderer.render(camera, T_W_C, frame);
       const IndexBox box = grid.integrateDepth(frame.depth, camera, T_W_C);
       table.mask(frame.labels, mask);
-      backProjectPriorityMask(frame.depth, mask, camera, T_W_C, bp, cloud);
-      priorities.integrate(filterPriorityCloud(cloud, {}), grid);
+      perception::backProjectPriorityMask(frame.depth, mask, camera, T_W_C, bp, cloud);
+      priorities.integrate(perception::filterPriorityCloud(cloud, {}), grid);
       frontiers.update(grid, box);
 
       Stopwatch watch;
@@ -215,21 +216,21 @@ BENCHMARK_CAPTURE(BM_FlightGain, cave, std::string("cave"), std::string("cave"))
 void BM_GainVsMapSize(benchmark::State& state) {
   const double length = static_cast<double>(state.range(0));
   const AlignedBox map{Vec3(0, 0, 0), Vec3(length, 4.0, 1.5)};
-  OccupancyGrid grid(OccupancyConfig{}, map, map);
+  map::OccupancyGrid grid(map::OccupancyConfig{}, map, map);
   const GridGeometry& g = grid.geometry();
-  PriorityGrid priorities(PriorityConfig{}, g);
+  map::PriorityGrid priorities(map::PriorityConfig{}, g);
   Random rng(5);
   for (int x = 0; x < g.dims().x(); ++x)
     for (int y = 3; y < g.dims().y(); ++y)
       for (int z = 0; z < g.dims().z(); ++z) {
         if (x >= g.dims().x() - 5) continue;
         if (y == g.dims().y() - 1 || z == 0) {
-          grid.setState(Index3(x, y, z), VoxelState::kOccupied);
+          grid.setState(Index3(x, y, z), map::VoxelState::kOccupied);
           if (rng.bernoulli(0.05)) {
             priorities.setPriority(Index3(x, y, z), static_cast<float>(rng.uniformInt(1, 8)));
           }
         } else {
-          grid.setState(Index3(x, y, z), VoxelState::kFree);
+          grid.setState(Index3(x, y, z), map::VoxelState::kFree);
         }
       }
   frontier::FrontierConfig fc;

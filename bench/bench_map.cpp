@@ -1,6 +1,7 @@
 // bench_map: depth integration of 848 x 480 frames of a cluttered analytic scene into stem's
-// OccupancyGrid versus OctoMap's insertPointCloud (same frames, resolution and max range), with the
-// OctoMap / stem time ratio printed at the end of the run (from medians when repetitions > 1).
+// map::OccupancyGrid versus OctoMap's insertPointCloud (same frames, resolution and max range),
+// with the OctoMap / stem time ratio printed at the end of the run (from medians when repetitions >
+// 1).
 //
 //   bench_map --benchmark_repetitions=5
 
@@ -23,10 +24,10 @@ using stem::AlignedBox;
 using stem::CameraIntrinsics;
 using stem::DepthImage;
 using stem::Index3;
-using stem::OccupancyConfig;
-using stem::OccupancyGrid;
 using stem::Transform;
 using stem::Vec3;
+using stem::map::OccupancyConfig;
+using stem::map::OccupancyGrid;
 
 constexpr int kFrames = 8;
 constexpr double kResolution = 0.1;
@@ -67,8 +68,8 @@ const Dataset& dataset() {
   return data;
 }
 
-OccupancyConfig stemConfig(int skip, bool deduplicate) {
-  OccupancyConfig config;
+map::OccupancyConfig stemConfig(int skip, bool deduplicate) {
+  map::OccupancyConfig config;
   config.resolution_m = kResolution;
   config.max_ray_length_m = kMaxRange;
   config.pixel_skip = skip;
@@ -79,7 +80,7 @@ OccupancyConfig stemConfig(int skip, bool deduplicate) {
 void runStem(benchmark::State& state, bool deduplicate) {
   const Dataset& d = dataset();
   const int skip = static_cast<int>(state.range(0));
-  OccupancyGrid grid(stemConfig(skip, deduplicate), d.map_bounds, d.map_bounds);
+  map::OccupancyGrid grid(stemConfig(skip, deduplicate), d.map_bounds, d.map_bounds);
   std::int64_t steps = 0;
   std::int64_t rays = 0;
   std::size_t frame = 0;
@@ -105,7 +106,7 @@ void BM_StemIntegrateNoDedup(benchmark::State& state) { runStem(state, false); }
 /// OctoMap integrates as free space up to maxrange (stem's rule). Built before timing.
 std::vector<octomap::Pointcloud> octomapClouds(int skip) {
   const Dataset& d = dataset();
-  const OccupancyConfig config = stemConfig(skip, true);
+  const map::OccupancyConfig config = stemConfig(skip, true);
   std::vector<octomap::Pointcloud> clouds(d.depths.size());
   for (std::size_t f = 0; f < d.depths.size(); ++f) {
     const DepthImage& depth = d.depths[f];
@@ -165,7 +166,7 @@ void BM_VoxelTraversal(benchmark::State& state) {
   std::int64_t steps = 0;
   std::size_t k = 0;
   for (auto _ : state) {
-    stem::VoxelRayIterator it(rays[k].first, rays[k].second);
+    stem::map::VoxelRayIterator it(rays[k].first, rays[k].second);
     int sum = 0;
     for (; !it.done(); it.next()) sum += it.index().x();
     benchmark::DoNotOptimize(sum);

@@ -19,13 +19,15 @@ namespace {
 
 std::vector<std::string> tinyVocab() { return {"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]"}; }
 
-const stem::BertEncoder& encoder(bool large) {
-  static std::unique_ptr<stem::BertEncoder> cached[2];
+const stem::semantics::BertEncoder& encoder(bool large) {
+  static std::unique_ptr<stem::semantics::BertEncoder> cached[2];
   auto& slot = cached[large ? 1 : 0];
   if (!slot) {
-    const stem::BertConfig config = large ? stem::BertConfig::large() : stem::BertConfig::base();
-    slot = std::make_unique<stem::BertEncoder>(config, stem::BertWeights::random(config, 1),
-                                               stem::WordPieceTokenizer(tinyVocab()), "random");
+    const stem::semantics::BertConfig config =
+        large ? stem::semantics::BertConfig::large() : stem::semantics::BertConfig::base();
+    slot = std::make_unique<stem::semantics::BertEncoder>(
+        config, stem::semantics::BertWeights::random(config, 1),
+        stem::semantics::WordPieceTokenizer(tinyVocab()), "random");
   }
   return *slot;
 }
@@ -45,28 +47,29 @@ BENCHMARK(BM_BertForward)
     ->MinTime(1.0);
 
 void BM_GloveOpen(benchmark::State& state) {
-  const std::string json = stem::GloveEncoder::defaultJsonPath();
+  const std::string json = stem::semantics::GloveEncoder::defaultJsonPath();
   if (!std::filesystem::exists(json)) {
     state.SkipWithError("GloVe vectors not installed (run scripts/install-deps.sh)");
     return;
   }
-  const std::string binary = stem::GloveEncoder::defaultBinaryPath();
-  stem::GloveEncoder::openCached(json, binary);
+  const std::string binary = stem::semantics::GloveEncoder::defaultBinaryPath();
+  stem::semantics::GloveEncoder::openCached(json, binary);
   for (auto _ : state) {
-    const auto glove = stem::GloveEncoder::open(binary);
+    const auto glove = stem::semantics::GloveEncoder::open(binary);
     benchmark::DoNotOptimize(glove.embed("human in earthquake").data());
   }
 }
 BENCHMARK(BM_GloveOpen)->Unit(benchmark::kMillisecond);
 
 void BM_GloveConvert(benchmark::State& state) {
-  const std::string json = stem::GloveEncoder::defaultJsonPath();
+  const std::string json = stem::semantics::GloveEncoder::defaultJsonPath();
   if (!std::filesystem::exists(json)) {
     state.SkipWithError("GloVe vectors not installed (run scripts/install-deps.sh)");
     return;
   }
   const std::string out = std::filesystem::temp_directory_path() / "stem_bench_glove.bin";
-  for (auto _ : state) benchmark::DoNotOptimize(stem::GloveEncoder::convertJson(json, out).words);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(stem::semantics::GloveEncoder::convertJson(json, out).words);
   std::filesystem::remove(out);
 }
 BENCHMARK(BM_GloveConvert)->Unit(benchmark::kSecond)->Iterations(1);

@@ -56,7 +56,7 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
 
   // Load and check every scene and method before touching the directory.
   std::map<std::string, std::unique_ptr<sim::Scene>> scenes;
-  std::map<std::string, std::unique_ptr<PriorityTable>> tables;
+  std::map<std::string, std::unique_ptr<semantics::PriorityTable>> tables;
   std::map<std::pair<std::string, std::string>, planner::PlannerConfig> configs;
   sim::SceneLoadOptions load;
   load.search_path = config.search_path;
@@ -70,7 +70,8 @@ RunStats runBench(const BenchConfig& config, const std::string& directory,
     }
     for (const auto& w : report.warnings)
       std::fprintf(stderr, "warning: scene %s: %s\n", name.c_str(), w.c_str());
-    tables[name] = std::make_unique<PriorityTable>(PriorityTable::forScene(scenes[name]->name));
+    tables[name] = std::make_unique<semantics::PriorityTable>(
+        semantics::PriorityTable::forScene(scenes[name]->name));
     for (const auto& method : config.methods) {
       try {
         configs[{name, method}] = planner::loadMethod(method, scenes[name]->name);

@@ -1,6 +1,6 @@
 // `stem priorities`: offline priority inference (semantics/priority_inference.h). Embeds the
 // contextual target phrase and every label with GloVe or BERT, scales the cosine similarities to
-// integer priorities and prints / writes the PriorityTable YAML (usable by `stem run
+// integer priorities and prints / writes the semantics::PriorityTable YAML (usable by `stem run
 // --priorities`).
 
 #include <algorithm>
@@ -31,33 +31,35 @@ struct PrioritiesOptions {
   std::string context;
   std::string encoder = "glove";
   std::string model;
-  int p_max = PriorityTable::kDefaultPMax;
+  int p_max = semantics::PriorityTable::kDefaultPMax;
   std::string out;
   std::string compare;
 };
 
-std::unique_ptr<TextEncoder> makeEncoder(const PrioritiesOptions& o) {
+std::unique_ptr<semantics::TextEncoder> makeEncoder(const PrioritiesOptions& o) {
   if (o.encoder == "bert") {
     if (o.model.empty()) {
       fail(
           "--model DIR is required with --encoder bert (a directory with config.json, vocab.txt "
           "and model.safetensors, e.g. bert-large-uncased)");
     }
-    return std::make_unique<BertEncoder>(BertEncoder::loadDirectory(o.model));
+    return std::make_unique<semantics::BertEncoder>(semantics::BertEncoder::loadDirectory(o.model));
   }
   if (o.encoder == "glove") {
     if (!o.model.empty()) {
       if (o.model.ends_with(".json"))
-        return std::make_unique<GloveEncoder>(GloveEncoder::loadJson(o.model));
-      return std::make_unique<GloveEncoder>(GloveEncoder::open(o.model));
+        return std::make_unique<semantics::GloveEncoder>(
+            semantics::GloveEncoder::loadJson(o.model));
+      return std::make_unique<semantics::GloveEncoder>(semantics::GloveEncoder::open(o.model));
     }
     bool converted = false;
-    if (!std::filesystem::exists(GloveEncoder::defaultBinaryPath())) {
-      std::cerr << "stem priorities: converting " << GloveEncoder::defaultJsonPath()
-                << " once into " << GloveEncoder::defaultBinaryPath() << " ...\n";
+    if (!std::filesystem::exists(semantics::GloveEncoder::defaultBinaryPath())) {
+      std::cerr << "stem priorities: converting " << semantics::GloveEncoder::defaultJsonPath()
+                << " once into " << semantics::GloveEncoder::defaultBinaryPath() << " ...\n";
     }
-    auto glove = std::make_unique<GloveEncoder>(GloveEncoder::openCached(
-        GloveEncoder::defaultJsonPath(), GloveEncoder::defaultBinaryPath(), &converted));
+    auto glove = std::make_unique<semantics::GloveEncoder>(semantics::GloveEncoder::openCached(
+        semantics::GloveEncoder::defaultJsonPath(), semantics::GloveEncoder::defaultBinaryPath(),
+        &converted));
     return glove;
   }
   fail("--encoder '", o.encoder, "': accepted glove, bert");
@@ -65,19 +67,20 @@ std::unique_ptr<TextEncoder> makeEncoder(const PrioritiesOptions& o) {
 
 int run(const PrioritiesOptions& o) {
   const LabelSet labels =
-      o.labels_file.empty() ? LabelSet::defaults() : loadLabelFile(o.labels_file);
-  PriorityInferenceConfig config;
+      o.labels_file.empty() ? LabelSet::defaults() : semantics::loadLabelFile(o.labels_file);
+  semantics::PriorityInferenceConfig config;
   config.target = o.target;
   config.context = o.context;
   config.p_max = o.p_max;
   config.validate();
   const auto encoder = makeEncoder(o);
-  const PriorityInferenceResult result = inferPriorities(*encoder, labels, config);
-  const PriorityTable& table = result.table;
+  const semantics::PriorityInferenceResult result =
+      semantics::inferPriorities(*encoder, labels, config);
+  const semantics::PriorityTable& table = result.table;
 
   std::cout << "encoder: " << encoder->name() << "\n";
   std::cout << "phrase:  \"" << result.phrase << "\"   p_max: " << table.pMax() << "\n";
-  if (const auto* glove = dynamic_cast<const GloveEncoder*>(encoder.get())) {
+  if (const auto* glove = dynamic_cast<const semantics::GloveEncoder*>(encoder.get())) {
     const auto words = glove->analyze(result.phrase);
     if (!words.unknown.empty()) {
       std::cout << "note: words without a vector in the phrase were skipped:";
@@ -97,12 +100,12 @@ int run(const PrioritiesOptions& o) {
     return pa != pb ? pa > pb : sim(a) > sim(b);
   });
 
-  std::optional<PriorityTable> reference;
+  std::optional<semantics::PriorityTable> reference;
   if (!o.compare.empty()) {
-    const auto names = PriorityTable::builtinNames();
+    const auto names = semantics::PriorityTable::builtinNames();
     reference = std::find(names.begin(), names.end(), o.compare) != names.end()
-                    ? PriorityTable::builtin(o.compare)
-                    : PriorityTable::loadFile(o.compare, labels);
+                    ? semantics::PriorityTable::builtin(o.compare)
+                    : semantics::PriorityTable::loadFile(o.compare, labels);
   }
   std::size_t width = 5;
   for (const auto& n : labels.names()) width = std::max(width, n.size());
@@ -142,8 +145,8 @@ int run(const PrioritiesOptions& o) {
     }
     std::cout << "\nSpearman rank correlation with " << o.compare << " over " << ours.size()
               << " labels: similarities " << std::setprecision(3)
-              << spearmanCorrelation(ours, theirs) << ", priorities "
-              << spearmanCorrelation(ours_p, theirs) << "\n";
+              << semantics::spearmanCorrelation(ours, theirs) << ", priorities "
+              << semantics::spearmanCorrelation(ours_p, theirs) << "\n";
   }
 
   if (!o.out.empty()) {

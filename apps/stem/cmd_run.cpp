@@ -40,8 +40,8 @@ struct RunOptions {
 
 /// The priority table of a scene: --priorities (a built-in table name or a YAML file), else the
 /// built-in table of the scene family (cave* -> cave, otherwise earthquake).
-PriorityTable priorityTableFor(const RunOptions& o, const sim::Scene& scene) {
-  return PriorityTable::fromNameOrFile(o.priorities, scene.labels(), scene.name);
+semantics::PriorityTable priorityTableFor(const RunOptions& o, const sim::Scene& scene) {
+  return semantics::PriorityTable::fromNameOrFile(o.priorities, scene.labels(), scene.name);
 }
 
 std::string fmt(double v, int precision = 1) {

@@ -12,7 +12,7 @@ namespace stem::ros1 {
 
 struct PlannerAdapter::Impl {
   planner::PlannerConfig config;
-  std::unique_ptr<PriorityTable> table;
+  std::unique_ptr<semantics::PriorityTable> table;
   AlignedBox map_bounds, exploration_box;
   std::uint64_t seed = 0;
   Transform T_B_C = Transform::Identity();
@@ -33,10 +33,10 @@ PlannerAdapter::PlannerAdapter(const PlannerParams& p) : impl_(std::make_unique<
     labels = scene.labels();
     family = scene.name;
   } else if (!p.labels_file.empty()) {
-    labels = loadLabelFile(p.labels_file);
+    labels = semantics::loadLabelFile(p.labels_file);
   }
-  impl_->table =
-      std::make_unique<PriorityTable>(PriorityTable::fromNameOrFile(p.priorities, labels, family));
+  impl_->table = std::make_unique<semantics::PriorityTable>(
+      semantics::PriorityTable::fromNameOrFile(p.priorities, labels, family));
   impl_->config = planner::loadMethod(p.method, family);
   if (!p.config.empty()) planner::applyOverridesFile(impl_->config, p.config, family);
   impl_->config.loop.stop_on_target = impl_->config.loop.stop_on_target || p.stop_on_target;
@@ -117,7 +117,7 @@ PlannerView PlannerAdapter::view() const {
   PlannerView view;
   if (!impl_->planner) return view;
   const planner::SearchPlanner& planner = *impl_->planner;
-  const OccupancyGrid& grid = planner.occupancy();
+  const map::OccupancyGrid& grid = planner.occupancy();
   const GridGeometry& g = grid.geometry();
   view.voxel_m = g.resolution();
   const IndexBox& box = grid.explorationIndexBox();

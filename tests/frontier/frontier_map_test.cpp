@@ -16,11 +16,12 @@ namespace {
 using Cells = std::vector<VoxelAddress>;
 
 /// Hand-built grid: 3 x 3 x 2 m map, exploration box = map, everything unknown.
-OccupancyGrid smallGrid(const AlignedBox& explore = {Vec3(0, 0, 0), Vec3(3, 3, 2)}) {
-  return OccupancyGrid(OccupancyConfig{}, AlignedBox{Vec3(0, 0, 0), Vec3(3, 3, 2)}, explore);
+map::OccupancyGrid smallGrid(const AlignedBox& explore = {Vec3(0, 0, 0), Vec3(3, 3, 2)}) {
+  return map::OccupancyGrid(map::OccupancyConfig{}, AlignedBox{Vec3(0, 0, 0), Vec3(3, 3, 2)},
+                            explore);
 }
 
-void fillBox(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState state) {
+void fillBox(map::OccupancyGrid& grid, const Index3& lo, const Index3& hi, map::VoxelState state) {
   for (int x = lo.x(); x < hi.x(); ++x)
     for (int y = lo.y(); y < hi.y(); ++y)
       for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);
@@ -37,19 +38,20 @@ FrontierConfig plainConfig() {
 }
 
 /// Slow reference: every frontier voxel of the exploration box by brute force.
-std::set<VoxelAddress> referenceFrontier(const OccupancyGrid& grid, double min_height) {
+std::set<VoxelAddress> referenceFrontier(const map::OccupancyGrid& grid, double min_height) {
   std::set<VoxelAddress> out;
   const GridGeometry& g = grid.geometry();
   for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
     const Index3 i = g.addressToIndex(a);
     if (!grid.inExplorationBox(i) || g.indexToPosition(i).z() < min_height) continue;
-    if (grid.stateAt(a) != VoxelState::kFree) continue;
+    if (grid.stateAt(a) != map::VoxelState::kFree) continue;
     bool frontier = false;
     for (int axis = 0; axis < 3; ++axis)
       for (int s : {-1, 1}) {
         Index3 n = i;
         n[axis] += s;
-        if (g.contains(n) && grid.stateAt(g.indexToAddress(n)) == VoxelState::kUnknown) frontier = true;
+        if (g.contains(n) && grid.stateAt(g.indexToAddress(n)) == map::VoxelState::kUnknown)
+          frontier = true;
       }
     if (frontier) out.insert(a);
   }
@@ -109,8 +111,8 @@ std::vector<Cells> componentsOfClusters(const FrontierMap& map) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(FrontierDefinition, SurfaceOfAFreeCubeInUnknownSpace) {
-  OccupancyGrid grid = smallGrid();
-  fillBox(grid, Index3(10, 10, 5), Index3(15, 15, 10), VoxelState::kFree);
+  map::OccupancyGrid grid = smallGrid();
+  fillBox(grid, Index3(10, 10, 5), Index3(15, 15, 10), map::VoxelState::kFree);
   FrontierMap map(plainConfig(), grid);
   map.update(grid, boxOf(Index3(10, 10, 5), Index3(15, 15, 10)));
   ASSERT_EQ(map.clusters().size(), 1u);
@@ -124,7 +126,7 @@ TEST(FrontierDefinition, SurfaceOfAFreeCubeInUnknownSpace) {
       }
   // An occupied or unknown voxel is never a frontier.
   EXPECT_FALSE(isFrontierVoxel(grid, Index3(9, 12, 7), -10.0));
-  grid.setState(Index3(12, 12, 7), VoxelState::kOccupied);
+  grid.setState(Index3(12, 12, 7), map::VoxelState::kOccupied);
   EXPECT_FALSE(isFrontierVoxel(grid, Index3(12, 12, 7), -10.0));
   EXPECT_FALSE(isFrontierVoxel(grid, Index3(-1, 0, 0), -10.0));
   const FrontierCluster& k = map.clusters()[0];
@@ -134,11 +136,11 @@ TEST(FrontierDefinition, SurfaceOfAFreeCubeInUnknownSpace) {
 }
 
 TEST(FrontierDefinition, OnlyFaceNeighboursCountAndOutOfMapIsNotUnknown) {
-  OccupancyGrid grid = smallGrid();
+  map::OccupancyGrid grid = smallGrid();
   // Whole map free except one unknown voxel: only its 6 face neighbours are frontiers (the map
   // border is not unknown).
-  fillBox(grid, Index3(0, 0, 0), grid.geometry().dims(), VoxelState::kFree);
-  grid.setState(Index3(15, 15, 10), VoxelState::kUnknown);
+  fillBox(grid, Index3(0, 0, 0), grid.geometry().dims(), map::VoxelState::kFree);
+  grid.setState(Index3(15, 15, 10), map::VoxelState::kUnknown);
   FrontierMap map(plainConfig(), grid);
   map.updateAll(grid);
   EXPECT_EQ(map.numFrontierVoxels(), 6);
@@ -148,9 +150,10 @@ TEST(FrontierDefinition, OnlyFaceNeighboursCountAndOutOfMapIsNotUnknown) {
 }
 
 TEST(FrontierDefinition, MinimumHeightAndExplorationBox) {
-  OccupancyGrid grid = smallGrid(AlignedBox{Vec3(0.5, 0.5, 0), Vec3(2.5, 2.5, 2)});
-  fillBox(grid, Index3(0, 0, 0), Index3(30, 30, 20), VoxelState::kFree);
-  fillBox(grid, Index3(20, 0, 0), Index3(21, 30, 20), VoxelState::kUnknown);  // a wall at x = 2.0
+  map::OccupancyGrid grid = smallGrid(AlignedBox{Vec3(0.5, 0.5, 0), Vec3(2.5, 2.5, 2)});
+  fillBox(grid, Index3(0, 0, 0), Index3(30, 30, 20), map::VoxelState::kFree);
+  fillBox(grid, Index3(20, 0, 0), Index3(21, 30, 20),
+          map::VoxelState::kUnknown);  // a wall at x = 2.0
   FrontierConfig config = plainConfig();
   config.min_height_m = 0.4;
   FrontierMap map(config, grid);
@@ -170,8 +173,9 @@ TEST(FrontierDefinition, MinimumHeightAndExplorationBox) {
 }
 
 TEST(FrontierClustering, FMinBoundary) {
-  OccupancyGrid grid = smallGrid();
-  fillBox(grid, Index3(10, 10, 5), Index3(15, 15, 10), VoxelState::kFree);  // 98 frontier voxels
+  map::OccupancyGrid grid = smallGrid();
+  fillBox(grid, Index3(10, 10, 5), Index3(15, 15, 10),
+          map::VoxelState::kFree);  // 98 frontier voxels
   for (int f_min : {0, 1, 97, 98, 99}) {
     FrontierConfig config = plainConfig();
     config.min_cluster_size = f_min;
@@ -185,11 +189,11 @@ TEST(FrontierClustering, FMinBoundary) {
 }
 
 TEST(FrontierClustering, TwentySixConnectivity) {
-  OccupancyGrid grid = smallGrid();
+  map::OccupancyGrid grid = smallGrid();
   // Two single free voxels touching by a corner only: one component of 2.
-  grid.setState(Index3(5, 5, 5), VoxelState::kFree);
-  grid.setState(Index3(6, 6, 6), VoxelState::kFree);
-  grid.setState(Index3(20, 20, 5), VoxelState::kFree);  // separate
+  grid.setState(Index3(5, 5, 5), map::VoxelState::kFree);
+  grid.setState(Index3(6, 6, 6), map::VoxelState::kFree);
+  grid.setState(Index3(20, 20, 5), map::VoxelState::kFree);  // separate
   FrontierMap map(plainConfig(), grid);
   map.updateAll(grid);
   ASSERT_EQ(map.clusters().size(), 2u);
@@ -199,8 +203,10 @@ TEST(FrontierClustering, TwentySixConnectivity) {
 
 TEST(FrontierClustering, PcaSplitAlongTheMainHorizontalAxis) {
   for (bool downsample : {false, true}) {
-    OccupancyGrid grid(OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(8, 2, 2)}, {Vec3(0, 0, 0), Vec3(8, 2, 2)});
-    fillBox(grid, Index3(5, 8, 8), Index3(75, 11, 11), VoxelState::kFree);  // a 7 m bar along x
+    map::OccupancyGrid grid(map::OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(8, 2, 2)},
+                            {Vec3(0, 0, 0), Vec3(8, 2, 2)});
+    fillBox(grid, Index3(5, 8, 8), Index3(75, 11, 11),
+            map::VoxelState::kFree);  // a 7 m bar along x
     FrontierConfig config = plainConfig();
     config.split_threshold_m = 1.5;
     config.downsample = downsample;
@@ -226,8 +232,8 @@ TEST(FrontierClustering, PcaSplitAlongTheMainHorizontalAxis) {
 }
 
 TEST(FrontierClustering, DownsamplingKeepsOneMemberPerLeaf) {
-  OccupancyGrid grid = smallGrid();
-  fillBox(grid, Index3(3, 3, 3), Index3(15, 15, 4), VoxelState::kFree);  // 1.2 x 1.2 m sheet
+  map::OccupancyGrid grid = smallGrid();
+  fillBox(grid, Index3(3, 3, 3), Index3(15, 15, 4), map::VoxelState::kFree);  // 1.2 x 1.2 m sheet
   FrontierConfig config = plainConfig();
   config.downsample = true;
   config.downsample_leaf_m = 0.3;
@@ -263,30 +269,30 @@ TEST(FrontierVisibility, LevelFrustumMatchesTheCameraModel) {
 }
 
 TEST(FrontierVisibility, BlockedByWallsAndUnknownSpace) {
-  OccupancyGrid grid = smallGrid();
-  fillBox(grid, Index3(0, 0, 0), grid.geometry().dims(), VoxelState::kFree);
+  map::OccupancyGrid grid = smallGrid();
+  fillBox(grid, Index3(0, 0, 0), grid.geometry().dims(), map::VoxelState::kFree);
   const GridGeometry& g = grid.geometry();
   const Vec3 q(0.55, 1.55, 1.05);
   const Index3 target(25, 15, 10);  // 2 m ahead along +x
   const VoxelAddress a = g.indexToAddress(target);
   const CameraIntrinsics cam;
   EXPECT_TRUE(isVoxelVisible(grid, cam, q, 0.0, a));
-  EXPECT_FALSE(isVoxelVisible(grid, cam, q, kPi, a));        // behind the camera
-  EXPECT_FALSE(isVoxelVisible(grid, cam, q, kPi / 2, a));    // out of the side planes
+  EXPECT_FALSE(isVoxelVisible(grid, cam, q, kPi, a));      // behind the camera
+  EXPECT_FALSE(isVoxelVisible(grid, cam, q, kPi / 2, a));  // out of the side planes
   CameraIntrinsics short_cam = cam;
   short_cam.max_range_m = 1.5;
   EXPECT_FALSE(isVoxelVisible(grid, short_cam, q, 0.0, a));  // out of range
   // Unknown voxel on the line of sight.
-  grid.setState(Index3(15, 15, 10), VoxelState::kUnknown);
+  grid.setState(Index3(15, 15, 10), map::VoxelState::kUnknown);
   EXPECT_FALSE(isVoxelVisible(grid, cam, q, 0.0, a));
-  grid.setState(Index3(15, 15, 10), VoxelState::kFree);
+  grid.setState(Index3(15, 15, 10), map::VoxelState::kFree);
   EXPECT_TRUE(isVoxelVisible(grid, cam, q, 0.0, a));
   // A wall: occupied voxels (and their inflation) block.
-  fillBox(grid, Index3(15, 12, 7), Index3(16, 19, 14), VoxelState::kOccupied);
+  fillBox(grid, Index3(15, 12, 7), Index3(16, 19, 14), map::VoxelState::kOccupied);
   EXPECT_FALSE(isVoxelVisible(grid, cam, q, 0.0, a));
   // Inflated but free voxels also block (the ray passes x = 1.3 m, 0.2 m from the wall at 1.5 m).
-  fillBox(grid, Index3(15, 12, 7), Index3(16, 19, 14), VoxelState::kFree);
-  grid.setState(Index3(15, 17, 10), VoxelState::kOccupied);
+  fillBox(grid, Index3(15, 12, 7), Index3(16, 19, 14), map::VoxelState::kFree);
+  grid.setState(Index3(15, 17, 10), map::VoxelState::kOccupied);
   EXPECT_FALSE(isVoxelVisible(grid, cam, q, 0.0, a));
   std::vector<std::uint8_t> flags;
   const std::vector<VoxelAddress> voxels{a, g.indexToAddress(Index3(25, 5, 10)), -5};
@@ -321,7 +327,7 @@ TEST_F(RubbleFlight, IncrementalEqualsFullRecomputationAfterEveryFrame) {
   std::size_t kept = 0;
   for (std::size_t f = 0; f < poses_.size(); ++f) {
     const IndexBox box = recorder_.integrate(poses_[f]);
-    const OccupancyGrid& grid = recorder_.grid();
+    const map::OccupancyGrid& grid = recorder_.grid();
     incremental.update(grid, box);
     FrontierMap full(config, grid);
     full.updateAll(grid);
@@ -379,7 +385,7 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
   // Fresh sampling on the final map (viewpoints of old clusters are as of their creation).
   FrontierMap fresh(config, recorder_.grid());
   fresh.updateAll(recorder_.grid());
-  const OccupancyGrid& grid = recorder_.grid();
+  const map::OccupancyGrid& grid = recorder_.grid();
   const GridGeometry& g = grid.geometry();
   const int n = static_cast<int>(std::floor(config.viewpoint_clearance_m / g.resolution() + 1e-9));
   int viewpoints = 0;
@@ -391,13 +397,14 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
       ++viewpoints;
       EXPECT_TRUE(ids.insert(vp.id).second);
       EXPECT_TRUE(grid.explorationBox().contains(vp.position_W));
-      EXPECT_EQ(grid.state(vp.position_W), VoxelState::kFree);
+      EXPECT_EQ(grid.state(vp.position_W), map::VoxelState::kFree);
       EXPECT_FALSE(grid.isInflatedOccupied(vp.position_W));
       const Index3 c = g.positionToIndex(vp.position_W);
       for (int dx = -n; dx <= n; ++dx)
         for (int dy = -n; dy <= n; ++dy)
           for (int dz = -1; dz <= 1; ++dz)
-            EXPECT_EQ(grid.state(Index3(c.x() + dx, c.y() + dy, c.z() + dz)), VoxelState::kFree);
+            EXPECT_EQ(grid.state(Index3(c.x() + dx, c.y() + dy, c.z() + dz)),
+                      map::VoxelState::kFree);
       const double r = (vp.position_W - k.centroid_W).head<2>().norm();
       EXPECT_GE(r, config.viewpoint_min_radius_m - 1e-9);
       EXPECT_LE(r, config.viewpoint_max_radius_m + 1e-9);
@@ -408,12 +415,12 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
       }
       // Coverage = exactly the coverage cells the public visibility function accepts.
       std::vector<std::uint8_t> flags;
-      const int count = visibleVoxels(grid, config.camera, vp.position_W, vp.yaw_rad,
-                                      k.coverage_cells, flags);
+      const int count =
+          visibleVoxels(grid, config.camera, vp.position_W, vp.yaw_rad, k.coverage_cells, flags);
       EXPECT_EQ(count, vp.coverage());
       for (std::size_t c2 = 0; c2 < flags.size(); ++c2) {
-        EXPECT_EQ(flags[c2] == 1, std::binary_search(vp.covered.begin(), vp.covered.end(),
-                                                     k.coverage_cells[c2]));
+        EXPECT_EQ(flags[c2] == 1,
+                  std::binary_search(vp.covered.begin(), vp.covered.end(), k.coverage_cells[c2]));
       }
     }
   }
@@ -422,7 +429,7 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
 
 TEST_F(RubbleFlight, YawSearchNeverCoversFewerCellsThanMeanBearing) {
   for (std::size_t f = 0; f < 6; ++f) recorder_.integrate(poses_[f]);
-  const OccupancyGrid& grid = recorder_.grid();
+  const map::OccupancyGrid& grid = recorder_.grid();
   FrontierConfig search;
   search.camera = test::smallCamera(120);
   search.min_coverage = 1;
@@ -455,7 +462,7 @@ TEST_F(RubbleFlight, YawSearchNeverCoversFewerCellsThanMeanBearing) {
 
 TEST_F(RubbleFlight, DormantClustersAndResampling) {
   for (std::size_t f = 0; f < 4; ++f) recorder_.integrate(poses_[f]);
-  const OccupancyGrid& grid = recorder_.grid();
+  const map::OccupancyGrid& grid = recorder_.grid();
   FrontierConfig config;
   config.camera = test::smallCamera(120);
   config.min_coverage = 100000;  // nothing can be covered that much
@@ -480,12 +487,12 @@ TEST_F(RubbleFlight, DormantClustersAndResampling) {
 // Bad input
 
 TEST(FrontierBadInput, EmptyMapAndEmptyBoxes) {
-  OccupancyGrid grid = smallGrid();
+  map::OccupancyGrid grid = smallGrid();
   FrontierMap map(FrontierConfig{}, grid);
   map.updateAll(grid);  // everything unknown: no frontier
   EXPECT_TRUE(map.clusters().empty());
   EXPECT_EQ(map.numFrontierVoxels(), 0);
-  map.update(grid, IndexBox{});  // empty box
+  map.update(grid, IndexBox{});                                                 // empty box
   map.update(grid, IndexBox{Index3(-100, -100, -100), Index3(-50, -50, -50)});  // outside
   EXPECT_TRUE(map.addedClusters().empty());
   EXPECT_EQ(map.clusterOf(-1), kNoCluster);
@@ -494,9 +501,10 @@ TEST(FrontierBadInput, EmptyMapAndEmptyBoxes) {
 }
 
 TEST(FrontierBadInput, GridOfAnotherGeometryThrows) {
-  OccupancyGrid grid = smallGrid();
+  map::OccupancyGrid grid = smallGrid();
   FrontierMap map(FrontierConfig{}, grid);
-  OccupancyGrid other(OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(2, 2, 2)}, {Vec3(0, 0, 0), Vec3(2, 2, 2)});
+  map::OccupancyGrid other(map::OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(2, 2, 2)},
+                           {Vec3(0, 0, 0), Vec3(2, 2, 2)});
   EXPECT_THROW(map.updateAll(other), Error);
 }
 
@@ -531,7 +539,7 @@ TEST(FrontierBadInput, ConfigValidationNamesTheField) {
   c.camera.fx = 0;
   expectField(c, "CameraIntrinsics.fx");
   EXPECT_NO_THROW(FrontierConfig::fuel().validate());
-  OccupancyGrid grid = smallGrid();
+  map::OccupancyGrid grid = smallGrid();
   c = {};
   c.viewpoint_angle_step_rad = -1;
   EXPECT_THROW(FrontierMap(c, grid), Error);

@@ -1,7 +1,7 @@
 #pragma once
 // Scenes and scripted flights for the frontier tests and bench_frontier: an earthquake-like rubble
 // room (1.5 m high, pillars and debris, seeded) and a cave-like winding tunnel, rendered with the
-// simulator's Embree renderer and integrated into an OccupancyGrid frame by frame.
+// simulator's Embree renderer and integrated into an map::OccupancyGrid frame by frame.
 
 #include <cmath>
 #include <memory>
@@ -18,21 +18,22 @@
 namespace stem::test {
 
 inline void addSolid(sim::Scene& scene, sim::ObjectId object, const Vec3& min, const Vec3& max) {
-  scene.addMesh(object, sim::makeBox(max - min), Transform(Eigen::Translation3d(0.5 * (min + max))));
+  scene.addMesh(object, sim::makeBox(max - min),
+                Transform(Eigen::Translation3d(0.5 * (min + max))));
 }
 
 /// Rubble room of size_xy x size_xy x 1.5 m starting at the origin (floor z = 0, ceiling 1.5): four
-/// walls, floor, ceiling, a grid of pillars and seeded debris blocks. The map covers the room with a
-/// 0.5 m margin; the exploration box is the room's inside.
+/// walls, floor, ceiling, a grid of pillars and seeded debris blocks. The map covers the room with
+/// a 0.5 m margin; the exploration box is the room's inside.
 inline sim::Scene makeRubbleRoom(double size_xy = 8.0, std::uint64_t seed = 7) {
   sim::Scene scene;
   scene.name = "rubble_room";
   const double h = 1.5;
   const double t = 0.2;
   const sim::ObjectId shell = scene.addObject({"shell"});
-  addSolid(scene, shell, Vec3(-t, -t, -t), Vec3(size_xy + t, size_xy + t, 0.0));          // floor
-  addSolid(scene, shell, Vec3(-t, -t, h), Vec3(size_xy + t, size_xy + t, h + t));          // ceiling
-  addSolid(scene, shell, Vec3(-t, -t, 0), Vec3(0, size_xy + t, h));                        // walls
+  addSolid(scene, shell, Vec3(-t, -t, -t), Vec3(size_xy + t, size_xy + t, 0.0));   // floor
+  addSolid(scene, shell, Vec3(-t, -t, h), Vec3(size_xy + t, size_xy + t, h + t));  // ceiling
+  addSolid(scene, shell, Vec3(-t, -t, 0), Vec3(0, size_xy + t, h));                // walls
   addSolid(scene, shell, Vec3(size_xy, -t, 0), Vec3(size_xy + t, size_xy + t, h));
   addSolid(scene, shell, Vec3(0, -t, 0), Vec3(size_xy, 0, h));
   addSolid(scene, shell, Vec3(0, size_xy, 0), Vec3(size_xy, size_xy + t, h));
@@ -88,7 +89,8 @@ inline sim::Scene makeTunnel(double length = 12.0) {
 inline std::vector<Pose> scriptedFlight(const std::vector<Vec3>& waypoints, int frames) {
   std::vector<Pose> poses;
   double total = 0.0;
-  for (std::size_t k = 1; k < waypoints.size(); ++k) total += (waypoints[k] - waypoints[k - 1]).norm();
+  for (std::size_t k = 1; k < waypoints.size(); ++k)
+    total += (waypoints[k] - waypoints[k - 1]).norm();
   for (int f = 0; f < frames; ++f) {
     double s = total * f / std::max(1, frames - 1);
     std::size_t k = 1;
@@ -122,12 +124,14 @@ inline CameraIntrinsics smallCamera(int width = 160) {
 class FlightRecorder {
  public:
   FlightRecorder(const sim::Scene& scene, const CameraIntrinsics& camera,
-                 const OccupancyConfig& config = smallCameraConfig())
-      : renderer_(scene), camera_(camera),
-        grid_(std::make_unique<OccupancyGrid>(config, scene.map_bounds, scene.exploration_box)) {}
+                 const map::OccupancyConfig& config = smallCameraConfig())
+      : renderer_(scene),
+        camera_(camera),
+        grid_(std::make_unique<map::OccupancyGrid>(config, scene.map_bounds,
+                                                   scene.exploration_box)) {}
 
-  static OccupancyConfig smallCameraConfig() {
-    OccupancyConfig c;
+  static map::OccupancyConfig smallCameraConfig() {
+    map::OccupancyConfig c;
     c.pixel_skip = 1;
     c.border_margin_px = 0;
     return c;
@@ -139,12 +143,12 @@ class FlightRecorder {
     renderer_.render(camera_, T_W_C, frame_);
     return grid_->integrateDepth(frame_.depth, camera_, T_W_C);
   }
-  OccupancyGrid& grid() { return *grid_; }
+  map::OccupancyGrid& grid() { return *grid_; }
 
  private:
   sim::Renderer renderer_;
   CameraIntrinsics camera_;
-  std::unique_ptr<OccupancyGrid> grid_;
+  std::unique_ptr<map::OccupancyGrid> grid_;
   sim::RenderedFrame frame_;
 };
 

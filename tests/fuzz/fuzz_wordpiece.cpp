@@ -1,16 +1,16 @@
-// Fuzz target: WordPiece vocabularies (stem::WordPieceTokenizer::loadVocab) and the tokenizer: the
-// input is basic-tokenized as text, and an accepted vocabulary encodes a fixed phrase and the
-// input itself to ids inside the vocabulary.
+// Fuzz target: WordPiece vocabularies (stem::semantics::WordPieceTokenizer::loadVocab) and the
+// tokenizer: the input is basic-tokenized as text, and an accepted vocabulary encodes a fixed
+// phrase and the input itself to ids inside the vocabulary.
 
 #include "fuzz_util.h"
 #include "stem/semantics/wordpiece.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text = stem::fuzz::asText(data, size);
-  stem::WordPieceTokenizer::basicTokenize(text);
+  stem::semantics::WordPieceTokenizer::basicTokenize(text);
   const std::string path = stem::fuzz::writeScratchFile("vocab.txt", data, size);
   stem::fuzz::expectParsesOrError([&] {
-    const auto tokenizer = stem::WordPieceTokenizer::loadVocab(path);
+    const auto tokenizer = stem::semantics::WordPieceTokenizer::loadVocab(path);
     for (const std::string_view phrase :
          {std::string_view("A fallen helmet, near the RUBBLE!"), text.substr(0, 512)}) {
       for (const int id : tokenizer.encode(phrase)) {

@@ -37,13 +37,13 @@ TEST(BeliefConfig, BadValuesNameTheField) {
 }
 
 /// An occupancy grid over kGeometry with nothing observed.
-OccupancyGrid emptyMap() {
-  return OccupancyGrid(OccupancyConfig{}, kGeometry.bounds(), kGeometry.bounds());
+map::OccupancyGrid emptyMap() {
+  return map::OccupancyGrid(map::OccupancyConfig{}, kGeometry.bounds(), kGeometry.bounds());
 }
 
 TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
-  PriorityGrid priorities({}, kGeometry);
-  OccupancyGrid occupancy = emptyMap();
+  map::PriorityGrid priorities({}, kGeometry);
+  map::OccupancyGrid occupancy = emptyMap();
   ClueField field({}, kGeometry, 8.0);
   field.update(priorities, occupancy, kGeometry.indexBounds());
   EXPECT_TRUE(field.clues().empty());
@@ -54,7 +54,7 @@ TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
   // One priority-8 voxel on a surface of unlabelled rock (more cells): the rock is the
   // background (1), so the clue has the full relatedness at its cell centre, decaying with
   // distance, 0 beyond R.
-  for (int x = 0; x < 20; ++x) occupancy.setState(Index3(x, 10, 3), VoxelState::kOccupied);
+  for (int x = 0; x < 20; ++x) occupancy.setState(Index3(x, 10, 3), map::VoxelState::kOccupied);
   const Index3 hot = kGeometry.positionToIndex(Vec3(5.05, 5.05, 0.55));
   priorities.setPriority(hot, 8.0f);
   field.update(priorities, occupancy, IndexBox{Index3(0, 0, 0), Index3(100, 100, 20)});
@@ -94,11 +94,11 @@ TEST(ClueField, EvidenceIsZeroWithoutCluesAndAGaussianOfTheRelatedness) {
 // them, so the strongest clue is never its own background (it was, when p_ref came from the clue
 // cells alone: the evidence vanished exactly when the drone saw the strongest clue up close).
 TEST(ClueField, UnlabelledSurfaceIsTheBackgroundOfSparseMarkers) {
-  PriorityGrid priorities({}, kGeometry);
-  OccupancyGrid occupancy = emptyMap();
+  map::PriorityGrid priorities({}, kGeometry);
+  map::OccupancyGrid occupancy = emptyMap();
   ClueField field({}, kGeometry, 8.0);
   for (int x = 0; x < 100; ++x)
-    for (int z = 0; z < 20; ++z) occupancy.setState(Index3(x, 50, z), VoxelState::kOccupied);
+    for (int z = 0; z < 20; ++z) occupancy.setState(Index3(x, 50, z), map::VoxelState::kOccupied);
   for (int k = 0; k < 8; ++k) priorities.setPriority(Index3(10 + 5 * k, 45, 5), 8.0f);  // 8 cells
   priorities.setPriority(Index3(80, 45, 5), 6.0f);
   field.update(priorities, occupancy, kGeometry.indexBounds());
@@ -120,7 +120,7 @@ TEST(ClueField, UnlabelledSurfaceIsTheBackgroundOfSparseMarkers) {
 }
 
 TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
-  PriorityGrid priorities({}, kGeometry);
+  map::PriorityGrid priorities({}, kGeometry);
   ClueField field({}, kGeometry, 8.0);
   // A large clue of priority 5 (many voxels), a background of priority 2 (more cells) and an
   // unrelated label of priority 1.
@@ -148,8 +148,8 @@ TEST(ClueField, MaxNotSumAndUnrelatedLabelsAreNoClues) {
 }
 
 TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
-  PriorityGrid priorities({}, kGeometry);
-  OccupancyGrid occupancy = emptyMap();
+  map::PriorityGrid priorities({}, kGeometry);
+  map::OccupancyGrid occupancy = emptyMap();
   ClueField incremental({}, kGeometry, 8.0);
   const Index3 cells[] = {{3, 4, 5}, {50, 51, 6}, {51, 51, 6}, {90, 10, 12}, {7, 77, 1}};
   const float values[] = {8.0f, 3.0f, 6.0f, 2.5f, 1.0f};
@@ -158,9 +158,9 @@ TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
     incremental.update(priorities, occupancy, IndexBox{cells[k], cells[k] + Index3::Ones()});
   }
   // Unlabelled surface appears, then part of it turns free again.
-  for (int x = 0; x < 30; ++x) occupancy.setState(Index3(x, 20, 4), VoxelState::kOccupied);
+  for (int x = 0; x < 30; ++x) occupancy.setState(Index3(x, 20, 4), map::VoxelState::kOccupied);
   incremental.update(priorities, occupancy, IndexBox{Index3(0, 20, 4), Index3(30, 21, 5)});
-  for (int x = 0; x < 12; ++x) occupancy.setState(Index3(x, 20, 4), VoxelState::kFree);
+  for (int x = 0; x < 12; ++x) occupancy.setState(Index3(x, 20, 4), map::VoxelState::kFree);
   incremental.update(priorities, occupancy, IndexBox{Index3(0, 20, 4), Index3(12, 21, 5)});
   ClueField full({}, kGeometry, 8.0);
   full.update(priorities, occupancy, kGeometry.indexBounds());
@@ -173,10 +173,10 @@ TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
   EXPECT_EQ(full.backgroundPriority(),
             1);  // 18 unlabelled surface voxels = 4 cells (5 voxels each)
   const GridGeometry other(AlignedBox{Vec3(0, 0, 0), Vec3(5, 5, 2)}, 0.1);
-  PriorityGrid wrong({}, other);
+  map::PriorityGrid wrong({}, other);
   expectErrorNaming([&] { full.update(wrong, occupancy, other.indexBounds()); },
                     "ClueField::update: the priority grid");
-  OccupancyGrid wrong_map(OccupancyConfig{}, other.bounds(), other.bounds());
+  map::OccupancyGrid wrong_map(map::OccupancyConfig{}, other.bounds(), other.bounds());
   expectErrorNaming([&] { full.update(priorities, wrong_map, other.indexBounds()); },
                     "ClueField::update: the occupancy grid");
 }
@@ -185,18 +185,18 @@ TEST(ClueField, IncrementalUpdateEqualsAFullRebuild) {
 // SemanticGain with belief weighting: a known free slab x < 2 m, unknown beyond (frontier plane at
 // x = 2 m split into clusters along y), one clue in front of the frontier at y = 1 m.
 
-void fillFree(OccupancyGrid& grid, int x_end) {
+void fillFree(map::OccupancyGrid& grid, int x_end) {
   const Index3& d = grid.geometry().dims();
   for (int x = 0; x < x_end; ++x)
     for (int y = 0; y < d.y(); ++y)
-      for (int z = 0; z < d.z(); ++z) grid.setState(Index3(x, y, z), VoxelState::kFree);
+      for (int z = 0; z < d.z(); ++z) grid.setState(Index3(x, y, z), map::VoxelState::kFree);
 }
 
 struct Slab {
   AlignedBox map{Vec3(0, 0, 0), Vec3(4, 8, 1.2)};
-  OccupancyGrid grid{OccupancyConfig{}, map, map};
+  map::OccupancyGrid grid{map::OccupancyConfig{}, map, map};
   const GridGeometry& g = grid.geometry();
-  PriorityGrid priorities{PriorityConfig{}, g};
+  map::PriorityGrid priorities{map::PriorityConfig{}, g};
   frontier::FrontierConfig fc = [] {
     frontier::FrontierConfig c;
     c.min_coverage = 1;

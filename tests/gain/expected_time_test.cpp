@@ -19,14 +19,14 @@ namespace {
 const AlignedBox kMap{Vec3(-6, -6, -3), Vec3(6, 6, 3)};
 
 /// A 2 m cube, every voxel known free.
-OccupancyGrid knownFreeGrid() {
+map::OccupancyGrid knownFreeGrid() {
   const AlignedBox small{Vec3(-1, -1, -1), Vec3(1, 1, 1)};
-  OccupancyGrid grid(OccupancyConfig{}, small, small);
+  map::OccupancyGrid grid(map::OccupancyConfig{}, small, small);
   const IndexBox all = grid.explorationIndexBox();
   for (int x = all.min.x(); x < all.max.x(); ++x) {
     for (int y = all.min.y(); y < all.max.y(); ++y) {
       for (int z = all.min.z(); z < all.max.z(); ++z) {
-        grid.setState(Index3(x, y, z), VoxelState::kFree);
+        grid.setState(Index3(x, y, z), map::VoxelState::kFree);
       }
     }
   }
@@ -40,7 +40,7 @@ double frustumVolume(const CameraIntrinsics& camera, double r0, double r1) {
 }
 
 TEST(RevealedUnknownVolume, IsTheFrustumVolumeInUnknownSpaceAndStopsAtObstacles) {
-  OccupancyGrid grid(OccupancyConfig{}, kMap, kMap);
+  map::OccupancyGrid grid(map::OccupancyConfig{}, kMap, kMap);
   const CameraIntrinsics camera;
   const Vec3 p(0.05, 0.05, 0.05);
   const double full = revealedUnknownVolume(grid, camera, p, 0.0);
@@ -52,7 +52,8 @@ TEST(RevealedUnknownVolume, IsTheFrustumVolumeInUnknownSpaceAndStopsAtObstacles)
   // A wall 1 m ahead: rays stop at it, so the volume lies between the frustum's up to 1 m and up
   // to the wall's farthest point seen (1 m / (cos(hfov_x) cos(hfov_y)) < 2 m).
   for (int y = -60; y < 60; ++y) {
-    for (int z = -30; z < 30; ++z) grid.setState(Index3(70, y + 60, z + 30), VoxelState::kOccupied);
+    for (int z = -30; z < 30; ++z)
+      grid.setState(Index3(70, y + 60, z + 30), map::VoxelState::kOccupied);
   }
   const double walled = revealedUnknownVolume(grid, camera, p, 0.0);
   EXPECT_GT(walled, 0.98 * frustumVolume(camera, camera.min_range_m, 0.95));
@@ -62,7 +63,7 @@ TEST(RevealedUnknownVolume, IsTheFrustumVolumeInUnknownSpaceAndStopsAtObstacles)
 }
 
 TEST(RevealedUnknownVolume, KnownFreeSpaceRevealsNothingAndBadPosesAreErrors) {
-  OccupancyGrid grid = knownFreeGrid();
+  map::OccupancyGrid grid = knownFreeGrid();
   EXPECT_DOUBLE_EQ(revealedUnknownVolume(grid, CameraIntrinsics{}, Vec3::Zero(), 0.0), 0.0);
   EXPECT_DOUBLE_EQ(unknownVolume(grid), 0.0);
   try {
@@ -78,7 +79,7 @@ TEST(RevealedUnknownVolume, KnownFreeSpaceRevealsNothingAndBadPosesAreErrors) {
 }
 
 TEST(ExpectedTimeWeights, NodesAndTheRouteEndShareOneBelief) {
-  OccupancyGrid grid(OccupancyConfig{}, kMap, kMap);
+  map::OccupancyGrid grid(map::OccupancyConfig{}, kMap, kMap);
   const CameraIntrinsics camera;
   const double unknown = unknownVolume(grid);
   EXPECT_NEAR(unknown, 12.0 * 12.0 * 6.0, 1e-6);
@@ -109,7 +110,7 @@ TEST(ExpectedTimeWeights, NodesAndTheRouteEndShareOneBelief) {
 }
 
 TEST(ExpectedTimeWeights, NothingLeftToFindFallsBackToTheShortestPath) {
-  OccupancyGrid grid = knownFreeGrid();
+  map::OccupancyGrid grid = knownFreeGrid();
   const std::vector<PlannerNode> nodes(3);
   const ExpectedTimeWeights w = expectedTimeWeights(grid, CameraIntrinsics{}, nodes, 0.0);
   for (const double x : w.weights) EXPECT_DOUBLE_EQ(x, 0.0);

@@ -17,7 +17,7 @@ const AlignedBox kMap{Vec3(0, 0, 0), Vec3(2.0, 1.6, 1.2)};  // 20 x 16 x 12 voxe
 
 /// The obvious partial convolution, written independently of the implementation: every offset of
 /// the window, explicit Gaussian, only observed voxels inside the map count.
-double bruteForce(const PriorityGrid& grid, const Index3& f, double sigma, int window,
+double bruteForce(const map::PriorityGrid& grid, const Index3& f, double sigma, int window,
                   double p_max) {
   const int h = window / 2;
   double num = 0.0;
@@ -28,7 +28,7 @@ double bruteForce(const PriorityGrid& grid, const Index3& f, double sigma, int w
         const Index3 n = f + Index3(dx, dy, dz);
         if (!grid.geometry().contains(n)) continue;
         const float p = grid.priority(n);
-        if (p == PriorityGrid::kNoPriority) continue;
+        if (p == map::PriorityGrid::kNoPriority) continue;
         const double w = std::exp(-(dx * dx + dy * dy + dz * dz) / (2.0 * sigma * sigma));
         num += w * p;
         den += w;
@@ -39,9 +39,9 @@ double bruteForce(const PriorityGrid& grid, const Index3& f, double sigma, int w
   return std::min(std::max(num / den, 1.0), p_max);
 }
 
-PriorityGrid randomSparseGrid(const GridGeometry& g, Random& rng, double density) {
-  PriorityConfig pc;
-  PriorityGrid grid(pc, g);
+map::PriorityGrid randomSparseGrid(const GridGeometry& g, Random& rng, double density) {
+  map::PriorityConfig pc;
+  map::PriorityGrid grid(pc, g);
   for (int x = 0; x < g.dims().x(); ++x) {
     for (int y = 0; y < g.dims().y(); ++y) {
       for (int z = 0; z < g.dims().z(); ++z) {
@@ -115,7 +115,7 @@ TEST(FrontierDiffusion, PartialConvolutionEqualsBruteForceOnRandomSparseGrids) {
   };
   for (const Case& c : {Case{2.0, 5, 0.02}, Case{2.0, 5, 0.2}, Case{0.7, 3, 0.05},
                         Case{3.5, 7, 0.01}, Case{1.0, 1, 0.3}}) {
-    const PriorityGrid grid = randomSparseGrid(g, rng, c.density);
+    const map::PriorityGrid grid = randomSparseGrid(g, rng, c.density);
     DiffusionConfig dc;
     dc.sigma_voxels = c.sigma;
     dc.window = c.window;
@@ -139,7 +139,7 @@ TEST(FrontierDiffusion, PartialConvolutionEqualsBruteForceOnRandomSparseGrids) {
 
 TEST(FrontierDiffusion, ValueInRangeAndOneFarFromAnyPriority) {
   const GridGeometry g(kMap, 0.1);
-  PriorityGrid grid({}, g);
+  map::PriorityGrid grid({}, g);
   // An object of priority 8 in one corner, low priorities next to it.
   for (int x = 0; x < 3; ++x) grid.setPriority(Index3(x, 0, 0), 8.0f);
   grid.setPriority(Index3(0, 1, 0), 1.0f);
@@ -166,7 +166,7 @@ TEST(FrontierDiffusion, ValueInRangeAndOneFarFromAnyPriority) {
 
 TEST(FrontierDiffusion, UnprocessedVoxelsReadOneAndOutsideVoxelsKeepTheirValue) {
   const GridGeometry g(kMap, 0.1);
-  PriorityGrid grid({}, g);
+  map::PriorityGrid grid({}, g);
   grid.setPriority(Index3(5, 5, 5), 6.0f);
   FrontierDiffusion diffusion({}, g);
   const VoxelAddress a = g.indexToAddress(Index3(5, 5, 6));
@@ -196,7 +196,7 @@ TEST(FrontierDiffusion, UnprocessedVoxelsReadOneAndOutsideVoxelsKeepTheirValue) 
 
 TEST(FrontierDiffusion, ChangeToleranceKeepsStoredValueWithinTolerance) {
   const GridGeometry g(kMap, 0.1);
-  PriorityGrid grid({}, g);
+  map::PriorityGrid grid({}, g);
   grid.setPriority(Index3(5, 5, 5), 4.0f);
   DiffusionConfig dc;
   dc.change_tolerance = 0.01;
@@ -218,14 +218,14 @@ TEST(FrontierDiffusion, ChangeToleranceKeepsStoredValueWithinTolerance) {
 
 TEST(FrontierDiffusion, BadInputThrows) {
   const GridGeometry g(kMap, 0.1);
-  PriorityGrid grid({}, g);
+  map::PriorityGrid grid({}, g);
   FrontierDiffusion diffusion({}, g);
   const std::vector<VoxelAddress> bad{-1};
   EXPECT_THROW(diffusion.diffuse(grid, bad), Error);
   const std::vector<VoxelAddress> bad2{g.numVoxels()};
   EXPECT_THROW(diffusion.diffuse(grid, bad2), Error);
   const GridGeometry other(AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.1);
-  PriorityGrid other_grid({}, other);
+  map::PriorityGrid other_grid({}, other);
   const std::vector<VoxelAddress> ok{0};
   EXPECT_THROW(diffusion.diffuse(other_grid, ok), Error);
   EXPECT_THROW(diffusion.reset(-5), Error);
@@ -258,7 +258,7 @@ TEST(DiffusionMode, NamesRoundTripAndBadNamesThrow) {
 /// A line of frontier voxels x = 1..9 at (y, z) = (5, 5) with one priority-8 voxel at x = 0.
 struct Line {
   GridGeometry g{kMap, 0.1};
-  PriorityGrid grid{PriorityConfig{}, g};
+  map::PriorityGrid grid{map::PriorityConfig{}, g};
   std::vector<VoxelAddress> frontier;
   Line() {
     grid.setPriority(Index3(0, 5, 5), 8.0f);

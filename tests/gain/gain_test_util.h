@@ -22,7 +22,8 @@ void expectErrorNaming(F&& f, const std::string& text) {
 }
 
 /// Sets every voxel of the half-open index box [lo, hi) to `state`.
-inline void fill(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState state) {
+inline void fill(map::OccupancyGrid& grid, const Index3& lo, const Index3& hi,
+                 map::VoxelState state) {
   for (int x = lo.x(); x < hi.x(); ++x)
     for (int y = lo.y(); y < hi.y(); ++y)
       for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);

@@ -17,12 +17,12 @@ namespace {
 const AlignedBox kMap{Vec3(0, 0, 0), Vec3(2.0, 2.0, 1.0)};  // 20 x 20 x 10 voxels at 0.1 m
 
 struct Maps {
-  OccupancyGrid occupancy{OccupancyConfig{}, kMap, kMap};
-  PriorityGrid priorities{PriorityConfig{}, occupancy.geometry()};
+  map::OccupancyGrid occupancy{map::OccupancyConfig{}, kMap, kMap};
+  map::PriorityGrid priorities{map::PriorityConfig{}, occupancy.geometry()};
 
   /// Marks voxel i occupied with priority p.
   void object(const Index3& i, float p) {
-    occupancy.setState(i, VoxelState::kOccupied);
+    occupancy.setState(i, map::VoxelState::kOccupied);
     priorities.setPriority(i, p);
   }
   /// Fills [lo, hi) (indices) with occupied voxels of priority p.
@@ -257,7 +257,7 @@ TEST(ObjectFinder, ShiftedDetectionGrowsTheObjectByUnion) {
   ObjectFinder finder;
   finder.update(m.priorities, m.occupancy, m.all());
   // The same line shifted by one voxel: overlap 4/5 of each box's length -> merged by union.
-  m.occupancy.setState(Index3(5, 5, 3), VoxelState::kFree);
+  m.occupancy.setState(Index3(5, 5, 3), map::VoxelState::kFree);
   m.object(Index3(10, 5, 3), 4.0f);
   const auto& objects = finder.update(m.priorities, m.occupancy, m.all());
   ASSERT_EQ(objects.size(), 1u);
@@ -306,8 +306,8 @@ TEST(ObjectFinder, IsDeterministic) {
 
 TEST(ObjectFinder, RejectsGridsOfDifferentGeometry) {
   Maps m;
-  const PriorityGrid other(PriorityConfig{},
-                           GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.1));
+  const map::PriorityGrid other(map::PriorityConfig{},
+                                GridGeometry(AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.1));
   ObjectFinder finder;
   expectErrorNaming([&] { finder.update(other, m.occupancy, m.all()); }, "share their geometry");
   expectErrorNaming([&] { finder.detect(other, m.occupancy, m.all()); }, "share their geometry");

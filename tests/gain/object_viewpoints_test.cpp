@@ -28,8 +28,8 @@ using test::expectErrorNaming;
 using test::fill;
 
 /// Inflation by the radius alone (2 voxels) and no floor prior: the voxel-exact cases below.
-OccupancyConfig exactInflation() {
-  OccupancyConfig c;
+map::OccupancyConfig exactInflation() {
+  map::OccupancyConfig c;
   c.inflation_margin_voxels = 0;
   c.floor_is_solid = false;
   return c;
@@ -37,15 +37,15 @@ OccupancyConfig exactInflation() {
 
 /// A known-free world with the pieces the tests add; frontiers and diffusion on demand.
 struct World {
-  OccupancyGrid occupancy;
-  PriorityGrid priorities{PriorityConfig{}, occupancy.geometry()};
+  map::OccupancyGrid occupancy;
+  map::PriorityGrid priorities{map::PriorityConfig{}, occupancy.geometry()};
   frontier::FrontierMap frontiers;
   FrontierDiffusion diffusion{DiffusionConfig{}, occupancy.geometry()};
 
   explicit World(const AlignedBox& exploration = kMap)
       : occupancy(exactInflation(), kMap, exploration),
         frontiers(frontier::FrontierConfig{}, occupancy) {
-    fill(occupancy, Index3::Zero(), occupancy.geometry().dims(), VoxelState::kFree);
+    fill(occupancy, Index3::Zero(), occupancy.geometry().dims(), map::VoxelState::kFree);
   }
   /// Updates the frontier structure and diffuses every frontier voxel (paper mode).
   void refresh() {
@@ -191,21 +191,21 @@ TEST(ObjectViewpointPlanner, AdmissibilityChecksHeightClearanceObstaclesAndFrami
   EXPECT_FALSE(p.isAdmissible(w.occupancy, o, q, kPi));
 
   // Unknown within 3 voxels in x / y or 1 in z rejects, farther does not.
-  const auto withState = [&](const Index3& i, VoxelState s) {
+  const auto withState = [&](const Index3& i, map::VoxelState s) {
     w.occupancy.setState(i, s);
     const bool ok = p.isAdmissible(w.occupancy, o, q, c[12].yaw_rad);
-    w.occupancy.setState(i, VoxelState::kFree);
+    w.occupancy.setState(i, map::VoxelState::kFree);
     return ok;
   };
-  EXPECT_FALSE(withState(Index3(10, 20, 7), VoxelState::kUnknown));
-  EXPECT_TRUE(withState(Index3(9, 20, 7), VoxelState::kUnknown));
-  EXPECT_FALSE(withState(Index3(13, 23, 8), VoxelState::kUnknown));
-  EXPECT_TRUE(withState(Index3(13, 24, 7), VoxelState::kUnknown));
-  EXPECT_FALSE(withState(Index3(13, 20, 8), VoxelState::kUnknown));
-  EXPECT_TRUE(withState(Index3(13, 20, 9), VoxelState::kUnknown));
+  EXPECT_FALSE(withState(Index3(10, 20, 7), map::VoxelState::kUnknown));
+  EXPECT_TRUE(withState(Index3(9, 20, 7), map::VoxelState::kUnknown));
+  EXPECT_FALSE(withState(Index3(13, 23, 8), map::VoxelState::kUnknown));
+  EXPECT_TRUE(withState(Index3(13, 24, 7), map::VoxelState::kUnknown));
+  EXPECT_FALSE(withState(Index3(13, 20, 8), map::VoxelState::kUnknown));
+  EXPECT_TRUE(withState(Index3(13, 20, 9), map::VoxelState::kUnknown));
   // Inflated-occupied (within 2 voxels of an obstacle) rejects; a known obstacle at 3 does not.
-  EXPECT_FALSE(withState(Index3(11, 20, 7), VoxelState::kOccupied));
-  EXPECT_TRUE(withState(Index3(10, 20, 7), VoxelState::kOccupied));
+  EXPECT_FALSE(withState(Index3(11, 20, 7), map::VoxelState::kOccupied));
+  EXPECT_TRUE(withState(Index3(10, 20, 7), map::VoxelState::kOccupied));
 
   // Minimum height.
   ObjectViewpointConfig high;
@@ -236,7 +236,7 @@ struct RowScene {
   Vec3 body = Vec3(0.935, 1.85, 0.585);  // camera = body + (0.065, 0, 0.065)
 
   RowScene() {
-    fill(w.occupancy, Index3(20, 19, 6), Index3(29, 19 + 1, 7), VoxelState::kUnknown);
+    fill(w.occupancy, Index3(20, 19, 6), Index3(29, 19 + 1, 7), map::VoxelState::kUnknown);
     w.refresh();
     object.id = 3;
     object.box_W = {Vec3(2.40, 1.80, 0.60), Vec3(2.50, 1.90, 0.70)};  // centroid (2.45, 1.85, 0.65)
@@ -280,9 +280,9 @@ TEST(ObjectViewpointPlanner, GainSumsDiffusionOfVisibleFrontierVoxels) {
   EXPECT_DOUBLE_EQ(s.gain(transparent), 34.0);
 
   // Occupied or unknown voxels on the line of sight block everything.
-  s.w.occupancy.setState(Index3(15, 18, 6), VoxelState::kOccupied);
+  s.w.occupancy.setState(Index3(15, 18, 6), map::VoxelState::kOccupied);
   EXPECT_DOUBLE_EQ(s.gain(transparent), 0.0);
-  s.w.occupancy.setState(Index3(15, 18, 6), VoxelState::kUnknown);
+  s.w.occupancy.setState(Index3(15, 18, 6), map::VoxelState::kUnknown);
   EXPECT_DOUBLE_EQ(s.gain(transparent), 0.0);
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -301,11 +301,11 @@ struct SlabScene {
   World w;
   ObjectFinder finder;
   SlabScene() {
-    fill(w.occupancy, Index3(19, 19, 5), Index3(21, 21, 7), VoxelState::kOccupied);
+    fill(w.occupancy, Index3(19, 19, 5), Index3(21, 21, 7), map::VoxelState::kOccupied);
     for (int x = 19; x < 21; ++x)
       for (int y = 19; y < 21; ++y)
         for (int z = 5; z < 7; ++z) w.priorities.setPriority(Index3(x, y, z), 6.0f);
-    fill(w.occupancy, Index3(28, 0, 0), w.occupancy.geometry().dims(), VoxelState::kUnknown);
+    fill(w.occupancy, Index3(28, 0, 0), w.occupancy.geometry().dims(), map::VoxelState::kUnknown);
     w.refresh();
     finder.update(w.priorities, w.occupancy, w.occupancy.geometry().indexBounds());
   }

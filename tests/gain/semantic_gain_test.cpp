@@ -23,7 +23,7 @@ using frontier::FrontierCluster;
 using frontier::FrontierConfig;
 using frontier::FrontierMap;
 
-void fillBox(OccupancyGrid& grid, const Index3& lo, const Index3& hi, VoxelState state) {
+void fillBox(map::OccupancyGrid& grid, const Index3& lo, const Index3& hi, map::VoxelState state) {
   for (int x = lo.x(); x < hi.x(); ++x)
     for (int y = lo.y(); y < hi.y(); ++y)
       for (int z = lo.z(); z < hi.z(); ++z) grid.setState(Index3(x, y, z), state);
@@ -74,7 +74,7 @@ TEST(ViewpointEvaluator, TransferFunction) {
 /// directly.
 struct DirectD {
   GridGeometry g{AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.1};
-  PriorityGrid priorities{PriorityConfig{}, g};
+  map::PriorityGrid priorities{map::PriorityConfig{}, g};
   FrontierDiffusion diffusion{[] {
                                 DiffusionConfig c;
                                 c.window = 1;
@@ -141,20 +141,21 @@ TEST(ViewpointEvaluator, RaisingDOfOneVisibleVoxelNeverLowersTheGain) {
 // Wall test: diffusion is spatial, visibility is not.
 
 TEST(SemanticGain, WallDoesNotStopDiffusionButHidesTheFrontier) {
-  OccupancyConfig oc;
+  map::OccupancyConfig oc;
   oc.inflation_radius_m = 0.0;  // frontier voxels next to the wall must be visible at all
   oc.inflation_margin_voxels = 0;
   const AlignedBox map{Vec3(0, 0, 0), Vec3(4, 4, 0.6)};
-  OccupancyGrid grid(oc, map, map);
+  map::OccupancyGrid grid(oc, map, map);
   const GridGeometry& g = grid.geometry();
-  fillBox(grid, Index3(0, 0, 0), g.dims(), VoxelState::kFree);
-  fillBox(grid, Index3(20, 0, 0), Index3(21, 40, 6), VoxelState::kOccupied);  // wall x = 2.0-2.1 m
+  fillBox(grid, Index3(0, 0, 0), g.dims(), map::VoxelState::kFree);
+  fillBox(grid, Index3(20, 0, 0), Index3(21, 40, 6),
+          map::VoxelState::kOccupied);  // wall x = 2.0-2.1 m
   const Index3 object(19, 20, 2);
-  grid.setState(object, VoxelState::kOccupied);
-  grid.setState(Index3(22, 20, 2), VoxelState::kUnknown);  // unknown pocket behind the wall
+  grid.setState(object, map::VoxelState::kOccupied);
+  grid.setState(Index3(22, 20, 2), map::VoxelState::kUnknown);  // unknown pocket behind the wall
   const Index3 f(21, 20, 2);  // frontier voxel: free, pocket as face neighbour
   ASSERT_TRUE(frontier::isFrontierVoxel(grid, f, -1.0));
-  PriorityGrid priorities({}, g);
+  map::PriorityGrid priorities({}, g);
   priorities.setPriority(object, 8.0f);
 
   FrontierDiffusion diffusion({}, g);
@@ -194,9 +195,9 @@ TEST(SemanticGain, WallDoesNotStopDiffusionButHidesTheFrontier) {
 struct Scene {
   static constexpr double kHeight = 1.2;
   AlignedBox map{Vec3(0, 0, 0), Vec3(4, 6, kHeight)};
-  OccupancyGrid grid{OccupancyConfig{}, map, map};
+  map::OccupancyGrid grid{map::OccupancyConfig{}, map, map};
   const GridGeometry& g = grid.geometry();
-  PriorityGrid priorities{PriorityConfig{}, g};
+  map::PriorityGrid priorities{map::PriorityConfig{}, g};
   FrontierConfig fc = [] {
     FrontierConfig c;
     c.min_coverage = 1;  // leave I_min to the semantic gain
@@ -206,7 +207,7 @@ struct Scene {
   FrontierMap frontiers{fc, grid};
 
   Scene() {
-    fillBox(grid, Index3(0, 0, 0), Index3(20, g.dims().y(), g.dims().z()), VoxelState::kFree);
+    fillBox(grid, Index3(0, 0, 0), Index3(20, g.dims().y(), g.dims().z()), map::VoxelState::kFree);
     frontiers.updateAll(grid);
   }
   /// An object (occupied voxels of priority p) just in front of the frontier around y_m.
@@ -244,7 +245,7 @@ TEST(SemanticGain, BadInputThrows) {
   expectErrorNaming([&] { gain.update(s.priorities, s.grid, s.frontiers, Vec3(NAN, 0, 0)); },
                     "robot_position_W");
   const GridGeometry other(AlignedBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 0.1);
-  PriorityGrid other_priorities({}, other);
+  map::PriorityGrid other_priorities({}, other);
   expectErrorNaming([&] { gain.update(other_priorities, s.grid, s.frontiers, Vec3(1, 1, 1)); },
                     "geometry");
 }
@@ -372,7 +373,7 @@ TEST(SemanticGain, NewClustersAreScoredAndRemovedOnesDropped) {
   gain.update(s.priorities, s.grid, s.frontiers, Vec3(1.0, 3.0, 0.6));
   const std::size_t n_before = s.frontiers.clusters().size();
   // Explore part of the unknown: the frontier near y < 3 m moves to x = 3 m.
-  fillBox(s.grid, Index3(20, 0, 0), Index3(30, 30, s.g.dims().z()), VoxelState::kFree);
+  fillBox(s.grid, Index3(20, 0, 0), Index3(30, 30, s.g.dims().z()), map::VoxelState::kFree);
   s.frontiers.update(s.grid, IndexBox{Index3(19, 0, 0), Index3(31, 31, s.g.dims().z())});
   ASSERT_FALSE(s.frontiers.addedClusters().empty());
   EXPECT_GE(n_before, 2u);
@@ -406,7 +407,7 @@ TEST(SemanticGain, RecastVisibilityFollowsTheCurrentMap) {
   // Fill the free space between every viewpoint and the frontier with an obstacle slab at x = 1.8
   // m (without updating the frontier map): nothing is visible any more.
   fillBox(s.grid, Index3(18, 0, 0), Index3(19, s.g.dims().y(), s.g.dims().z()),
-          VoxelState::kOccupied);
+          map::VoxelState::kOccupied);
   gain.update(s.priorities, s.grid, s.frontiers, robot);
   int checked = 0;
   for (const FrontierCluster& cluster : s.frontiers.clusters()) {
@@ -430,7 +431,7 @@ TEST(SemanticGain, StemOriginalDiffusionForgetsVoxelsThatStoppedBeingFrontiers) 
   EXPECT_GT(gain.diffusion().value(hot), 4.0);
   ASSERT_FALSE(gain.nodes().empty());
   // Explore behind the old frontier: `hot` stops being a frontier and must not keep its D.
-  fillBox(s.grid, Index3(20, 0, 0), Index3(30, 30, s.g.dims().z()), VoxelState::kFree);
+  fillBox(s.grid, Index3(20, 0, 0), Index3(30, 30, s.g.dims().z()), map::VoxelState::kFree);
   s.frontiers.update(s.grid, IndexBox{Index3(19, 0, 0), Index3(31, 31, s.g.dims().z())});
   ASSERT_FALSE(s.frontiers.isFrontier(hot));
   gain.update(s.priorities, s.grid, s.frontiers, Vec3(2.5, 1.5, 0.6));

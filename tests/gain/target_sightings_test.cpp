@@ -30,18 +30,18 @@ CameraIntrinsics smallCamera() {
 
 using test::fill;
 
-OccupancyConfig noFloor() {
-  OccupancyConfig c;
+map::OccupancyConfig noFloor() {
+  map::OccupancyConfig c;
   c.floor_is_solid = false;
   return c;
 }
 
 /// A known-free world: the grid, a frontier map (its viewpoint test) and the sightings.
 struct World {
-  OccupancyGrid grid{noFloor(), kMap, kMap};
+  map::OccupancyGrid grid{noFloor(), kMap, kMap};
   frontier::FrontierMap frontiers{frontier::FrontierConfig{}, grid};
   TargetSightings sightings{TargetSightingConfig{}, smallCamera(), kMount};
-  World() { fill(grid, Index3::Zero(), grid.geometry().dims(), VoxelState::kFree); }
+  World() { fill(grid, Index3::Zero(), grid.geometry().dims(), map::VoxelState::kFree); }
 };
 
 /// A frame of the small camera on a body at `body_W` looking along +x: no return everywhere, a
@@ -100,7 +100,7 @@ TEST(TargetSightings, ALookFromCloseByClosesItForGood) {
   const Frame seen(Vec3(1.0, 2.0, 1.0), 3.0f);
   w.sightings.observe(seen.depth, seen.labels, kTarget, seen.T_W_C, 0.0, w.grid);
   // The person's own surface does not block the look at it.
-  fill(w.grid, Index3(40, 19, 10), Index3(41, 22, 13), VoxelState::kOccupied);
+  fill(w.grid, Index3(40, 19, 10), Index3(41, 22, 13), map::VoxelState::kOccupied);
   EXPECT_FALSE(w.sightings.sightings()[0].voxels.empty());
   // 1.0 m in front of it, nothing labelled: looked at closely without the target.
   const Frame close(Vec3(3.0, 2.0, 1.0), 0.0f);
@@ -118,12 +118,12 @@ TEST(TargetSightings, AWallInBetweenOrALookFromAfarKeepsItOpen) {
   const Frame seen(Vec3(1.0, 2.0, 1.0), 3.0f);
   w.sightings.observe(seen.depth, seen.labels, kTarget, seen.T_W_C, 0.0, w.grid);
   // A wall at x = 3.9-4.0 m, right in front of the sighting's voxels at x = 4.0-4.1 m.
-  fill(w.grid, Index3(39, 0, 0), Index3(40, 40, 20), VoxelState::kOccupied);
+  fill(w.grid, Index3(39, 0, 0), Index3(40, 40, 20), map::VoxelState::kOccupied);
   const Frame behind(Vec3(2.5, 2.0, 1.0), 0.0f);  // camera 1.5 m from it, behind the wall
   w.sightings.observe(behind.depth, behind.labels, kTarget, behind.T_W_C, 1.0, w.grid);
   EXPECT_TRUE(w.sightings.sightings()[0].open);
   const Frame afar(Vec3(1.5, 2.0, 1.0), 0.0f);  // 2.5 m: beyond close_range_m
-  fill(w.grid, Index3(39, 0, 0), Index3(40, 40, 20), VoxelState::kFree);
+  fill(w.grid, Index3(39, 0, 0), Index3(40, 40, 20), map::VoxelState::kFree);
   w.sightings.observe(afar.depth, afar.labels, kTarget, afar.T_W_C, 2.0, w.grid);
   EXPECT_TRUE(w.sightings.sightings()[0].open);
   // ... until max_age_s have passed.
@@ -147,7 +147,7 @@ TEST(TargetSightings, ViewpointLooksAtItFromTheInnerRingNearestToTheVehicle) {
   // Nothing known around it: no viewpoint; closed and unknown ids: none either.
   World unknown;
   unknown.sightings.observe(seen.depth, seen.labels, kTarget, seen.T_W_C, 0.0, unknown.grid);
-  fill(unknown.grid, Index3::Zero(), unknown.grid.geometry().dims(), VoxelState::kUnknown);
+  fill(unknown.grid, Index3::Zero(), unknown.grid.geometry().dims(), map::VoxelState::kUnknown);
   EXPECT_FALSE(unknown.sightings.viewpoint(0, unknown.grid, unknown.frontiers, Vec3(1, 2, 1)));
   EXPECT_FALSE(w.sightings.viewpoint(7, w.grid, w.frontiers, Vec3(1, 2, 1)));
   w.sightings.postpone(0, 5.0);

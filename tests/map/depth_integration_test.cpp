@@ -41,7 +41,7 @@ struct Expected {
 
 /// Independent expectation from the scene: same sampling rule as documented in integrateDepth.
 Expected expectedVoxels(const AnalyticScene& scene, const CameraIntrinsics& intrinsics,
-                        const Transform& T_W_C, const OccupancyConfig& config,
+                        const Transform& T_W_C, const map::OccupancyConfig& config,
                         const GridGeometry& geometry) {
   Expected e;
   const Vec3 o = T_W_C.translation();
@@ -75,9 +75,9 @@ Expected expectedVoxels(const AnalyticScene& scene, const CameraIntrinsics& intr
 }
 
 void checkBoxRoom(bool deduplicate_rays) {
-  OccupancyConfig config;
+  map::OccupancyConfig config;
   config.deduplicate_rays = deduplicate_rays;
-  OccupancyGrid grid(config, kMap, kExplore);
+  map::OccupancyGrid grid(config, kMap, kExplore);
   const GridGeometry& g = grid.geometry();
   const CameraIntrinsics intrinsics;
   const AnalyticScene scene = boxRoom();
@@ -107,15 +107,15 @@ void checkBoxRoom(bool deduplicate_rays) {
   for (const auto& [a, b] : e.free_segments) {
     for (double s = 0.0; s <= 1.0; s += 0.05) {
       const Index3 i = g.positionToIndex(a + s * (b - a));
-      const VoxelState st = grid.state(i);
-      if (st == VoxelState::kOccupied) {
+      const map::VoxelState st = grid.state(i);
+      if (st == map::VoxelState::kOccupied) {
         EXPECT_TRUE(e.occupied.count(key(i)) || e.may_occupy.count(key(i)));
       } else {
-        if (deduplicate_rays && st == VoxelState::kUnknown) {
+        if (deduplicate_rays && st == map::VoxelState::kUnknown) {
           ++unknown_on_free_segment;  // crossed only by de-duplicated rays (documented)
           continue;
         }
-        ASSERT_EQ(st, VoxelState::kFree) << i.transpose();
+        ASSERT_EQ(st, map::VoxelState::kFree) << i.transpose();
         ++free_checked;
       }
     }
@@ -132,7 +132,7 @@ void checkBoxRoom(bool deduplicate_rays) {
   // The update box is the tight bounding box of the touched voxels.
   EXPECT_EQ(update.min, known_box.min);
   EXPECT_EQ(update.max, known_box.max);
-  const IntegrationStats& stats = grid.lastIntegrationStats();
+  const map::IntegrationStats& stats = grid.lastIntegrationStats();
   EXPECT_EQ(stats.pixels_used, ((480 - 4 + 3) / 4) * ((848 - 4 + 3) / 4));
   // Every touched voxel lies in the exploration box in this scene.
   EXPECT_EQ(stats.voxels_updated, grid.explorationCounts().known);
@@ -147,8 +147,8 @@ TEST(DepthIntegration, BoxRoomGivesExpectedFreeOccupiedUnknown) { checkBoxRoom(f
 TEST(DepthIntegration, BoxRoomWithRayDeduplication) { checkBoxRoom(true); }
 
 TEST(DepthIntegration, OneUpdatePerVoxelPerFrameHitsWin) {
-  const OccupancyConfig config;
-  OccupancyGrid grid(config, kMap, kExplore);
+  const map::OccupancyConfig config;
+  map::OccupancyGrid grid(config, kMap, kExplore);
   const CameraIntrinsics intrinsics;
   const AnalyticScene scene = boxRoom();
   const Transform T_W_C = levelCamera(Vec3(-0.95, -0.45, 1.05), 0.1);
@@ -175,10 +175,10 @@ TEST(DepthIntegration, OneUpdatePerVoxelPerFrameHitsWin) {
 
 TEST(DepthIntegration, HitWinsOverMissInTheSameVoxel) {
   // Two pixels: one ends in voxel V as a hit, the other passes through V to a farther surface.
-  OccupancyConfig config;
+  map::OccupancyConfig config;
   config.pixel_skip = 1;
   config.border_margin_px = 0;
-  OccupancyGrid grid(config, kMap, kExplore);
+  map::OccupancyGrid grid(config, kMap, kExplore);
   CameraIntrinsics intrinsics;
   intrinsics.width = 2;
   intrinsics.height = 1;
@@ -194,7 +194,7 @@ TEST(DepthIntegration, HitWinsOverMissInTheSameVoxel) {
   EXPECT_TRUE(grid.isOccupied(Vec3(2.05, 0.05 - 0.02, 1.05)));
   EXPECT_TRUE(grid.isFree(Vec3(0.55, 0.05, 1.05)));
   // Same with the pixel order reversed (the miss is registered first).
-  OccupancyGrid grid2(config, kMap, kExplore);
+  map::OccupancyGrid grid2(config, kMap, kExplore);
   DepthImage swapped(2, 1);
   intrinsics.cx = 1.0;  // now pixel 1 looks straight ahead and pixel 0 at the small angle
   swapped.at(1, 0) = 1.0f;
@@ -205,10 +205,10 @@ TEST(DepthIntegration, HitWinsOverMissInTheSameVoxel) {
 
 /// One-pixel camera looking along +x from `x0`: a ray ending at depth d.
 struct PixelProbe {
-  OccupancyGrid grid;
+  map::OccupancyGrid grid;
   CameraIntrinsics intrinsics;
   Transform T_W_C = levelCamera(Vec3(-2.45, 0.05, 1.05), 0.0);
-  explicit PixelProbe(const OccupancyConfig& config) : grid(config, kMap, kMap) {
+  explicit PixelProbe(const map::OccupancyConfig& config) : grid(config, kMap, kMap) {
     intrinsics.width = 1;
     intrinsics.height = 1;
     intrinsics.fx = intrinsics.fy = 100.0;
@@ -220,15 +220,15 @@ struct PixelProbe {
   }
 };
 
-OccupancyConfig probeConfig() {
-  OccupancyConfig c;
+map::OccupancyConfig probeConfig() {
+  map::OccupancyConfig c;
   c.pixel_skip = 1;
   c.border_margin_px = 0;
   return c;
 }
 
 TEST(DepthIntegration, LogOddsClampingAndThresholdsWithoutFirstTouchRule) {
-  OccupancyConfig config = probeConfig();
+  map::OccupancyConfig config = probeConfig();
   config.first_update_from_occupancy_threshold = false;  // plain log-odds from 0
   PixelProbe probe(config);
   const Vec3 target(-0.45, 0.05, 1.05);  // 2.0 m ahead
@@ -260,7 +260,7 @@ TEST(DepthIntegration, LogOddsClampingAndThresholdsWithoutFirstTouchRule) {
 
 TEST(DepthIntegration, StemOriginalPresetMakesObstaclesSticky) {
   // stem_original.md 1.4: with p_miss 0.48 and p_max 0.99 an occupied voxel needs 47 misses.
-  OccupancyConfig config = OccupancyConfig::stemOriginal();
+  map::OccupancyConfig config = map::OccupancyConfig::stemOriginal();
   config.pixel_skip = 1;
   config.border_margin_px = 0;
   PixelProbe probe(config);
@@ -286,7 +286,7 @@ TEST(DepthIntegration, GrazingRaysClearAThinWallButNotItsInflation) {
   const Vec3 wall_voxel(0.95, 0.05, 1.05);  // [0.9, 1.0): the wall fills its last 1.4 cm
   const Vec3 approach(0.75, 0.05, 1.05);    // where a vehicle flying at the wall would be
   for (const bool remember : {false, true}) {
-    OccupancyConfig config = probeConfig();
+    map::OccupancyConfig config = probeConfig();
     config.remember_obstacles = remember;
     PixelProbe probe(config);
     probe.T_W_C = levelCamera(Vec3(-0.45, 0.05, 1.05), 0.0);  // head-on, 1.44 m away
@@ -325,7 +325,7 @@ TEST(DepthIntegration, GrazingRaysClearAThinWallButNotItsInflation) {
     for (int frame = 0; frame < 2; ++frame) probe.shoot(5.0f);
     ASSERT_TRUE(probe.grid.isInflatedOccupied(approach));
     const Index3 wall = probe.grid.geometry().positionToIndex(wall_voxel);
-    probe.grid.setState(wall, VoxelState::kFree);
+    probe.grid.setState(wall, map::VoxelState::kFree);
     EXPECT_FALSE(probe.grid.isInflatedOccupied(approach));
   }
   // A voxel occupied by one hit only (a single grazing return) is not remembered.
@@ -353,7 +353,7 @@ TEST(DepthIntegration, FirstTouchRuleClassifiesAfterOneObservation) {
 TEST(DepthIntegration, BeyondMaxRangeAndNoReturnAreFreeUpToMaxRange) {
   for (const float d : {5.0f, 0.0f, std::numeric_limits<float>::infinity()}) {
     // Depth 0 means "no return" only with FUEL's reading (zero_depth_is_no_return).
-    OccupancyConfig config = probeConfig();
+    map::OccupancyConfig config = probeConfig();
     config.zero_depth_is_no_return = d == 0.0f;
     PixelProbe probe(config);
     probe.shoot(d);
@@ -361,7 +361,7 @@ TEST(DepthIntegration, BeyondMaxRangeAndNoReturnAreFreeUpToMaxRange) {
     EXPECT_TRUE(probe.grid.isFree(Vec3(-2.45 + 2.9, 0.05, 1.05))) << d;
     EXPECT_TRUE(probe.grid.isUnknown(Vec3(-2.45 + 3.1, 0.05, 1.05))) << d;
   }
-  OccupancyConfig no_clear = probeConfig();
+  map::OccupancyConfig no_clear = probeConfig();
   no_clear.clear_no_return = false;
   PixelProbe probe(no_clear);
   probe.shoot(std::numeric_limits<float>::infinity());
@@ -390,7 +390,7 @@ TEST(DepthIntegration, InvalidPixelsAreSkipped) {
 }
 
 TEST(DepthIntegration, BadInputThrowsOrIsIgnored) {
-  OccupancyGrid grid({}, kMap, kExplore);
+  map::OccupancyGrid grid({}, kMap, kExplore);
   const CameraIntrinsics intrinsics;
   const Transform T = levelCamera(Vec3(0, 0, 1), 0.0);
   EXPECT_THROW(grid.integrateDepth(DepthImage(), intrinsics, T), Error);
@@ -413,7 +413,7 @@ TEST(DepthIntegration, BadInputThrowsOrIsIgnored) {
 }
 
 TEST(DepthIntegration, RaysLeavingTheMapAreClippedAndFree) {
-  OccupancyGrid grid({}, kMap, kExplore);
+  map::OccupancyGrid grid({}, kMap, kExplore);
   const CameraIntrinsics intrinsics;
   // Near the +x map face looking out: everything is free space clipped at the border.
   const Transform T = levelCamera(Vec3(2.5, 0.05, 1.05), 0.0);
@@ -426,7 +426,7 @@ TEST(DepthIntegration, RaysLeavingTheMapAreClippedAndFree) {
 }
 
 TEST(DepthIntegration, ChangedVoxelsLieInTheUpdateBox) {
-  OccupancyGrid grid({}, kMap, kExplore);
+  map::OccupancyGrid grid({}, kMap, kExplore);
   const GridGeometry& g = grid.geometry();
   const CameraIntrinsics intrinsics;
   const AnalyticScene scene = boxRoom();
@@ -456,9 +456,9 @@ TEST(DepthIntegration, ChangedVoxelsLieInTheUpdateBox) {
 
 TEST(DepthIntegration, IncrementalInflationAndCountsMatchBruteForce) {
   for (const bool remember : {false, true}) {
-    OccupancyConfig config;
+    map::OccupancyConfig config;
     config.remember_obstacles = remember;
-    OccupancyGrid grid(config, kMap, kExplore);
+    map::OccupancyGrid grid(config, kMap, kExplore);
     const GridGeometry& g = grid.geometry();
     const CameraIntrinsics intrinsics;
     const AnalyticScene scene = boxRoom();
@@ -487,7 +487,7 @@ TEST(DepthIntegration, IncrementalInflationAndCountsMatchBruteForce) {
     const int k = grid.config().inflationVoxels();
     const int k_unknown = grid.config().unknownClearanceVoxels();
     ASSERT_LT(k_unknown, k);  // so one loop over the inflation cube covers both
-    ExplorationCounts counts;
+    map::ExplorationCounts counts;
     int near_unknown_voxels = 0;
     int remembered_only = 0;  // inflated by a voxel that is no longer occupied
     for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
@@ -535,8 +535,8 @@ TEST(DepthIntegration, Deterministic) {
   const AnalyticScene scene = boxRoom();
   const Transform T = levelCamera(Vec3(0.0, -1.0, 1.2), 1.8);
   const DepthImage depth = scene.render(intrinsics, T);
-  OccupancyGrid a({}, kMap, kExplore);
-  OccupancyGrid b({}, kMap, kExplore);
+  map::OccupancyGrid a({}, kMap, kExplore);
+  map::OccupancyGrid b({}, kMap, kExplore);
   a.integrateDepth(depth, intrinsics, T);
   b.integrateDepth(depth, intrinsics, T);
   for (VoxelAddress v = 0; v < a.geometry().numVoxels(); ++v) {

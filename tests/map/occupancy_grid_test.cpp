@@ -15,37 +15,37 @@ namespace {
 AlignedBox box(const Vec3& lo, const Vec3& hi) { return AlignedBox{lo, hi}; }
 
 /// The tests below check the map's own geometry rules: inflation by the radius alone, no floor.
-OccupancyConfig exactInflation() {
-  OccupancyConfig c;
+map::OccupancyConfig exactInflation() {
+  map::OccupancyConfig c;
   c.inflation_margin_voxels = 0;
   c.floor_is_solid = false;
   return c;
 }
 
-OccupancyGrid makeGrid(OccupancyConfig config = exactInflation()) {
-  return OccupancyGrid(config, box(Vec3(-5, -5, -1), Vec3(5, 5, 3)),
-                       box(Vec3(-4, -4, 0), Vec3(4, 4, 2)));
+map::OccupancyGrid makeGrid(map::OccupancyConfig config = exactInflation()) {
+  return map::OccupancyGrid(config, box(Vec3(-5, -5, -1), Vec3(5, 5, 3)),
+                            box(Vec3(-4, -4, 0), Vec3(4, 4, 2)));
 }
 
 TEST(OccupancyConfig, DefaultsAndPresetValidate) {
-  EXPECT_NO_THROW(OccupancyConfig{}.validate());
-  const OccupancyConfig original = OccupancyConfig::stemOriginal();
+  EXPECT_NO_THROW(map::OccupancyConfig{}.validate());
+  const map::OccupancyConfig original = map::OccupancyConfig::stemOriginal();
   EXPECT_NO_THROW(original.validate());
   EXPECT_DOUBLE_EQ(original.p_hit, 0.68);
   EXPECT_DOUBLE_EQ(original.p_miss, 0.48);
   EXPECT_DOUBLE_EQ(original.p_max, 0.99);
   EXPECT_DOUBLE_EQ(original.p_occ, 0.70);
-  EXPECT_NEAR(OccupancyConfig{}.logOddsHit(), 0.6190, 1e-4);
-  EXPECT_NEAR(OccupancyConfig{}.logOddsMin(), -1.9924, 1e-4);
-  EXPECT_NEAR(OccupancyConfig{}.logOddsMax(), 2.1972, 1e-4);
-  EXPECT_NEAR(OccupancyConfig{}.logOddsOccupied(), 1.3863, 1e-4);
+  EXPECT_NEAR(map::OccupancyConfig{}.logOddsHit(), 0.6190, 1e-4);
+  EXPECT_NEAR(map::OccupancyConfig{}.logOddsMin(), -1.9924, 1e-4);
+  EXPECT_NEAR(map::OccupancyConfig{}.logOddsMax(), 2.1972, 1e-4);
+  EXPECT_NEAR(map::OccupancyConfig{}.logOddsOccupied(), 1.3863, 1e-4);
   // 0.2 m radius = 2 voxels, plus one voxel for a surface anywhere inside its voxel.
-  EXPECT_EQ(OccupancyConfig{}.inflationVoxels(), 3);
+  EXPECT_EQ(map::OccupancyConfig{}.inflationVoxels(), 3);
   EXPECT_EQ(exactInflation().inflationVoxels(), 2);
 }
 
 TEST(OccupancyConfig, RejectsBadValuesNamingTheField) {
-  auto expectError = [](OccupancyConfig c, const std::string& field) {
+  auto expectError = [](map::OccupancyConfig c, const std::string& field) {
     try {
       c.validate();
       ADD_FAILURE() << "expected an error for " << field;
@@ -54,7 +54,7 @@ TEST(OccupancyConfig, RejectsBadValuesNamingTheField) {
           << e.what();
     }
   };
-  OccupancyConfig c;
+  map::OccupancyConfig c;
   c.resolution_m = 0.0;
   expectError(c, "resolution_m");
   c = {};
@@ -84,46 +84,46 @@ TEST(OccupancyConfig, RejectsBadValuesNamingTheField) {
 }
 
 TEST(OccupancyGrid, StartsUnknownAndRejectsBadBoxes) {
-  const OccupancyGrid grid = makeGrid();
+  const map::OccupancyGrid grid = makeGrid();
   EXPECT_EQ(grid.geometry().dims(), Index3(100, 100, 40));
   EXPECT_EQ(grid.explorationCounts().total, 80 * 80 * 20);
   EXPECT_EQ(grid.explorationCounts().known, 0);
   EXPECT_TRUE(grid.isUnknown(Vec3(0, 0, 0)));
-  EXPECT_EQ(grid.state(Vec3(50, 0, 0)), VoxelState::kOutside);
-  EXPECT_EQ(grid.state(Index3(-1, 0, 0)), VoxelState::kOutside);
+  EXPECT_EQ(grid.state(Vec3(50, 0, 0)), map::VoxelState::kOutside);
+  EXPECT_EQ(grid.state(Index3(-1, 0, 0)), map::VoxelState::kOutside);
   EXPECT_FALSE(grid.isInflatedOccupied(Vec3(50, 0, 0)));
   EXPECT_THROW(
-      OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(2, 1, 1))),
+      map::OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(2, 1, 1))),
       Error);
   EXPECT_THROW(
-      OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(0, 1, 1))),
+      map::OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(1, 1, 1)), box(Vec3(0, 0, 0), Vec3(0, 1, 1))),
       Error);
   EXPECT_THROW(
-      OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(-1, 1, 1)), box(Vec3(0, 0, 0), Vec3(1, 1, 1))),
+      map::OccupancyGrid({}, box(Vec3(0, 0, 0), Vec3(-1, 1, 1)), box(Vec3(0, 0, 0), Vec3(1, 1, 1))),
       Error);
 }
 
 TEST(OccupancyGrid, SetStateKeepsCountsAndInflation) {
-  OccupancyGrid grid = makeGrid();  // an exact write: no obstacle memory (remember_obstacles)
+  map::OccupancyGrid grid = makeGrid();  // an exact write: no obstacle memory (remember_obstacles)
   const Index3 c = grid.geometry().positionToIndex(Vec3(0.05, 0.05, 1.05));
-  grid.setState(c, VoxelState::kOccupied);
+  grid.setState(c, map::VoxelState::kOccupied);
   EXPECT_TRUE(grid.isOccupied(c));
   EXPECT_EQ(grid.explorationCounts().occupied, 1);
   EXPECT_EQ(grid.explorationCounts().known, 1);
   EXPECT_TRUE(grid.isInflatedOccupied(Index3(c + Index3(2, -2, 2))));
   EXPECT_FALSE(grid.isInflatedOccupied(Index3(c + Index3(3, 0, 0))));
-  grid.setState(c, VoxelState::kFree);
+  grid.setState(c, map::VoxelState::kFree);
   EXPECT_EQ(grid.explorationCounts().occupied, 0);
   EXPECT_EQ(grid.explorationCounts().free, 1);
   EXPECT_FALSE(grid.isInflatedOccupied(c));
-  grid.setState(c, VoxelState::kUnknown);
+  grid.setState(c, map::VoxelState::kUnknown);
   EXPECT_EQ(grid.explorationCounts().known, 0);
-  EXPECT_THROW(grid.setState(Index3(-1, 0, 0), VoxelState::kFree), Error);
-  EXPECT_THROW(grid.setState(c, VoxelState::kOutside), Error);
+  EXPECT_THROW(grid.setState(Index3(-1, 0, 0), map::VoxelState::kFree), Error);
+  EXPECT_THROW(grid.setState(c, map::VoxelState::kOutside), Error);
 }
 
 TEST(OccupancyGrid, NearUnknownCountsTheClearanceCube) {
-  OccupancyGrid grid = makeGrid();
+  map::OccupancyGrid grid = makeGrid();
   const GridGeometry& g = grid.geometry();
   const Index3 c = g.positionToIndex(Vec3(0.05, 0.05, 1.05));
   const int k = grid.config().unknownClearanceVoxels();  // 0.2 m radius = 2 voxels
@@ -131,82 +131,85 @@ TEST(OccupancyGrid, NearUnknownCountsTheClearanceCube) {
   EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(c)));  // everything starts unknown
   for (int dx = -k; dx <= k; ++dx)
     for (int dy = -k; dy <= k; ++dy)
-      for (int dz = -k; dz <= k; ++dz) grid.setState(c + Index3(dx, dy, dz), VoxelState::kFree);
+      for (int dz = -k; dz <= k; ++dz)
+        grid.setState(c + Index3(dx, dy, dz), map::VoxelState::kFree);
   EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(c)));
   // Its neighbours see unknown voxels just beyond the known cube.
   EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(c + Index3(1, 0, 0))));
   // Occupied is known: it inflates, but it is not unknown.
-  grid.setState(c + Index3(k, -k, k), VoxelState::kOccupied);
+  grid.setState(c + Index3(k, -k, k), map::VoxelState::kOccupied);
   EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(c)));
-  grid.setState(c + Index3(-k, 0, k), VoxelState::kUnknown);
+  grid.setState(c + Index3(-k, 0, k), map::VoxelState::kUnknown);
   EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(c)));
-  grid.setState(c + Index3(-k, 0, k), VoxelState::kFree);
+  grid.setState(c + Index3(-k, 0, k), map::VoxelState::kFree);
   EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(c)));
 
-  OccupancyConfig untracked = exactInflation();
+  map::OccupancyConfig untracked = exactInflation();
   untracked.track_unknown_clearance = false;
-  const OccupancyGrid off = makeGrid(untracked);
+  const map::OccupancyGrid off = makeGrid(untracked);
   EXPECT_FALSE(off.isNearUnknownAt(g.indexToAddress(c)));
 }
 
 TEST(OccupancyGrid, CastRayRules) {
-  OccupancyGrid grid = makeGrid();
+  map::OccupancyGrid grid = makeGrid();
   const GridGeometry& g = grid.geometry();
   // A free corridor along x at y = z = 0.05 + 1.
-  for (int x = 0; x < 100; ++x) grid.setState(Index3(x, 50, 20), VoxelState::kFree);
+  for (int x = 0; x < 100; ++x) grid.setState(Index3(x, 50, 20), map::VoxelState::kFree);
   const Vec3 a = g.indexToPosition(Index3(10, 50, 20));
   const Vec3 b = g.indexToPosition(Index3(90, 50, 20));
   EXPECT_FALSE(grid.castRay(a, b).blocked);
-  grid.setState(Index3(60, 50, 20), VoxelState::kOccupied);
-  RayCastResult r = grid.castRay(a, b);
+  grid.setState(Index3(60, 50, 20), map::VoxelState::kOccupied);
+  map::RayCastResult r = grid.castRay(a, b);
   EXPECT_TRUE(r.blocked);
   EXPECT_EQ(r.blocking_index, Index3(60, 50, 20));
-  EXPECT_EQ(r.blocking_state, VoxelState::kOccupied);
+  EXPECT_EQ(r.blocking_state, map::VoxelState::kOccupied);
   // Inflation blocks 2 voxels earlier under the inflated rule.
-  r = grid.castRay(a, b, RayBlocking::kInflatedOrUnknown);
+  r = grid.castRay(a, b, map::RayBlocking::kInflatedOrUnknown);
   EXPECT_EQ(r.blocking_index, Index3(58, 50, 20));
   // A ray off the corridor sees unknown space: blocked for occupied-or-unknown, clear for occupied.
   const Vec3 c = g.indexToPosition(Index3(10, 60, 20));
   r = grid.castRay(a, c);
   EXPECT_TRUE(r.blocked);
-  EXPECT_EQ(r.blocking_state, VoxelState::kUnknown);
-  EXPECT_FALSE(grid.castRay(a, c, RayBlocking::kOccupied).blocked);
+  EXPECT_EQ(r.blocking_state, map::VoxelState::kUnknown);
+  EXPECT_FALSE(grid.castRay(a, c, map::RayBlocking::kOccupied).blocked);
   // End voxel exclusion: casting to the occupied voxel itself.
   const Vec3 target = g.indexToPosition(Index3(60, 50, 20));
   EXPECT_TRUE(grid.castRay(a, target).blocked);
-  EXPECT_FALSE(grid.castRay(a, target, RayBlocking::kOccupiedOrUnknown, false).blocked);
+  EXPECT_FALSE(grid.castRay(a, target, map::RayBlocking::kOccupiedOrUnknown, false).blocked);
   // Leaving the map blocks; non-finite input blocks.
-  r = grid.castRay(a, Vec3(a.x(), 100.0, a.z()), RayBlocking::kOccupied);
+  r = grid.castRay(a, Vec3(a.x(), 100.0, a.z()), map::RayBlocking::kOccupied);
   EXPECT_TRUE(r.blocked);
-  EXPECT_EQ(r.blocking_state, VoxelState::kOutside);
-  EXPECT_TRUE(grid.castRay(Vec3(100, 0, 0), a, RayBlocking::kOccupied).blocked);
-  EXPECT_TRUE(grid.castRay(a, Vec3(std::nan(""), 0, 0), RayBlocking::kOccupied).blocked);
+  EXPECT_EQ(r.blocking_state, map::VoxelState::kOutside);
+  EXPECT_TRUE(grid.castRay(Vec3(100, 0, 0), a, map::RayBlocking::kOccupied).blocked);
+  EXPECT_TRUE(grid.castRay(a, Vec3(std::nan(""), 0, 0), map::RayBlocking::kOccupied).blocked);
 }
 
 TEST(OccupancyGrid, CastRayMatchesSlowReferenceOnRandomMaps) {
-  OccupancyGrid grid({}, box(Vec3(-1, -1, 0), Vec3(1, 1, 1)), box(Vec3(-1, -1, 0), Vec3(1, 1, 1)));
+  map::OccupancyGrid grid({}, box(Vec3(-1, -1, 0), Vec3(1, 1, 1)),
+                          box(Vec3(-1, -1, 0), Vec3(1, 1, 1)));
   const GridGeometry& g = grid.geometry();
   Random random(31);
   for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
     const double r = random.uniform();
     if (r < 0.85) {
-      grid.setState(g.addressToIndex(a), VoxelState::kFree);
+      grid.setState(g.addressToIndex(a), map::VoxelState::kFree);
     } else if (r < 0.88) {
-      grid.setState(g.addressToIndex(a), VoxelState::kOccupied);
+      grid.setState(g.addressToIndex(a), map::VoxelState::kOccupied);
     }  // else unknown
   }
-  const RayBlocking rules[] = {RayBlocking::kOccupiedOrUnknown, RayBlocking::kInflatedOrUnknown,
-                               RayBlocking::kOccupied, RayBlocking::kInflated};
-  auto blocks = [&](const Index3& i, RayBlocking rule) {
+  const map::RayBlocking rules[] = {map::RayBlocking::kOccupiedOrUnknown,
+                                    map::RayBlocking::kInflatedOrUnknown,
+                                    map::RayBlocking::kOccupied, map::RayBlocking::kInflated};
+  auto blocks = [&](const Index3& i, map::RayBlocking rule) {
     if (!g.contains(i)) return true;
     switch (rule) {
-      case RayBlocking::kOccupiedOrUnknown:
+      case map::RayBlocking::kOccupiedOrUnknown:
         return !grid.isFree(i);
-      case RayBlocking::kInflatedOrUnknown:
+      case map::RayBlocking::kInflatedOrUnknown:
         return grid.isInflatedOccupied(i) || grid.isUnknown(i);
-      case RayBlocking::kOccupied:
+      case map::RayBlocking::kOccupied:
         return grid.isOccupied(i);
-      case RayBlocking::kInflated:
+      case map::RayBlocking::kInflated:
         return grid.isInflatedOccupied(i);
     }
     return true;
@@ -222,9 +225,9 @@ TEST(OccupancyGrid, CastRayMatchesSlowReferenceOnRandomMaps) {
     const Vec3 from_g = (from - g.origin()) / g.resolution();
     const Vec3 to_g = (to - g.origin()) / g.resolution();
     if (!test::referenceTraversal(from_g, to_g, reference)) continue;
-    const RayBlocking rule = rules[n % 4];
+    const map::RayBlocking rule = rules[n % 4];
     const bool check_end = n % 3 != 0;
-    RayCastResult expected;
+    map::RayCastResult expected;
     for (std::size_t k = 0; k < reference.size(); ++k) {
       const Index3& i = reference[k].index;
       if (k + 1 == reference.size() && !check_end && g.contains(i)) break;
@@ -235,7 +238,7 @@ TEST(OccupancyGrid, CastRayMatchesSlowReferenceOnRandomMaps) {
         break;
       }
     }
-    const RayCastResult actual = grid.castRay(from, to, rule, check_end);
+    const map::RayCastResult actual = grid.castRay(from, to, rule, check_end);
     ++compared;
     blocked += actual.blocked ? 1 : 0;
     ASSERT_EQ(actual.blocked, expected.blocked) << "ray " << n;

@@ -14,17 +14,17 @@ namespace {
 const AlignedBox kMap{Vec3(-2, -2, 0), Vec3(2, 2, 2)};
 
 struct Fixture {
-  OccupancyGrid occupancy{OccupancyConfig{}, kMap, kMap};
+  map::OccupancyGrid occupancy{map::OccupancyConfig{}, kMap, kMap};
   const GridGeometry& g = occupancy.geometry();
   Index3 wall = g.positionToIndex(Vec3(1.05, 0.05, 1.05));
   Vec3 wall_W = g.indexToPosition(wall);
-  Fixture() { occupancy.setState(wall, VoxelState::kOccupied); }
+  Fixture() { occupancy.setState(wall, map::VoxelState::kOccupied); }
 };
 
 TEST(PriorityConfig, ValidatesAndPresets) {
-  EXPECT_NO_THROW(PriorityConfig{}.validate());
-  EXPECT_NO_THROW(PriorityConfig::stemOriginal().validate());
-  PriorityConfig c;
+  EXPECT_NO_THROW(map::PriorityConfig{}.validate());
+  EXPECT_NO_THROW(map::PriorityConfig::stemOriginal().validate());
+  map::PriorityConfig c;
   c.alpha = 0.0;
   EXPECT_THROW(c.validate(), Error);
   c.alpha = 1.5;
@@ -32,26 +32,26 @@ TEST(PriorityConfig, ValidatesAndPresets) {
   c = {};
   c.p_max = 0.5;
   EXPECT_THROW(c.validate(), Error);
-  EXPECT_DOUBLE_EQ(PriorityConfig{}.alpha, 0.9);
-  EXPECT_DOUBLE_EQ(PriorityConfig{}.p_max, 8.0);
+  EXPECT_DOUBLE_EQ(map::PriorityConfig{}.alpha, 0.9);
+  EXPECT_DOUBLE_EQ(map::PriorityConfig{}.p_max, 8.0);
 }
 
 TEST(PriorityGrid, NeverObservedIsDistinctFromPriorityOne) {
   Fixture f;
-  PriorityGrid grid({}, f.g);
+  map::PriorityGrid grid({}, f.g);
   EXPECT_FALSE(grid.isObserved(f.wall));
-  EXPECT_EQ(grid.priority(f.wall), PriorityGrid::kNoPriority);
+  EXPECT_EQ(grid.priority(f.wall), map::PriorityGrid::kNoPriority);
   grid.integrate({{f.wall_W, 1.0f}}, f.occupancy);
   EXPECT_TRUE(grid.isObserved(f.wall));
   EXPECT_FLOAT_EQ(grid.priority(f.wall), 1.0f);
-  EXPECT_NE(grid.priority(f.wall), PriorityGrid::kNoPriority);
+  EXPECT_NE(grid.priority(f.wall), map::PriorityGrid::kNoPriority);
   EXPECT_EQ(grid.numObserved(), 1);
-  EXPECT_EQ(grid.priority(Vec3(50, 0, 0)), PriorityGrid::kNoPriority);
+  EXPECT_EQ(grid.priority(Vec3(50, 0, 0)), map::PriorityGrid::kNoPriority);
 }
 
 TEST(PriorityGrid, UpdateRuleIsExponentialAverage) {
   Fixture f;
-  PriorityGrid grid({}, f.g);
+  map::PriorityGrid grid({}, f.g);
   grid.integrate({{f.wall_W, 8.0f}}, f.occupancy);
   EXPECT_FLOAT_EQ(grid.priority(f.wall), 8.0f);  // first observation sets p = p_w
   grid.integrate({{f.wall_W, 2.0f}}, f.occupancy);
@@ -66,7 +66,7 @@ TEST(PriorityGrid, UpdateRuleIsExponentialAverage) {
 
 TEST(PriorityGrid, OriginalPresetUpdatesPerPointFromZero) {
   Fixture f;
-  PriorityGrid grid(PriorityConfig::stemOriginal(), f.g);
+  map::PriorityGrid grid(map::PriorityConfig::stemOriginal(), f.g);
   grid.integrate({{f.wall_W, 8.0f}}, f.occupancy);
   EXPECT_FLOAT_EQ(grid.priority(f.wall), 0.9f * 8.0f);  // 7.2 as in the original code
   grid.integrate({{f.wall_W, 2.0f}, {f.wall_W, 2.0f}}, f.occupancy);
@@ -76,9 +76,9 @@ TEST(PriorityGrid, OriginalPresetUpdatesPerPointFromZero) {
 
 TEST(PriorityGrid, SkipsInvalidOutsideAndNonOccupiedAndClamps) {
   Fixture f;
-  PriorityGrid grid({}, f.g);
+  map::PriorityGrid grid({}, f.g);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const PriorityCloud cloud = {
+  const map::PriorityCloud cloud = {
       {f.wall_W, 0.0f},                     // no label
       {f.wall_W, nan},                      // invalid priority
       {Vec3(std::nan(""), 0, 0), 3.0f},     // invalid position
@@ -94,24 +94,24 @@ TEST(PriorityGrid, SkipsInvalidOutsideAndNonOccupiedAndClamps) {
   grid.integrate({{f.wall_W, 100.0f}}, f.occupancy);
   EXPECT_FLOAT_EQ(grid.priority(f.wall), 8.0f);
   // only_occupied = false updates any voxel.
-  PriorityConfig any;
+  map::PriorityConfig any;
   any.only_occupied = false;
-  PriorityGrid open(any, f.g);
+  map::PriorityGrid open(any, f.g);
   const IndexBox b = open.integrate({{f.wall_W + Vec3(-0.1, 0, 0), 3.0f}}, f.occupancy);
   EXPECT_EQ(b.volume(), 1);
   EXPECT_FLOAT_EQ(open.priority(Index3(f.wall - Index3(1, 0, 0))), 3.0f);
   // Geometry mismatch.
-  OccupancyGrid other(OccupancyConfig{}, AlignedBox{Vec3(-1, -1, 0), Vec3(1, 1, 1)},
-                      AlignedBox{Vec3(-1, -1, 0), Vec3(1, 1, 1)});
+  map::OccupancyGrid other(map::OccupancyConfig{}, AlignedBox{Vec3(-1, -1, 0), Vec3(1, 1, 1)},
+                           AlignedBox{Vec3(-1, -1, 0), Vec3(1, 1, 1)});
   EXPECT_THROW(grid.integrate({}, other), Error);
 }
 
 TEST(PriorityGrid, LocalSectionIsBoundedAndMatchesQueries) {
   Fixture f;
-  PriorityGrid grid({}, f.g);
+  map::PriorityGrid grid({}, f.g);
   grid.setPriority(f.wall, 5.0f);
   grid.setPriority(Index3(0, 0, 0), 2.0f);  // far corner, outside the section
-  const PrioritySection section = grid.localSection(f.wall_W, Vec3(0.5, 0.5, 0.3));
+  const map::PrioritySection section = grid.localSection(f.wall_W, Vec3(0.5, 0.5, 0.3));
   EXPECT_TRUE(section.box.contains(f.wall));
   EXPECT_FALSE(section.box.contains(Index3(0, 0, 0)));
   EXPECT_EQ(static_cast<std::int64_t>(section.values.size()), section.box.volume());
@@ -132,13 +132,13 @@ TEST(PriorityGrid, LocalSectionIsBoundedAndMatchesQueries) {
     }
   }
   // Clipped at the map border; bad arguments throw.
-  const PrioritySection corner = grid.localSection(Vec3(-2, -2, 0), Vec3(0.3, 0.3, 0.3));
+  const map::PrioritySection corner = grid.localSection(Vec3(-2, -2, 0), Vec3(0.3, 0.3, 0.3));
   EXPECT_EQ(corner.box.min, Index3(0, 0, 0));
   EXPECT_THROW(grid.localSection(Vec3(0, 0, 0), Vec3(-1, 1, 1)), Error);
   EXPECT_THROW(grid.localSection(Vec3(std::nan(""), 0, 0), Vec3(1, 1, 1)), Error);
   EXPECT_THROW(grid.setPriority(f.wall, 0.5f), Error);
   EXPECT_THROW(grid.setPriority(Index3(-1, 0, 0), 2.0f), Error);
-  grid.setPriority(f.wall, PriorityGrid::kNoPriority);
+  grid.setPriority(f.wall, map::PriorityGrid::kNoPriority);
   EXPECT_EQ(grid.numObserved(), 1);
 }
 

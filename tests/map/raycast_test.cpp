@@ -16,7 +16,7 @@ using test::referenceTraversal;
 
 std::vector<Index3> traverse(const Vec3& a, const Vec3& b) {
   std::vector<Index3> visited;
-  forEachVoxelOnSegment(a, b, [&](const Index3& i) {
+  map::forEachVoxelOnSegment(a, b, [&](const Index3& i) {
     visited.push_back(i);
     return true;
   });
@@ -67,8 +67,8 @@ TEST(VoxelRayIterator, VisitsEachVoxelOnceAsFaceNeighboursEndingInEndVoxel) {
 TEST(VoxelRayIterator, SingleVoxelAndStop) {
   EXPECT_EQ(traverse(Vec3(0.2, 0.2, 0.2), Vec3(0.7, 0.9, 0.1)).size(), 1u);
   int count = 0;
-  const bool completed = forEachVoxelOnSegment(Vec3(0.5, 0.5, 0.5), Vec3(10.5, 0.5, 0.5),
-                                               [&](const Index3&) { return ++count < 3; });
+  const bool completed = map::forEachVoxelOnSegment(Vec3(0.5, 0.5, 0.5), Vec3(10.5, 0.5, 0.5),
+                                                    [&](const Index3&) { return ++count < 3; });
   EXPECT_FALSE(completed);
   EXPECT_EQ(count, 3);
 }
@@ -77,12 +77,12 @@ TEST(ClipSegmentToBox, ClipsAndRejects) {
   const AlignedBox box{Vec3::Zero(), Vec3::Ones()};
   Vec3 a(-1, 0.5, 0.5);
   Vec3 b(2, 0.5, 0.5);
-  ASSERT_TRUE(clipSegmentToBox(box, a, b));
+  ASSERT_TRUE(map::clipSegmentToBox(box, a, b));
   EXPECT_NEAR(a.x(), 0.0, 1e-12);
   EXPECT_NEAR(b.x(), 1.0, 1e-12);
   Vec3 c(-1, 2, 0.5);
   Vec3 d(2, 2, 0.5);
-  EXPECT_FALSE(clipSegmentToBox(box, c, d));
+  EXPECT_FALSE(map::clipSegmentToBox(box, c, d));
 }
 
 }  // namespace

@@ -70,7 +70,7 @@ Episode runRoom(const std::string& record_dir, double time_limit_s) {
       run.snapshots.push_back(std::move(s));
     };
   }
-  Mission mission(scene, config, PriorityTable::earthquake(), options);
+  Mission mission(scene, config, semantics::PriorityTable::earthquake(), options);
   run.result = mission.run();
   if (recorder) recorder->finish(mission);
   return run;

@@ -26,7 +26,7 @@ MissionResult runScene(const std::string& scene_name, const std::string& method,
   MissionOptions options;
   options.seed = seed;
   options.time_limit_s = time_limit_s;
-  Mission mission(scene, config, PriorityTable::earthquake(), options);
+  Mission mission(scene, config, semantics::PriorityTable::earthquake(), options);
   return mission.run();
 }
 
@@ -152,7 +152,7 @@ TEST(Mission, BadInputFailsBeforeTheEpisode) {
   sim::Scene scene = sim::loadScene(scenePath("room"));
   scene.start.position_W = Vec3(0.8, 0.7, 0.8);  // inside the inner wall
   EXPECT_NE(errorOf([&] {
-              Mission(scene, config, PriorityTable::earthquake(), MissionOptions{});
+              Mission(scene, config, semantics::PriorityTable::earthquake(), MissionOptions{});
             }).find("start pose"),
             std::string::npos);
 }
@@ -166,7 +166,7 @@ TEST(Mission, ExplorationOnlyRunsUntilCompleteAndNeverFindsTheTarget) {
   options.time_limit_s = 150.0;
   options.exploration_only = true;
   options.stop_on_target = true;  // nothing to stop at
-  Mission mission(scene, config, PriorityTable::earthquake(), options);
+  Mission mission(scene, config, semantics::PriorityTable::earthquake(), options);
   const MissionResult r = mission.run();
   expectSafe(r);
   EXPECT_TRUE(r.exploration_only);
@@ -185,13 +185,13 @@ TEST(Mission, ExplorationOnlyRunsUntilCompleteAndNeverFindsTheTarget) {
   no_target.target_label = "dog";  // a label of the set that no object has
   MissionOptions short_run;
   short_run.time_limit_s = 5.0;
-  Mission plain(no_target, config, PriorityTable::earthquake(), short_run);
+  Mission plain(no_target, config, semantics::PriorityTable::earthquake(), short_run);
   EXPECT_TRUE(plain.run().exploration_only);
   // With a target, the priority table must search for the same label.
   EXPECT_NE(errorOf([&] {
               sim::Scene dog = scene;
               dog.target_label = "dog";
-              Mission(dog, config, PriorityTable::earthquake(), MissionOptions{});
+              Mission(dog, config, semantics::PriorityTable::earthquake(), MissionOptions{});
             }).find("priority table's target"),
             std::string::npos);
 }

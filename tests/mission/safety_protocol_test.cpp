@@ -35,10 +35,10 @@ TEST_P(SafetyProtocol, NoContactNoLimitViolation) {
   const FaultProfile profile = faultProfile(c.fault);
   options.noise = profile.sensor;
   options.pose_noise = profile.pose;
-  Mission mission(
-      scene, config,
-      scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake(),
-      options);
+  Mission mission(scene, config,
+                  scene.name.rfind("cave", 0) == 0 ? semantics::PriorityTable::cave()
+                                                   : semantics::PriorityTable::earthquake(),
+                  options);
   const MissionResult& r = mission.run();
   const std::string what = std::string(c.method) + " on " + c.scene + " with faults " + c.fault;
   EXPECT_GT(r.path_length_m, 2.0) << what << ": the vehicle should have flown";

@@ -56,10 +56,10 @@ Recorded fly(const std::string& scene_name, const std::string& method, double ti
     if (!current.empty()) out.switches.push_back({progress.t_s, current, planner.trajectory()});
     current = planner.trajectory();
   };
-  Mission mission(
-      scene, config,
-      scene.name.rfind("cave", 0) == 0 ? PriorityTable::cave() : PriorityTable::earthquake(),
-      options);
+  Mission mission(scene, config,
+                  scene.name.rfind("cave", 0) == 0 ? semantics::PriorityTable::cave()
+                                                   : semantics::PriorityTable::earthquake(),
+                  options);
   mission_ptr = &mission;
   out.result = mission.run();
   return out;

@@ -14,25 +14,25 @@ namespace stem::motion {
 namespace {
 
 /// 2 x 2 x 1 m map (20 x 20 x 10 voxels), all free, no inflation.
-OccupancyGrid freeGrid(double inflation_m = 0.0) {
-  OccupancyConfig c;
+map::OccupancyGrid freeGrid(double inflation_m = 0.0) {
+  map::OccupancyConfig c;
   c.inflation_radius_m = inflation_m;
   c.inflation_margin_voxels = 0;  // these tests place obstacles voxel by voxel
   c.floor_is_solid = false;
-  OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(2, 2, 1)}, {Vec3(0, 0, 0), Vec3(2, 2, 1)});
+  map::OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(2, 2, 1)}, {Vec3(0, 0, 0), Vec3(2, 2, 1)});
   const Index3 d = grid.geometry().dims();
   for (int x = 0; x < d.x(); ++x)
     for (int y = 0; y < d.y(); ++y)
-      for (int z = 0; z < d.z(); ++z) grid.setState(Index3(x, y, z), VoxelState::kFree);
+      for (int z = 0; z < d.z(); ++z) grid.setState(Index3(x, y, z), map::VoxelState::kFree);
   return grid;
 }
 
-Vec3 centre(const OccupancyGrid& grid, const Index3& i) {
+Vec3 centre(const map::OccupancyGrid& grid, const Index3& i) {
   return grid.geometry().indexToPosition(i);
 }
 
 /// Exhaustive Dijkstra over the same 26-connected lattice [m].
-double dijkstra(const OccupancyGrid& grid, const Index3& s, const Index3& t,
+double dijkstra(const map::OccupancyGrid& grid, const Index3& s, const Index3& t,
                 UnknownPolicy unknown) {
   const GridGeometry& g = grid.geometry();
   std::vector<double> dist(static_cast<std::size_t>(g.numVoxels()),
@@ -78,24 +78,24 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
   int with_path = 0;
   int without = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    OccupancyGrid grid = freeGrid();
+    map::OccupancyGrid grid = freeGrid();
     const Index3 d = grid.geometry().dims();
     for (int k = 0; k < 900; ++k) {
       const Index3 i(static_cast<int>(rng.uniformInt(0, d.x() - 1)),
                      static_cast<int>(rng.uniformInt(0, d.y() - 1)),
                      static_cast<int>(rng.uniformInt(0, d.z() - 1)));
-      grid.setState(i, rng.bernoulli(0.7) ? VoxelState::kOccupied : VoxelState::kUnknown);
+      grid.setState(i, rng.bernoulli(0.7) ? map::VoxelState::kOccupied : map::VoxelState::kUnknown);
     }
     // A wall with one hole in half of the trials.
     if (trial % 2 == 0) {
       for (int y = 0; y < d.y(); ++y)
         for (int z = 0; z < d.z(); ++z)
           if (!(y == 3 && z == 2 && trial % 4 == 0))
-            grid.setState(Index3(10, y, z), VoxelState::kOccupied);
+            grid.setState(Index3(10, y, z), map::VoxelState::kOccupied);
     }
     Index3 s(1, 1, 1), t(18, 17, 8);
-    grid.setState(s, VoxelState::kFree);
-    grid.setState(t, VoxelState::kFree);
+    grid.setState(s, map::VoxelState::kFree);
+    grid.setState(t, map::VoxelState::kFree);
     for (UnknownPolicy policy :
          {UnknownPolicy::kBlocked, UnknownPolicy::kOptimistic, UnknownPolicy::kClear})
       for (int pocket : {0, 50, 100000}) {  // off; backward search then forward; backward only
@@ -131,13 +131,13 @@ TEST(GridAStar, OptimalAgainstExhaustiveDijkstraOnRandomGrids) {
 
 TEST(GridAStar, GoalInAClosedPocketFailsFast) {
   // Optimistic 2 x 2 x 1 m map, the goal walled into a 3 x 3 x 3 voxel pocket.
-  OccupancyGrid grid = freeGrid();
+  map::OccupancyGrid grid = freeGrid();
   const Index3 g(15, 15, 5);
   for (int dx = -2; dx <= 2; ++dx)
     for (int dy = -2; dy <= 2; ++dy)
       for (int dz = -2; dz <= 2; ++dz)
         if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) == 2)
-          grid.setState(Index3(g.x() + dx, g.y() + dy, g.z() + dz), VoxelState::kOccupied);
+          grid.setState(Index3(g.x() + dx, g.y() + dy, g.z() + dz), map::VoxelState::kOccupied);
   const Vec3 a = centre(grid, Index3(2, 2, 5));
   AStarConfig config;
   config.unknown = UnknownPolicy::kOptimistic;
@@ -151,8 +151,8 @@ TEST(GridAStar, GoalInAClosedPocketFailsFast) {
   EXPECT_EQ(checked.expansions, 27);  // the pocket's cells, each expanded once
   // Outside the pocket the backward search answers nearby goals and hands far ones forward.
   const Vec3 near = centre(grid, Index3(4, 2, 5));
-  grid.setState(Index3(3, 1, 4), VoxelState::kOccupied);
-  for (int y = 0; y < 20; ++y) grid.setState(Index3(3, y, 5), VoxelState::kOccupied);
+  grid.setState(Index3(3, 1, 4), map::VoxelState::kOccupied);
+  for (int y = 0; y < 20; ++y) grid.setState(Index3(3, y, 5), map::VoxelState::kOccupied);
   AStarConfig plain = config;
   plain.goal_pocket_expansions = 0;
   const PathResult a_plain = GridAStar(plain).search(grid, a, near);
@@ -168,10 +168,10 @@ TEST(GridAStar, GoalInAClosedPocketFailsFast) {
 }
 
 TEST(GridAStar, UnknownBlockedVersusOptimistic) {
-  OccupancyGrid grid = freeGrid();
+  map::OccupancyGrid grid = freeGrid();
   const Index3 d = grid.geometry().dims();
   for (int y = 0; y < d.y(); ++y)
-    for (int z = 0; z < d.z(); ++z) grid.setState(Index3(10, y, z), VoxelState::kUnknown);
+    for (int z = 0; z < d.z(); ++z) grid.setState(Index3(10, y, z), map::VoxelState::kUnknown);
   AStarConfig blocked;
   AStarConfig optimistic;
   optimistic.unknown = UnknownPolicy::kOptimistic;
@@ -186,10 +186,10 @@ TEST(GridAStar, UnknownBlockedVersusOptimistic) {
 }
 
 TEST(GridAStar, ShortcutDetourAndBudget) {
-  OccupancyGrid grid = freeGrid(0.1);
+  map::OccupancyGrid grid = freeGrid(0.1);
   // Wall at x = 1.0 m, open at y > 1.6 m; inflation 1 voxel.
   for (int y = 0; y < 16; ++y)
-    for (int z = 0; z < 10; ++z) grid.setState(Index3(10, y, z), VoxelState::kOccupied);
+    for (int z = 0; z < 10; ++z) grid.setState(Index3(10, y, z), map::VoxelState::kOccupied);
   const Vec3 a(0.43, 0.52, 0.51), b(1.61, 0.47, 0.49);
   GridAStar astar;
   const PathResult r = astar.search(grid, a, b);
@@ -221,8 +221,8 @@ TEST(GridAStar, ShortcutDetourAndBudget) {
 }
 
 TEST(GridAStar, BadStartAndGoal) {
-  OccupancyGrid grid = freeGrid(0.1);
-  grid.setState(Index3(5, 5, 5), VoxelState::kOccupied);
+  map::OccupancyGrid grid = freeGrid(0.1);
+  grid.setState(Index3(5, 5, 5), map::VoxelState::kOccupied);
   GridAStar astar;
   const Vec3 ok(1.55, 1.55, 0.55);
   EXPECT_EQ(astar.search(grid, centre(grid, Index3(5, 5, 5)), ok).status,
@@ -236,8 +236,8 @@ TEST(GridAStar, BadStartAndGoal) {
   ASSERT_TRUE(same.ok());
   EXPECT_EQ(same.path_W.size(), 2u);
   // An all-unknown map: blocked start.
-  OccupancyGrid empty(OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(1, 1, 1)},
-                      {Vec3(0, 0, 0), Vec3(1, 1, 1)});
+  map::OccupancyGrid empty(map::OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(1, 1, 1)},
+                           {Vec3(0, 0, 0), Vec3(1, 1, 1)});
   EXPECT_EQ(astar.search(empty, Vec3(0.2, 0.2, 0.2), Vec3(0.8, 0.8, 0.8)).status,
             PathStatus::kStartBlocked);
   AStarConfig bad;
@@ -253,7 +253,7 @@ TEST(GridAStar, BadStartAndGoal) {
 }
 
 TEST(PathShortening, FuelRules) {
-  OccupancyGrid grid = freeGrid();
+  map::OccupancyGrid grid = freeGrid();
   // Straight collinear path of 11 points over 2 m: shortened to [first, midpoint, last].
   std::vector<Vec3> line;
   for (int k = 0; k <= 10; ++k) line.push_back(Vec3(0.05 + 0.18 * k, 1.0, 0.5));
@@ -285,18 +285,19 @@ namespace {
 // inflationVoxels() = 3 layers, z >= 0.3 m, above the box floor.
 TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
   for (const bool floor_is_solid : {false, true}) {
-    OccupancyConfig c;
+    map::OccupancyConfig c;
     c.floor_is_solid = floor_is_solid;
     // Map from z = -0.2 m (as the scenes), exploration box from the ground z = 0.
-    OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 1.6)},
-                       {Vec3(-1, -1, 0), Vec3(1, 1, 1.5)});
+    map::OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 1.6)},
+                            {Vec3(-1, -1, 0), Vec3(1, 1, 1.5)});
     const GridGeometry& g = grid.geometry();
     for (int x = 0; x < g.dims().x(); ++x)
       for (int y = 0; y < g.dims().y(); ++y)
         for (int z = 0; z < g.dims().z(); ++z) {
           const double zc = g.indexToPosition(Index3(x, y, z)).z();
           // Below the ground unknown; the grazed ground layer and everything above free.
-          grid.setState(Index3(x, y, z), zc < 0 ? VoxelState::kUnknown : VoxelState::kFree);
+          grid.setState(Index3(x, y, z),
+                        zc < 0 ? map::VoxelState::kUnknown : map::VoxelState::kFree);
         }
     const Vec3 low(0.05, 0.05, 0.225);  // the contacts' height in the 200-episode bench
     const Vec3 safe(0.05, 0.05, 0.35);
@@ -325,11 +326,11 @@ TEST(Traversability, GrazedGroundVoxelStillHoldsTheVehicleAboveTheFloor) {
 // z <= 2.3 m, the radius + 1 voxel below the box top.
 TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
   for (const bool ceiling_is_solid : {false, true}) {
-    OccupancyConfig c;
+    map::OccupancyConfig c;
     c.ceiling_is_solid = ceiling_is_solid;
     // cave-gen's vertical extent: map z in [-0.2, 3.4], exploration box z in [0, 2.6].
-    OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 3.4)},
-                       {Vec3(-1, -1, 0), Vec3(1, 1, 2.6)});
+    map::OccupancyGrid grid(c, {Vec3(-1, -1, -0.2), Vec3(1, 1, 3.4)},
+                            {Vec3(-1, -1, 0), Vec3(1, 1, 2.6)});
     const GridGeometry& g = grid.geometry();
     for (int x = 0; x < g.dims().x(); ++x)
       for (int y = 0; y < g.dims().y(); ++y)
@@ -337,7 +338,7 @@ TEST(Traversability, GrazedCeilingVoxelStillHoldsTheVehicleBelowTheBoxTop) {
           const double zc = g.indexToPosition(Index3(x, y, z)).z();
           // Everything in the box free (the grazed top layer included), above the box unknown.
           grid.setState(Index3(x, y, z),
-                        zc < 0 || zc > 2.6 ? VoxelState::kUnknown : VoxelState::kFree);
+                        zc < 0 || zc > 2.6 ? map::VoxelState::kUnknown : map::VoxelState::kFree);
         }
     for (const double z : {2.40, 2.55}) {  // the seed-15 contact height and the top layer
       const Vec3 high(0.05, 0.05, z);

@@ -47,8 +47,8 @@ class FrameFaults : public ::testing::Test {
     config.map.pixel_skip = 1;
     config.map.border_margin_px = 0;
     planner_ = std::make_unique<SearchPlanner>(config, kMap, kBox, smallCamera(), mount(),
-                                               PriorityTable::earthquake(), 1);
-    blood_ = PriorityTable::earthquake().labels().value("blood").value();
+                                               semantics::PriorityTable::earthquake(), 1);
+    blood_ = semantics::PriorityTable::earthquake().labels().value("blood").value();
   }
   double known() const { return planner_->occupancy().knownVolumeM3(); }
   /// A good frame at t_s (a labelled wall at 2.5 m) must be integrated and lead to a plan.
@@ -85,7 +85,8 @@ TEST_F(FrameFaults, NanAndInfiniteDepthNeverCorruptTheMap) {
   PlannerConfig config = loadMethod("stem");
   config.map.pixel_skip = 1;
   config.map.border_margin_px = 0;
-  SearchPlanner other(config, kMap, kBox, smallCamera(), mount(), PriorityTable::earthquake(), 1);
+  SearchPlanner other(config, kMap, kBox, smallCamera(), mount(),
+                      semantics::PriorityTable::earthquake(), 1);
   EXPECT_NO_THROW(planner_->processFrame(mixed.frame));
   other.processFrame(reference.frame);
   EXPECT_GT(known(), 0.0);

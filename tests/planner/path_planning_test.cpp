@@ -18,16 +18,16 @@ using motion::UnknownPolicy;
 constexpr double kUnknownFromY = 1.1;
 constexpr double kHiddenSurfaceY = 1.12;
 
-OccupancyGrid roomWithUnseenPocket() {
-  OccupancyGrid grid(OccupancyConfig{}, {Vec3(0, 0, -0.2), Vec3(4, 2, 1.8)},
-                     {Vec3(0, 0, 0), Vec3(4, 2, 1.6)});
+map::OccupancyGrid roomWithUnseenPocket() {
+  map::OccupancyGrid grid(map::OccupancyConfig{}, {Vec3(0, 0, -0.2), Vec3(4, 2, 1.8)},
+                          {Vec3(0, 0, 0), Vec3(4, 2, 1.6)});
   const GridGeometry& g = grid.geometry();
   for (int x = 0; x < g.dims().x(); ++x)
     for (int y = 0; y < g.dims().y(); ++y)
       for (int z = 0; z < g.dims().z(); ++z) {
         const Vec3 p = g.indexToPosition(Index3(x, y, z));
         const bool unseen = p.x() > 1.5 && p.x() < 2.5 && p.y() > kUnknownFromY;
-        grid.setState(Index3(x, y, z), unseen ? VoxelState::kUnknown : VoxelState::kFree);
+        grid.setState(Index3(x, y, z), unseen ? map::VoxelState::kUnknown : map::VoxelState::kFree);
       }
   return grid;
 }
@@ -49,7 +49,7 @@ double closestApproach(const Vec3& start, const std::vector<Vec3>& waypoints, do
 }
 
 TEST(ExecutablePath, KeepsTheVehicleRadiusFromUnknownSpaceWherePossible) {
-  const OccupancyGrid grid = roomWithUnseenPocket();
+  const map::OccupancyGrid grid = roomWithUnseenPocket();
   motion::GridAStar astar;
   const Vec3 start(0.45, 1.0, 0.8), goal(3.55, 1.0, 0.8);
   const double radius = grid.config().inflation_radius_m;
@@ -79,7 +79,7 @@ TEST(ExecutablePath, KeepsTheVehicleRadiusFromUnknownSpaceWherePossible) {
 }
 
 TEST(ExecutablePath, FallsBackToBlockingUnknownWhenNoClearPathExists) {
-  const OccupancyGrid grid = roomWithUnseenPocket();
+  const map::OccupancyGrid grid = roomWithUnseenPocket();
   motion::GridAStar astar;
   // A goal beside the unseen pocket: no path can keep the radius from unknown space at its end,
   // so the path only avoids unknown space (as before the clearance), rather than none at all.

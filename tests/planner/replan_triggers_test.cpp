@@ -27,7 +27,7 @@ class ScriptedLoop {
  public:
   ScriptedLoop(const AlignedBox& room, const Vec3& start, const PlannerConfig& config)
       : planner_(std::make_unique<SearchPlanner>(config, room, room, smallCamera(), test::mount(),
-                                                 PriorityTable::earthquake(), 3)),
+                                                 semantics::PriorityTable::earthquake(), 3)),
         position_(start) {
     world_.room = room;
   }

@@ -42,7 +42,7 @@ struct WallFrame {
 };
 
 TEST(SearchSwitches, SemanticRangeMapsCluesBeyondTheOccupancyRange) {
-  const PriorityTable table = PriorityTable::earthquake();
+  const semantics::PriorityTable table = semantics::PriorityTable::earthquake();
   const std::uint16_t blood = table.labels().value("blood").value();
   for (const double range : {0.0, 6.0}) {
     PlannerConfig config = smallConfig("stem-paper");
@@ -51,7 +51,7 @@ TEST(SearchSwitches, SemanticRangeMapsCluesBeyondTheOccupancyRange) {
     // Blood at 5 m: beyond the 3 m occupancy range, within the 6 m semantic range.
     WallFrame wall(smallCamera(), 5.0f, blood, 0.0);
     planner.processFrame(wall.frame);
-    EXPECT_EQ(planner.occupancy().state(Vec3(5.05, 0.0, 1.0)), VoxelState::kUnknown);
+    EXPECT_EQ(planner.occupancy().state(Vec3(5.05, 0.0, 1.0)), map::VoxelState::kUnknown);
     const float p = planner.priorities().priority(Vec3(5.0 + 0.02, 0.0, 1.0));
     if (range == 0.0) {
       EXPECT_EQ(planner.priorities().numObserved(), 0) << "labels beyond 3 m must be ignored";
@@ -101,8 +101,8 @@ TEST(SearchSwitches, FallbackPlansToFrontiersBelowIMinWhileTheTargetIsMissing) {
     PlannerConfig config = smallConfig("stem-paper");
     config.gain.evaluator.min_gain = 1e6;  // no viewpoint can pass: every patch is "too small"
     config.search.fallback_to_any_gain = fallback;
-    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), PriorityTable::earthquake(),
-                          1);
+    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(),
+                          semantics::PriorityTable::earthquake(), 1);
     // Open space ahead (no return: free up to 3 m) with nothing labelled.
     WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
     for (int k = 0; k < 3; ++k) {
@@ -129,7 +129,7 @@ TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
   for (const bool coverage : {false, true}) {
     PlannerConfig config = smallConfig("stem");
     config.search.coverage_after_target = coverage;
-    const PriorityTable table = PriorityTable::earthquake();
+    const semantics::PriorityTable table = semantics::PriorityTable::earthquake();
     SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), table, 1);
     WallFrame target(smallCamera(), 2.5f, static_cast<std::uint16_t>(table.targetValue()), 0.0);
     // The target covers the left third of the wall; the rest is unlabelled surface, the
@@ -163,7 +163,7 @@ TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
 TEST(SearchSwitches, ExpectedTimeWeighsTheRoutesEndWhileMuchIsUnknown) {
   for (const char* method : {"stem", "stem-paper"}) {
     SearchPlanner planner(smallConfig(method), kMap, kBox, smallCamera(), mount(),
-                          PriorityTable::earthquake(), 1);
+                          semantics::PriorityTable::earthquake(), 1);
     WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
     for (int k = 0; k < 3; ++k) {
       open.frame.t_s = 0.1 * k;
@@ -192,7 +192,7 @@ TEST(SearchSwitches, TargetSightingLeadsTheTourToALookFromCloseBy) {
   for (const bool sightings : {false, true}) {
     PlannerConfig config = smallConfig("stem");
     config.search.target_sightings = sightings;
-    const PriorityTable table = PriorityTable::earthquake();
+    const semantics::PriorityTable table = semantics::PriorityTable::earthquake();
     SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(), table, 1);
     WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
     const int u0 = open.labels.width() / 2, v0 = open.labels.height() / 2;

@@ -11,16 +11,16 @@ namespace stem::planner {
 namespace {
 
 /// 4 x 4 x 1 m free map with a wall across x = 2 m (open for y > 3 m).
-OccupancyGrid wallGrid() {
-  OccupancyConfig c;
+map::OccupancyGrid wallGrid() {
+  map::OccupancyConfig c;
   c.inflation_radius_m = 0.1;
-  OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(4, 4, 1)}, {Vec3(0, 0, 0), Vec3(4, 4, 1)});
+  map::OccupancyGrid grid(c, {Vec3(0, 0, 0), Vec3(4, 4, 1)}, {Vec3(0, 0, 0), Vec3(4, 4, 1)});
   const Index3 d = grid.geometry().dims();
   for (int x = 0; x < d.x(); ++x)
     for (int y = 0; y < d.y(); ++y)
       for (int z = 0; z < d.z(); ++z)
         grid.setState(Index3(x, y, z),
-                      x == 20 && y < 30 ? VoxelState::kOccupied : VoxelState::kFree);
+                      x == 20 && y < 30 ? map::VoxelState::kOccupied : map::VoxelState::kFree);
   return grid;
 }
 
@@ -44,7 +44,7 @@ TEST(TravelTimeMatrix, CostIsMaxOfTranslationAndWrappedYaw) {
 }
 
 TEST(TravelTimeMatrix, SymmetricLengthsDetoursAndYawWrap) {
-  const OccupancyGrid grid = wallGrid();
+  const map::OccupancyGrid grid = wallGrid();
   Random rng(5);
   const std::vector<TravelNode> nodes = randomNodes(rng, 12, 100);
   TravelTimeMatrix m;
@@ -77,7 +77,7 @@ TEST(TravelTimeMatrix, SymmetricLengthsDetoursAndYawWrap) {
 }
 
 TEST(TravelTimeMatrix, IncrementalRowsAndColumnsEqualFullRecomputation) {
-  const OccupancyGrid grid = wallGrid();
+  const map::OccupancyGrid grid = wallGrid();
   Random rng(9);
   std::vector<TravelNode> nodes = randomNodes(rng, 10, 0);
   TravelTimeMatrix incremental;
@@ -106,7 +106,7 @@ TEST(TravelTimeMatrix, IncrementalRowsAndColumnsEqualFullRecomputation) {
 }
 
 TEST(TravelTimeMatrix, FailedSearchesAreRememberedNearWhereTheyRan) {
-  const OccupancyGrid grid = wallGrid();
+  const map::OccupancyGrid grid = wallGrid();
   TravelTimeConfig config;
   config.astar.max_expansions = 50;  // far too few for the detour around the wall
   config.astar.goal_pocket_expansions = 0;
@@ -155,7 +155,7 @@ TEST(TravelTimeMatrix, FailedSearchesAreRememberedNearWhereTheyRan) {
 }
 
 TEST(TravelTimeMatrix, VelocityTermUnreachableAndBadInput) {
-  OccupancyGrid grid = wallGrid();
+  map::OccupancyGrid grid = wallGrid();
   TravelTimeConfig config;
   config.velocity_direction_term = true;
   TravelTimeMatrix m(config);

@@ -75,7 +75,7 @@ void rewriteSafetensors(const std::string& path,
   test::writeBytes(path, out);
 }
 
-double maxAbsDiff(const RowMatrixXf& actual, const nlohmann::json& expected) {
+double maxAbsDiff(const semantics::RowMatrixXf& actual, const nlohmann::json& expected) {
   double worst = 0;
   EXPECT_EQ(actual.rows(), static_cast<Eigen::Index>(expected.size()));
   for (Eigen::Index r = 0; r < actual.rows() && r < static_cast<Eigen::Index>(expected.size());
@@ -89,7 +89,7 @@ double maxAbsDiff(const RowMatrixXf& actual, const nlohmann::json& expected) {
 }
 
 TEST(BertEncoder, TokenizerMatchesTheHandWrittenIdsOfTheFixture) {
-  const BertEncoder bert = BertEncoder::loadDirectory(kTinyBert);
+  const semantics::BertEncoder bert = semantics::BertEncoder::loadDirectory(kTinyBert);
   for (const auto& c : expectedCases()) {
     const std::string phrase = c["phrase"];
     EXPECT_EQ(bert.tokenizer().encode(phrase), c["ids"].get<std::vector<int>>()) << phrase;
@@ -99,11 +99,11 @@ TEST(BertEncoder, TokenizerMatchesTheHandWrittenIdsOfTheFixture) {
 }
 
 TEST(BertEncoder, ForwardPassEqualsPyTorchReference) {
-  const BertEncoder bert = BertEncoder::loadDirectory(kTinyBert);
+  const semantics::BertEncoder bert = semantics::BertEncoder::loadDirectory(kTinyBert);
   EXPECT_EQ(bert.dimension(), 32);
   EXPECT_EQ(bert.config().num_hidden_layers, 2);
   for (const auto& c : expectedCases()) {
-    const RowMatrixXf hidden = bert.forward(c["ids"].get<std::vector<int>>());
+    const semantics::RowMatrixXf hidden = bert.forward(c["ids"].get<std::vector<int>>());
     EXPECT_LT(maxAbsDiff(hidden, c["last_hidden"]), 1e-4) << c["phrase"];
   }
   // Pooling = mean over all tokens including [CLS] and [SEP].
@@ -117,7 +117,7 @@ TEST(BertEncoder, ForwardPassEqualsPyTorchReference) {
 
 TEST(BertEncoder, ForwardPassIsSensitiveToEveryToken) {
   // Guards against a reference test that passes trivially (e.g. only the first row compared).
-  const BertEncoder bert = BertEncoder::loadDirectory(kTinyBert);
+  const semantics::BertEncoder bert = semantics::BertEncoder::loadDirectory(kTinyBert);
   const auto c = expectedCases()[0];
   std::vector<int> ids = c["ids"].get<std::vector<int>>();
   ids[2] = bert.tokenizer().id("dog");
@@ -138,13 +138,13 @@ TEST(BertEncoder, AcceptsUnprefixedNamesGammaBetaAndBf16) {
         return out;
       },
       false);
-  const BertEncoder renamed = BertEncoder::loadDirectory(dir);
+  const semantics::BertEncoder renamed = semantics::BertEncoder::loadDirectory(dir);
   const auto c = expectedCases()[0];
   EXPECT_LT(maxAbsDiff(renamed.forward(c["ids"].get<std::vector<int>>()), c["last_hidden"]), 1e-4);
 
   rewriteSafetensors(
       dir + "/model.safetensors", [](const std::string& n) { return n; }, true);
-  const BertEncoder bf16 = BertEncoder::loadDirectory(dir);
+  const semantics::BertEncoder bf16 = semantics::BertEncoder::loadDirectory(dir);
   // BF16 keeps 8 mantissa bits: close to, but not equal to, the F32 reference.
   const double diff = maxAbsDiff(bf16.forward(c["ids"].get<std::vector<int>>()), c["last_hidden"]);
   EXPECT_GT(diff, 1e-5);
@@ -152,12 +152,12 @@ TEST(BertEncoder, AcceptsUnprefixedNamesGammaBetaAndBf16) {
 }
 
 TEST(BertEncoder, BadModelDirectoriesGiveClearErrors) {
-  EXPECT_THAT(errorOf([] { BertEncoder::loadDirectory("/nonexistent/bert"); }),
+  EXPECT_THAT(errorOf([] { semantics::BertEncoder::loadDirectory("/nonexistent/bert"); }),
               HasSubstr("/nonexistent/bert: BERT model directory does not exist"));
   {
     const std::string dir = copyOfTinyBert("missing");
     fs::remove(dir + "/vocab.txt");
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("vocab.txt: missing file"));
   }
   {
@@ -165,17 +165,17 @@ TEST(BertEncoder, BadModelDirectoriesGiveClearErrors) {
     auto bytes = test::readBytes(dir + "/model.safetensors");
     bytes.resize(bytes.size() / 2);
     test::writeBytes(dir + "/model.safetensors", bytes);
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("outside the data section"));
     bytes.resize(5);
     test::writeBytes(dir + "/model.safetensors", bytes);
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("not a safetensors file"));
   }
   {
     const std::string dir = copyOfTinyBert("novocab");
     test::writeText(dir + "/vocab.txt", "[PAD]\n[UNK]\n[SEP]\nhuman\n");
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }), HasSubstr("[CLS]"));
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }), HasSubstr("[CLS]"));
   }
   {
     const std::string dir = copyOfTinyBert("shape");
@@ -184,30 +184,30 @@ TEST(BertEncoder, BadModelDirectoriesGiveClearErrors) {
     in.close();
     config["intermediate_size"] = 48;
     test::writeText(dir + "/config.json", config.dump());
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("tensor bert.encoder.layer.0.intermediate.dense.weight: shape [64, 32], "
                           "expected [48, 32]"));
     config["intermediate_size"] = 64;
     config["num_attention_heads"] = 5;
     test::writeText(dir + "/config.json", config.dump());
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("num_attention_heads = 5"));
     config["num_attention_heads"] = 4;
     config["num_hidden_layers"] = 3;
     test::writeText(dir + "/config.json", config.dump());
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("tensor bert.encoder.layer.2.attention.self.query.weight is missing"));
     config.erase("num_hidden_layers");
     test::writeText(dir + "/config.json", config.dump());
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("config.json: required key 'num_hidden_layers' is missing"));
     config["num_hidden_layers"] = 2;
     config["hidden_act"] = "swish";
     test::writeText(dir + "/config.json", config.dump());
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("hidden_act = 'swish'"));
     test::writeText(dir + "/config.json", "{\"hidden_size\": ");
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }),
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
                 HasSubstr("config.json: not valid JSON"));
   }
   {
@@ -217,12 +217,13 @@ TEST(BertEncoder, BadModelDirectoriesGiveClearErrors) {
     std::string vocab((std::istreambuf_iterator<char>(in)), {});
     in.close();
     test::writeText(dir + "/vocab.txt", vocab + "extra\n");
-    EXPECT_THAT(errorOf([&] { BertEncoder::loadDirectory(dir); }), HasSubstr("do not match"));
+    EXPECT_THAT(errorOf([&] { semantics::BertEncoder::loadDirectory(dir); }),
+                HasSubstr("do not match"));
   }
 }
 
 TEST(BertEncoder, BadPhrasesAndIds) {
-  const BertEncoder bert = BertEncoder::loadDirectory(kTinyBert);
+  const semantics::BertEncoder bert = semantics::BertEncoder::loadDirectory(kTinyBert);
   EXPECT_THAT(errorOf([&] { bert.embed(""); }), HasSubstr("has no tokens"));
   EXPECT_THAT(errorOf([&] { bert.embed("  "); }), HasSubstr("has no tokens"));
   EXPECT_THAT(errorOf([&] { bert.embed("zebra xylophone"); }), HasSubstr("all [UNK]"));
@@ -233,22 +234,24 @@ TEST(BertEncoder, BadPhrasesAndIds) {
 }
 
 TEST(BertEncoder, RandomWeightsHaveTheConfiguredShapes) {
-  BertConfig config;
+  semantics::BertConfig config;
   config.vocab_size = 40;
   config.hidden_size = 16;
   config.num_hidden_layers = 1;
   config.num_attention_heads = 2;
   config.intermediate_size = 24;
   config.max_position_embeddings = 8;
-  const BertWeights a = BertWeights::random(config, 7);
-  const BertWeights b = BertWeights::random(config, 7);
+  const semantics::BertWeights a = semantics::BertWeights::random(config, 7);
+  const semantics::BertWeights b = semantics::BertWeights::random(config, 7);
   EXPECT_EQ(a.word_embeddings, b.word_embeddings);
   std::vector<std::string> vocab = {"[PAD]", "[UNK]", "[CLS]", "[SEP]", "dog"};
-  const BertEncoder bert(config, a, WordPieceTokenizer(vocab), "random");
+  const semantics::BertEncoder bert(config, a, semantics::WordPieceTokenizer(vocab), "random");
   EXPECT_EQ(bert.embed("dog").size(), 16);
-  BertWeights broken = a;
+  semantics::BertWeights broken = a;
   broken.layers[0].output_w.resize(16, 23);
-  EXPECT_THAT(errorOf([&] { BertEncoder(config, broken, WordPieceTokenizer(vocab)); }),
+  EXPECT_THAT(errorOf([&] {
+                semantics::BertEncoder(config, broken, semantics::WordPieceTokenizer(vocab));
+              }),
               HasSubstr("BertWeights.output_w: shape [16, 23], expected [16, 24]"));
 }
 

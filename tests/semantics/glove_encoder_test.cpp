@@ -24,7 +24,7 @@ std::string tempPath(const std::string& name) {
 }
 
 TEST(GloveEncoder, LoadsThePackageFormatFromJson) {
-  const GloveEncoder glove = GloveEncoder::loadJson(kTinyJson);
+  const semantics::GloveEncoder glove = semantics::GloveEncoder::loadJson(kTinyJson);
   EXPECT_EQ(glove.dimension(), 4);
   EXPECT_EQ(glove.size(), 10u);
   // The norm and index entries of the package format are not part of the vector.
@@ -38,11 +38,11 @@ TEST(GloveEncoder, LoadsThePackageFormatFromJson) {
 
 TEST(GloveEncoder, ConvertedBinaryEqualsJson) {
   const std::string binary = tempPath("stem_glove_tiny.bin");
-  const auto stats = GloveEncoder::convertJson(kTinyJson, binary);
+  const auto stats = semantics::GloveEncoder::convertJson(kTinyJson, binary);
   EXPECT_EQ(stats.words, 10u);
   EXPECT_EQ(stats.dimensions, 4);
-  const GloveEncoder mapped = GloveEncoder::open(binary);
-  const GloveEncoder parsed = GloveEncoder::loadJson(kTinyJson);
+  const semantics::GloveEncoder mapped = semantics::GloveEncoder::open(binary);
+  const semantics::GloveEncoder parsed = semantics::GloveEncoder::loadJson(kTinyJson);
   for (const char* word :
        {"the", "in", "human", "earthquake", "dog", "blood", "ball", "helmet", "rubble", "cafe"}) {
     const auto a = mapped.vector(word);
@@ -51,13 +51,13 @@ TEST(GloveEncoder, ConvertedBinaryEqualsJson) {
     EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << word;
   }
   // Moving keeps the mapping alive.
-  GloveEncoder moved = std::move(const_cast<GloveEncoder&>(mapped));
+  semantics::GloveEncoder moved = std::move(const_cast<semantics::GloveEncoder&>(mapped));
   EXPECT_EQ(moved.vector("dog").size(), 4u);
   fs::remove(binary);
 }
 
 TEST(GloveEncoder, PhraseIsTheMeanOfKnownNonStopWords) {
-  const GloveEncoder glove = GloveEncoder::loadJson(kTinyJson);
+  const semantics::GloveEncoder glove = semantics::GloveEncoder::loadJson(kTinyJson);
   // "in" is a stop word, "zebra" unknown, "!" punctuation; accents are stripped.
   const auto words = glove.analyze("Human in EARTHQUAKE, zebra! Café");
   EXPECT_THAT(words.used, ElementsAre("human", "earthquake", "cafe"));
@@ -73,7 +73,7 @@ TEST(GloveEncoder, PhraseIsTheMeanOfKnownNonStopWords) {
 }
 
 TEST(GloveEncoder, PhrasesWithoutKnownWordsAreErrors) {
-  const GloveEncoder glove = GloveEncoder::loadJson(kTinyJson);
+  const semantics::GloveEncoder glove = semantics::GloveEncoder::loadJson(kTinyJson);
   EXPECT_THAT(errorOf([&] { glove.embed(""); }), HasSubstr("phrase '' has no words"));
   EXPECT_THAT(errorOf([&] { glove.embed(" ?! "); }), HasSubstr("has no words"));
   EXPECT_THAT(
@@ -87,7 +87,7 @@ TEST(GloveEncoder, MalformedFilesGiveClearErrors) {
   const std::string binary = tempPath("stem_glove_bad.bin");
   auto convert = [&](const std::string& text) {
     test::writeText(json, text);
-    return errorOf([&] { GloveEncoder::convertJson(json, binary); });
+    return errorOf([&] { semantics::GloveEncoder::convertJson(json, binary); });
   };
   EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,2],"b":[1]}})"),
               HasSubstr("vectors.b: 1 numbers, expected 2"));
@@ -102,28 +102,31 @@ TEST(GloveEncoder, MalformedFilesGiveClearErrors) {
   EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,2],"a":[3,4]}})"),
               HasSubstr("duplicate word 'a'"));
   EXPECT_THAT(convert(R"({"dimensions":2,"vectors":{"a":[1,2)"), HasSubstr("malformed JSON"));
-  EXPECT_THAT(errorOf([] { GloveEncoder::loadJson("/nonexistent/g.json"); }),
+  EXPECT_THAT(errorOf([] { semantics::GloveEncoder::loadJson("/nonexistent/g.json"); }),
               HasSubstr("/nonexistent/g.json: cannot open"));
-  EXPECT_THAT(errorOf([] { GloveEncoder::open("/nonexistent/g.bin"); }),
+  EXPECT_THAT(errorOf([] { semantics::GloveEncoder::open("/nonexistent/g.bin"); }),
               HasSubstr("/nonexistent/g.bin: cannot open"));
   // Truncated or foreign binary files.
-  GloveEncoder::convertJson(kTinyJson, binary);
+  semantics::GloveEncoder::convertJson(kTinyJson, binary);
   auto bytes = test::readBytes(binary);
   bytes.pop_back();
   test::writeBytes(binary, bytes);
-  EXPECT_THAT(errorOf([&] { GloveEncoder::open(binary); }), HasSubstr("truncated or corrupt"));
+  EXPECT_THAT(errorOf([&] { semantics::GloveEncoder::open(binary); }),
+              HasSubstr("truncated or corrupt"));
   test::writeText(binary, "definitely not a glove cache file");
-  EXPECT_THAT(errorOf([&] { GloveEncoder::open(binary); }), HasSubstr("bad magic"));
+  EXPECT_THAT(errorOf([&] { semantics::GloveEncoder::open(binary); }), HasSubstr("bad magic"));
   // openCached rebuilds an unreadable cache.
   bool converted = false;
-  const GloveEncoder rebuilt = GloveEncoder::openCached(kTinyJson, binary, &converted);
+  const semantics::GloveEncoder rebuilt =
+      semantics::GloveEncoder::openCached(kTinyJson, binary, &converted);
   EXPECT_TRUE(converted);
   EXPECT_EQ(rebuilt.size(), 10u);
-  GloveEncoder::openCached(kTinyJson, binary, &converted);
+  semantics::GloveEncoder::openCached(kTinyJson, binary, &converted);
   EXPECT_FALSE(converted);
-  EXPECT_THAT(
-      errorOf([&] { GloveEncoder::openCached("/nonexistent/g.json", "/nonexistent/g.bin"); }),
-      HasSubstr("install-deps.sh"));
+  EXPECT_THAT(errorOf([&] {
+                semantics::GloveEncoder::openCached("/nonexistent/g.json", "/nonexistent/g.bin");
+              }),
+              HasSubstr("install-deps.sh"));
   fs::remove(json);
   fs::remove(binary);
 }
@@ -131,19 +134,21 @@ TEST(GloveEncoder, MalformedFilesGiveClearErrors) {
 // The real vectors of the npm package (installed by scripts/install-deps.sh). Converted once
 // into the cache; skipped when the package is absent.
 TEST(GloveEncoder, RealVectorsEarthquakeTable) {
-  const std::string json = GloveEncoder::defaultJsonPath();
+  const std::string json = semantics::GloveEncoder::defaultJsonPath();
   if (!fs::exists(json)) {
     GTEST_SKIP() << "GloVe vectors not installed (" << json
                  << " missing; run scripts/install-deps.sh)";
   }
-  const GloveEncoder glove = GloveEncoder::openCached(json, GloveEncoder::defaultBinaryPath());
+  const semantics::GloveEncoder glove =
+      semantics::GloveEncoder::openCached(json, semantics::GloveEncoder::defaultBinaryPath());
   EXPECT_EQ(glove.dimension(), 100);
   EXPECT_GT(glove.size(), 300000u);
   const LabelSet labels = LabelSet::defaults();
   for (const auto& name : labels.names()) EXPECT_FALSE(glove.vector(name).empty()) << name;
-  PriorityInferenceConfig config;
+  semantics::PriorityInferenceConfig config;
   config.context = "in earthquake";
-  const PriorityInferenceResult result = inferPriorities(glove, labels, config);
+  const semantics::PriorityInferenceResult result =
+      semantics::inferPriorities(glove, labels, config);
   EXPECT_EQ(result.phrase, "human in earthquake");
   EXPECT_EQ(result.table.priority("human"), 8);
   // The extremes of the min-max scale are always reached.

@@ -19,7 +19,7 @@ using ::testing::HasSubstr;
 using test::errorOf;
 
 TEST(PriorityTable, EarthquakeMatchesOriginalTable) {
-  const PriorityTable table = PriorityTable::earthquake();
+  const semantics::PriorityTable table = semantics::PriorityTable::earthquake();
   EXPECT_EQ(table.pMax(), 8);
   EXPECT_EQ(table.target(), "human");
   EXPECT_EQ(table.priority("human"), 8);
@@ -39,26 +39,27 @@ TEST(PriorityTable, EarthquakeMatchesOriginalTable) {
 }
 
 TEST(PriorityTable, CaveAndHandcraftedDifferWhereTheOriginalDoes) {
-  const PriorityTable cave = PriorityTable::cave();
-  const PriorityTable hand = PriorityTable::handcrafted();
+  const semantics::PriorityTable cave = semantics::PriorityTable::cave();
+  const semantics::PriorityTable hand = semantics::PriorityTable::handcrafted();
   EXPECT_EQ(cave.priority("dog"), 7);
   EXPECT_EQ(cave.priority("headphones"), 3);
   EXPECT_EQ(cave.priority("table"), 4);
   EXPECT_EQ(hand.priority("table"), 8);
   EXPECT_EQ(hand.priority("chair"), 5);
-  for (const auto& name : PriorityTable::builtinNames()) {
-    const PriorityTable table = PriorityTable::builtin(name);
+  for (const auto& name : semantics::PriorityTable::builtinNames()) {
+    const semantics::PriorityTable table = semantics::PriorityTable::builtin(name);
     for (std::size_t v = 1; v < table.lookup().size(); ++v) {
       EXPECT_GE(table.lookup()[v], 1);
       EXPECT_LE(table.lookup()[v], table.pMax());
     }
     EXPECT_EQ(table.priority(table.target()), table.pMax());
   }
-  EXPECT_THAT(errorOf([] { PriorityTable::builtin("forest"); }), HasSubstr("earthquake"));
+  EXPECT_THAT(errorOf([] { semantics::PriorityTable::builtin("forest"); }),
+              HasSubstr("earthquake"));
 }
 
 TEST(PriorityTable, UnknownValuesAndUnlistedLabelsGetTheDefault) {
-  PriorityTable table(LabelSet({"human", "dog", "ball"}), "dog", 5, 2);
+  semantics::PriorityTable table(LabelSet({"human", "dog", "ball"}), "dog", 5, 2);
   EXPECT_EQ(table.priority("dog"), 5);
   EXPECT_EQ(table.priority("human"), 2);
   EXPECT_EQ(table.priorityOfValue(3), 2);
@@ -74,21 +75,22 @@ TEST(PriorityTable, UnknownValuesAndUnlistedLabelsGetTheDefault) {
 }
 
 TEST(PriorityTable, ConstructorRejectsBadArguments) {
-  EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "human", 0); }),
+  EXPECT_THAT(errorOf([] { semantics::PriorityTable(LabelSet::defaults(), "human", 0); }),
               HasSubstr("p_max = 0"));
-  EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "human", 256); }),
+  EXPECT_THAT(errorOf([] { semantics::PriorityTable(LabelSet::defaults(), "human", 256); }),
               HasSubstr("p_max = 256"));
-  EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "cat", 8); }), HasSubstr("'cat'"));
-  EXPECT_THAT(errorOf([] { PriorityTable(LabelSet::defaults(), "human", 8, 9); }),
+  EXPECT_THAT(errorOf([] { semantics::PriorityTable(LabelSet::defaults(), "cat", 8); }),
+              HasSubstr("'cat'"));
+  EXPECT_THAT(errorOf([] { semantics::PriorityTable(LabelSet::defaults(), "human", 8, 9); }),
               HasSubstr("default_priority = 9"));
   // p_max = 1 is legal: every label then has priority 1.
-  const PriorityTable flat(LabelSet::defaults(), "human", 1);
+  const semantics::PriorityTable flat(LabelSet::defaults(), "human", 1);
   EXPECT_EQ(flat.priorityOfValue(1), 1);
   EXPECT_EQ(flat.priorityOfValue(5), 1);
 }
 
 TEST(PriorityTable, MaskReplacesLabelsByPriorityAndKeepsBackground) {
-  const PriorityTable table = PriorityTable::earthquake();
+  const semantics::PriorityTable table = semantics::PriorityTable::earthquake();
   LabelImage labels(4, 2, 0);
   labels.at(0, 0) = 1;   // human
   labels.at(1, 0) = 2;   // helmet
@@ -101,7 +103,7 @@ TEST(PriorityTable, MaskReplacesLabelsByPriorityAndKeepsBackground) {
   EXPECT_EQ(mask.at(2, 0), 8);
   EXPECT_EQ(mask.at(3, 0), 0);
   EXPECT_EQ(mask.at(0, 1), 0);
-  EXPECT_EQ(mask.at(3, 1), PriorityTable::kDefaultUnknownPriority);
+  EXPECT_EQ(mask.at(3, 1), semantics::PriorityTable::kDefaultUnknownPriority);
 
   // Reusing an output buffer of another shape resizes it; of the same shape overwrites it.
   PriorityMask out(1, 1, 77);
@@ -112,9 +114,10 @@ TEST(PriorityTable, MaskReplacesLabelsByPriorityAndKeepsBackground) {
 }
 
 TEST(PriorityTable, YamlRoundTrip) {
-  const PriorityTable table = PriorityTable::cave();
+  const semantics::PriorityTable table = semantics::PriorityTable::cave();
   const std::string yaml = table.toYaml();
-  const PriorityTable back = PriorityTable::loadString(yaml, "roundtrip.yaml", table.labels());
+  const semantics::PriorityTable back =
+      semantics::PriorityTable::loadString(yaml, "roundtrip.yaml", table.labels());
   EXPECT_EQ(back.lookup(), table.lookup());
   EXPECT_EQ(back.target(), "human");
   EXPECT_EQ(back.pMax(), 8);
@@ -123,19 +126,19 @@ TEST(PriorityTable, YamlRoundTrip) {
   comments[1] = "s = 0.25";
   const std::string commented = table.toYaml(comments);
   EXPECT_THAT(commented, HasSubstr("# s = 0.25"));
-  EXPECT_EQ(PriorityTable::loadString(commented, "c.yaml", table.labels()).lookup(),
+  EXPECT_EQ(semantics::PriorityTable::loadString(commented, "c.yaml", table.labels()).lookup(),
             table.lookup());
 }
 
 TEST(PriorityTable, YamlDefaultsAndPartialTables) {
   const LabelSet labels({"human", "dog", "ball", "wall"});
-  const PriorityTable table = PriorityTable::loadString(
+  const semantics::PriorityTable table = semantics::PriorityTable::loadString(
       "target: human\npriorities:\n  dog: 7\n  human: 8\n", "t.yaml", labels);
   EXPECT_EQ(table.pMax(), 8);
   EXPECT_EQ(table.priority("dog"), 7);
-  EXPECT_EQ(table.priority("ball"), PriorityTable::kDefaultUnknownPriority);
-  const PriorityTable other =
-      PriorityTable::loadString("p_max: 4\ndefault_priority: 2\ntarget: ball\n", "u.yaml", labels);
+  EXPECT_EQ(table.priority("ball"), semantics::PriorityTable::kDefaultUnknownPriority);
+  const semantics::PriorityTable other = semantics::PriorityTable::loadString(
+      "p_max: 4\ndefault_priority: 2\ntarget: ball\n", "u.yaml", labels);
   EXPECT_EQ(other.priority("ball"), 4);
   EXPECT_EQ(other.priority("wall"), 2);
 }
@@ -143,7 +146,7 @@ TEST(PriorityTable, YamlDefaultsAndPartialTables) {
 TEST(PriorityTable, YamlErrorsNameFileAndKey) {
   const LabelSet labels = LabelSet::defaults();
   auto load = [&](const std::string& text) {
-    return errorOf([&] { PriorityTable::loadString(text, "bad.yaml", labels); });
+    return errorOf([&] { semantics::PriorityTable::loadString(text, "bad.yaml", labels); });
   };
   EXPECT_THAT(load("target: human\npriorities:\n  cat: 3\n"),
               HasSubstr("bad.yaml: priorities.cat: unknown label 'cat'"));
@@ -165,7 +168,7 @@ TEST(PriorityTable, YamlErrorsNameFileAndKey) {
   EXPECT_THAT(load("target: human\npmax: 8\n"), HasSubstr("pmax"));
   EXPECT_THAT(load("target: human\ndefault_priority: 9\n"), HasSubstr("default_priority = 9"));
   EXPECT_THAT(load("target: human\npriorities: [1, 2]\n"), HasSubstr("priorities"));
-  EXPECT_THAT(errorOf([&] { PriorityTable::loadFile("/nonexistent/p.yaml", labels); }),
+  EXPECT_THAT(errorOf([&] { semantics::PriorityTable::loadFile("/nonexistent/p.yaml", labels); }),
               HasSubstr("/nonexistent/p.yaml"));
 }
 
@@ -175,7 +178,7 @@ TEST(LabelFile, ReadsLinesAndRejectsBadFiles) {
     std::ofstream out(path);
     out << "# labels\nhuman\n  dog \n\nball\r\n";
   }
-  const LabelSet labels = loadLabelFile(path);
+  const LabelSet labels = semantics::loadLabelFile(path);
   ASSERT_EQ(labels.size(), 3u);
   EXPECT_EQ(labels.name(1), "dog");
   EXPECT_EQ(labels.name(2), "ball");
@@ -183,14 +186,15 @@ TEST(LabelFile, ReadsLinesAndRejectsBadFiles) {
     std::ofstream out(path);
     out << "human\ndog\nhuman\n";
   }
-  EXPECT_THAT(errorOf([&] { loadLabelFile(path); }), HasSubstr(":3: duplicate label 'human'"));
+  EXPECT_THAT(errorOf([&] { semantics::loadLabelFile(path); }),
+              HasSubstr(":3: duplicate label 'human'"));
   {
     std::ofstream out(path);
     out << "# nothing\n\n";
   }
-  EXPECT_THAT(errorOf([&] { loadLabelFile(path); }), HasSubstr("no labels"));
+  EXPECT_THAT(errorOf([&] { semantics::loadLabelFile(path); }), HasSubstr("no labels"));
   std::remove(path.c_str());
-  EXPECT_THAT(errorOf([&] { loadLabelFile("/nonexistent/labels.txt"); }),
+  EXPECT_THAT(errorOf([&] { semantics::loadLabelFile("/nonexistent/labels.txt"); }),
               HasSubstr("/nonexistent/labels.txt: cannot open"));
 }
 

@@ -53,44 +53,45 @@ TEST(Safetensors, ParsesF32F16Bf16AndMetadata) {
                              R"("h":{"dtype":"F16","shape":[6],"data_offsets":[24,36]},)"
                              R"("b":{"dtype":"BF16","shape":[2,1,2],"data_offsets":[36,44]},)"
                              R"("empty":{"dtype":"F32","shape":[0,4],"data_offsets":[44,44]}})";
-  const SafetensorsFile file = SafetensorsFile::parse(image(header, data), "m.safetensors");
+  const semantics::SafetensorsFile file =
+      semantics::SafetensorsFile::parse(image(header, data), "m.safetensors");
   EXPECT_EQ(file.metadata().at("format"), "pt");
   EXPECT_EQ(file.entries().size(), 4u);
-  const FloatTensor a = file.tensor("a", {2, 3});
+  const semantics::FloatTensor a = file.tensor("a", {2, 3});
   EXPECT_THAT(a.shape, ElementsAre(2, 3));
   EXPECT_THAT(a.values, ElementsAre(1.0f, -2.5f, 3.25f, 0.0f, 1e-3f, 7.0f));
-  const FloatTensor h = file.tensor("h");
+  const semantics::FloatTensor h = file.tensor("h");
   EXPECT_EQ(h.values[0], 1.0f);
   EXPECT_EQ(h.values[1], -2.0f);
   EXPECT_NEAR(h.values[2], 1.0f / 3.0f, 1e-4);
   EXPECT_EQ(h.values[3], std::ldexp(1.0f, -24));  // smallest subnormal
   EXPECT_EQ(h.values[4], std::numeric_limits<float>::infinity());
   EXPECT_EQ(h.values[5], -65504.0f);  // largest finite half
-  const FloatTensor b = file.tensor("b", {2, 1, 2});
+  const semantics::FloatTensor b = file.tensor("b", {2, 1, 2});
   EXPECT_THAT(b.values, ElementsAre(1.0f, -2.5f, 3.140625f, 0.0f));
   EXPECT_EQ(file.tensor("empty").numel(), 0u);
 }
 
 TEST(Safetensors, HalfConversionsRoundTripEveryFiniteValue) {
-  EXPECT_TRUE(std::isnan(halfToFloat(0x7e00)));
-  EXPECT_EQ(halfToFloat(0x8000), -0.0f);
-  EXPECT_TRUE(std::signbit(halfToFloat(0x8000)));
+  EXPECT_TRUE(std::isnan(semantics::halfToFloat(0x7e00)));
+  EXPECT_EQ(semantics::halfToFloat(0x8000), -0.0f);
+  EXPECT_TRUE(std::signbit(semantics::halfToFloat(0x8000)));
   // Every normal half is exactly representable as float and monotone in its bit pattern.
   float previous = 0.0f;
   for (std::uint16_t bits = 0x0001; bits < 0x7c00; ++bits) {
-    const float v = halfToFloat(bits);
+    const float v = semantics::halfToFloat(bits);
     ASSERT_GT(v, previous) << bits;
     previous = v;
   }
   EXPECT_EQ(previous, 65504.0f);
-  EXPECT_EQ(bfloat16ToFloat(0x7f80), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(semantics::bfloat16ToFloat(0x7f80), std::numeric_limits<float>::infinity());
 }
 
 TEST(Safetensors, RejectsMalformedFiles) {
   const auto data = f32Bytes({1, 2, 3, 4});
   const std::string good = R"({"w":{"dtype":"F32","shape":[2,2],"data_offsets":[0,16]}})";
   auto parse = [](std::vector<std::uint8_t> bytes) {
-    return errorOf([&] { SafetensorsFile::parse(std::move(bytes), "m.safetensors"); });
+    return errorOf([&] { semantics::SafetensorsFile::parse(std::move(bytes), "m.safetensors"); });
   };
   EXPECT_EQ(parse(image(good, data)), "<no error>");
   EXPECT_THAT(parse({1, 2, 3}), HasSubstr("m.safetensors: not a safetensors file"));
@@ -126,11 +127,11 @@ TEST(Safetensors, RejectsMalformedFiles) {
 
 TEST(Safetensors, UnsupportedDtypesMissingTensorsAndShapes) {
   const auto data = f32Bytes({1, 2, 3, 4, 5, 6, 7, 8});
-  const SafetensorsFile file =
-      SafetensorsFile::parse(image(R"({"i":{"dtype":"I32","shape":[4],"data_offsets":[0,16]},)"
-                                   R"("w":{"dtype":"F32","shape":[2,2],"data_offsets":[16,32]}})",
-                                   data),
-                             "m.safetensors");
+  const semantics::SafetensorsFile file = semantics::SafetensorsFile::parse(
+      image(R"({"i":{"dtype":"I32","shape":[4],"data_offsets":[0,16]},)"
+            R"("w":{"dtype":"F32","shape":[2,2],"data_offsets":[16,32]}})",
+            data),
+      "m.safetensors");
   EXPECT_THAT(
       errorOf([&] { file.tensor("i"); }),
       HasSubstr("m.safetensors: tensor i: dtype I32 is not supported (accepted: F32, F16, BF16)"));
@@ -138,13 +139,13 @@ TEST(Safetensors, UnsupportedDtypesMissingTensorsAndShapes) {
   EXPECT_THAT(file.tensor("w").values, ElementsAre(5, 6, 7, 8));
   EXPECT_THAT(errorOf([&] { file.tensor("w", {4}); }),
               HasSubstr("tensor w: shape [2, 2], expected [4]"));
-  EXPECT_THAT(errorOf([] { SafetensorsFile::load("/nonexistent/model.safetensors"); }),
+  EXPECT_THAT(errorOf([] { semantics::SafetensorsFile::load("/nonexistent/model.safetensors"); }),
               HasSubstr("/nonexistent/model.safetensors: cannot open"));
 }
 
 TEST(Safetensors, LoadsTheTinyBertFixture) {
-  const SafetensorsFile file =
-      SafetensorsFile::load(test::semanticsData("tiny_bert/model.safetensors"));
+  const semantics::SafetensorsFile file =
+      semantics::SafetensorsFile::load(test::semanticsData("tiny_bert/model.safetensors"));
   EXPECT_EQ(file.metadata().at("generator"), "scripts/make_tiny_bert.py");
   EXPECT_THAT(file.entry("bert.embeddings.word_embeddings.weight").shape, ElementsAre(52, 32));
   EXPECT_EQ(file.tensor("bert.encoder.layer.1.intermediate.dense.weight").numel(), 64u * 32u);

@@ -14,8 +14,8 @@ using ::testing::HasSubstr;
 
 using Tokens = std::vector<std::string>;
 
-WordPieceTokenizer smallVocab() {
-  return WordPieceTokenizer(
+semantics::WordPieceTokenizer smallVocab() {
+  return semantics::WordPieceTokenizer(
       {"[PAD]", "[UNK]",  "[CLS]", "[SEP]",   "un",    "##aff",  "##able", "##ff",
        "want",  "##ed",   "wa",    "running", "run",   "##ning", ",",      "!",
        "cafe",  "resume", "low",   "##er",    "##est", "e",      "##s"},
@@ -23,44 +23,46 @@ WordPieceTokenizer smallVocab() {
 }
 
 TEST(BasicTokenizer, LowerCasesAndSplitsPunctuation) {
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize(" \tHeLLo!how  \n Are yoU?  "),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize(" \tHeLLo!how  \n Are yoU?  "),
             (Tokens{"hello", "!", "how", "are", "you", "?"}));
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("human in earthquake"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("human in earthquake"),
             (Tokens{"human", "in", "earthquake"}));
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("fire_extinguisher (red), 3.5kg"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("fire_extinguisher (red), 3.5kg"),
             (Tokens{"fire", "_", "extinguisher", "(", "red", ")", ",", "3", ".", "5kg"}));
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("don't"), (Tokens{"don", "'", "t"}));
-  EXPECT_TRUE(WordPieceTokenizer::basicTokenize("").empty());
-  EXPECT_TRUE(WordPieceTokenizer::basicTokenize("   \n\t").empty());
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("don't"), (Tokens{"don", "'", "t"}));
+  EXPECT_TRUE(semantics::WordPieceTokenizer::basicTokenize("").empty());
+  EXPECT_TRUE(semantics::WordPieceTokenizer::basicTokenize("   \n\t").empty());
 }
 
 TEST(BasicTokenizer, StripsAccents) {
   // Precomposed letters (NFC) and decomposed ones (e + U+0301) give the same result.
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("Café NAÏVE résumé"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("Café NAÏVE résumé"),
             (Tokens{"cafe", "naive", "resume"}));
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("Cafe\xcc\x81"), (Tokens{"cafe"}));
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("Ångström Łódź ÇA"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("Cafe\xcc\x81"), (Tokens{"cafe"}));
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("Ångström Łódź ÇA"),
             (Tokens{"angstrom", "\xc5\x82odz", "ca"}));  // ł has no decomposition
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("straße Æsir"), (Tokens{"straße", "æsir"}));
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("İstanbul"), (Tokens{"istanbul"}));
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("straße Æsir"),
+            (Tokens{"straße", "æsir"}));
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("İstanbul"), (Tokens{"istanbul"}));
 }
 
 TEST(BasicTokenizer, UnicodePunctuationControlAndCjk) {
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("\xe2\x80\x9cquoted\xe2\x80\x9d \xe2\x80\x94 dash"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize(
+                "\xe2\x80\x9cquoted\xe2\x80\x9d \xe2\x80\x94 dash"),
             (Tokens{"\xe2\x80\x9c", "quoted", "\xe2\x80\x9d", "\xe2\x80\x94", "dash"}));
   // Control characters vanish, non-breaking space separates, invalid UTF-8 bytes are dropped.
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("a\x01"
-                                              "b\xc2\xa0"
-                                              "c\xff"
-                                              "d"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("a\x01"
+                                                         "b\xc2\xa0"
+                                                         "c\xff"
+                                                         "d"),
             (Tokens{"ab", "cd"}));
   // CJK ideographs become single tokens.
-  EXPECT_EQ(WordPieceTokenizer::basicTokenize("ab\xe4\xba\xba\xe5\x9c\xb0"),
+  EXPECT_EQ(semantics::WordPieceTokenizer::basicTokenize("ab\xe4\xba\xba\xe5\x9c\xb0"),
             (Tokens{"ab", "\xe4\xba\xba", "\xe5\x9c\xb0"}));
 }
 
 TEST(WordPiece, GreedyLongestMatchFirst) {
-  const WordPieceTokenizer tok = smallVocab();
+  const semantics::WordPieceTokenizer tok = smallVocab();
   EXPECT_THAT(tok.wordPieces("unaffable"), ElementsAre("un", "##aff", "##able"));
   EXPECT_THAT(tok.wordPieces("running"), ElementsAre("running"));  // whole word beats run+##ning
   EXPECT_THAT(tok.wordPieces("wanted"), ElementsAre("want", "##ed"));  // "want" beats "wa"
@@ -76,7 +78,7 @@ TEST(WordPiece, GreedyLongestMatchFirst) {
 }
 
 TEST(WordPiece, EncodeAddsClsAndSep) {
-  const WordPieceTokenizer tok = smallVocab();
+  const semantics::WordPieceTokenizer tok = smallVocab();
   EXPECT_THAT(tok.encode(""), ElementsAre(tok.clsId(), tok.sepId()));
   EXPECT_THAT(tok.encode("unaffable zzz"),
               ElementsAre(tok.clsId(), 4, 5, 6, tok.unkId(), tok.sepId()));
@@ -86,40 +88,40 @@ TEST(WordPiece, EncodeAddsClsAndSep) {
 }
 
 TEST(WordPiece, RejectsBadVocabularies) {
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer({}, "v.txt"); }),
+  EXPECT_THAT(errorOf([] { semantics::WordPieceTokenizer({}, "v.txt"); }),
               HasSubstr("v.txt: vocabulary is empty"));
   EXPECT_THAT(errorOf([] {
-                WordPieceTokenizer({"[UNK]", "[SEP]", "a"}, "v.txt");
+                semantics::WordPieceTokenizer({"[UNK]", "[SEP]", "a"}, "v.txt");
               }),
               HasSubstr("lacks the special token [CLS]"));
   EXPECT_THAT(errorOf([] {
-                WordPieceTokenizer({"[CLS]", "[UNK]", "a"}, "v.txt");
+                semantics::WordPieceTokenizer({"[CLS]", "[UNK]", "a"}, "v.txt");
               }),
               HasSubstr("[SEP]"));
   EXPECT_THAT(errorOf([] {
-                WordPieceTokenizer({"[CLS]", "[SEP]", "a"}, "v.txt");
+                semantics::WordPieceTokenizer({"[CLS]", "[SEP]", "a"}, "v.txt");
               }),
               HasSubstr("[UNK]"));
   EXPECT_THAT(errorOf([] {
-                WordPieceTokenizer({"[CLS]", "[SEP]", "[UNK]", "a", "a"}, "v.txt");
+                semantics::WordPieceTokenizer({"[CLS]", "[SEP]", "[UNK]", "a", "a"}, "v.txt");
               }),
               HasSubstr("v.txt:5: duplicate token 'a'"));
   EXPECT_THAT(errorOf([] {
-                WordPieceTokenizer({"[CLS]", "", "[SEP]", "[UNK]"}, "v.txt");
+                semantics::WordPieceTokenizer({"[CLS]", "", "[SEP]", "[UNK]"}, "v.txt");
               }),
               HasSubstr("v.txt:2: empty token"));
-  EXPECT_THAT(errorOf([] { WordPieceTokenizer::loadVocab("/nonexistent/vocab.txt"); }),
+  EXPECT_THAT(errorOf([] { semantics::WordPieceTokenizer::loadVocab("/nonexistent/vocab.txt"); }),
               HasSubstr("/nonexistent/vocab.txt: cannot open"));
 }
 
 TEST(WordPiece, LoadsVocabFileWithCrlf) {
   const std::string path = ::testing::TempDir() + "/stem_vocab_test.txt";
   test::writeText(path, "[PAD]\r\n[UNK]\r\n[CLS]\r\n[SEP]\r\ndog\r\n##s\r\n");
-  const WordPieceTokenizer tok = WordPieceTokenizer::loadVocab(path);
+  const semantics::WordPieceTokenizer tok = semantics::WordPieceTokenizer::loadVocab(path);
   EXPECT_EQ(tok.vocabSize(), 6u);
   EXPECT_THAT(tok.encode("Dogs"), ElementsAre(2, 4, 5, 3));
   test::writeText(path, "");
-  EXPECT_THAT(errorOf([&] { WordPieceTokenizer::loadVocab(path); }), HasSubstr("empty"));
+  EXPECT_THAT(errorOf([&] { semantics::WordPieceTokenizer::loadVocab(path); }), HasSubstr("empty"));
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 // naming the file and the full key path, so a typo in a config file never goes unnoticed.
 //
 //   stem::ConfigNode root = stem::ConfigNode::loadFile("config/stem.yaml");
-//   OccupancyConfig map;
+//   map::OccupancyConfig map;
 //   if (auto node = root.child("map")) {
 //     node->read("resolution_m", map.resolution_m);
 //     node->finish();

@@ -88,16 +88,16 @@ FrontierConfig FrontierConfig::fuel() {
 // ---------------------------------------------------------------------------------------------
 // Free functions
 
-bool isFrontierVoxel(const OccupancyGrid& grid, const Index3& i, double min_height_m) {
+bool isFrontierVoxel(const map::OccupancyGrid& grid, const Index3& i, double min_height_m) {
   const GridGeometry& g = grid.geometry();
   if (!g.contains(i) || !grid.inExplorationBox(i)) return false;
   if (g.indexToPosition(i).z() < min_height_m) return false;
-  if (grid.state(i) != VoxelState::kFree) return false;
+  if (grid.state(i) != map::VoxelState::kFree) return false;
   for (int axis = 0; axis < 3; ++axis) {
     for (int sign = -1; sign <= 1; sign += 2) {
       Index3 n = i;
       n[axis] += sign;
-      if (grid.state(n) == VoxelState::kUnknown) return true;
+      if (grid.state(n) == map::VoxelState::kUnknown) return true;
     }
   }
   return false;
@@ -106,7 +106,7 @@ bool isFrontierVoxel(const OccupancyGrid& grid, const Index3& i, double min_heig
 // ---------------------------------------------------------------------------------------------
 // FrontierMap
 
-FrontierMap::FrontierMap(const FrontierConfig& config, const OccupancyGrid& grid)
+FrontierMap::FrontierMap(const FrontierConfig& config, const map::OccupancyGrid& grid)
     : config_(config), geometry_(grid.geometry()) {
   config_.validate();
   const double r = geometry_.resolution();
@@ -117,19 +117,20 @@ FrontierMap::FrontierMap(const FrontierConfig& config, const OccupancyGrid& grid
   owner_.assign(static_cast<std::size_t>(geometry_.numVoxels()), -1);
 }
 
-bool FrontierMap::frontierAt(const OccupancyGrid& grid, VoxelAddress a, const Index3& i) const {
+bool FrontierMap::frontierAt(const map::OccupancyGrid& grid, VoxelAddress a,
+                             const Index3& i) const {
   if (!frontier_box_.contains(i)) return false;
-  if (grid.stateAt(a) != VoxelState::kFree) return false;
+  if (grid.stateAt(a) != map::VoxelState::kFree) return false;
   const Index3& dims = geometry_.dims();
   const VoxelAddress sz = 1;
   const VoxelAddress sy = dims.z();
   const VoxelAddress sx = static_cast<VoxelAddress>(dims.y()) * dims.z();
-  if (i.x() > 0 && grid.stateAt(a - sx) == VoxelState::kUnknown) return true;
-  if (i.x() + 1 < dims.x() && grid.stateAt(a + sx) == VoxelState::kUnknown) return true;
-  if (i.y() > 0 && grid.stateAt(a - sy) == VoxelState::kUnknown) return true;
-  if (i.y() + 1 < dims.y() && grid.stateAt(a + sy) == VoxelState::kUnknown) return true;
-  if (i.z() > 0 && grid.stateAt(a - sz) == VoxelState::kUnknown) return true;
-  if (i.z() + 1 < dims.z() && grid.stateAt(a + sz) == VoxelState::kUnknown) return true;
+  if (i.x() > 0 && grid.stateAt(a - sx) == map::VoxelState::kUnknown) return true;
+  if (i.x() + 1 < dims.x() && grid.stateAt(a + sx) == map::VoxelState::kUnknown) return true;
+  if (i.y() > 0 && grid.stateAt(a - sy) == map::VoxelState::kUnknown) return true;
+  if (i.y() + 1 < dims.y() && grid.stateAt(a + sy) == map::VoxelState::kUnknown) return true;
+  if (i.z() > 0 && grid.stateAt(a - sz) == map::VoxelState::kUnknown) return true;
+  if (i.z() + 1 < dims.z() && grid.stateAt(a + sz) == map::VoxelState::kUnknown) return true;
   return false;
 }
 
@@ -166,7 +167,7 @@ void FrontierMap::dissolve(int slot) {
   free_slots_.push_back(slot);
 }
 
-void FrontierMap::update(const OccupancyGrid& grid, const IndexBox& update_box) {
+void FrontierMap::update(const map::OccupancyGrid& grid, const IndexBox& update_box) {
   if (grid.geometry() != geometry_) {
     fail(
         "FrontierMap::update: the occupancy grid's geometry differs from the one the frontier map "
@@ -224,7 +225,7 @@ void FrontierMap::update(const OccupancyGrid& grid, const IndexBox& update_box) 
   stats_.clusters_removed = static_cast<int>(removed_.size());
 }
 
-void FrontierMap::grow(const OccupancyGrid& grid, VoxelAddress seed) {
+void FrontierMap::grow(const map::OccupancyGrid& grid, VoxelAddress seed) {
   const int slot = allocateSlot();
   {
     Component& c = components_[static_cast<std::size_t>(slot)];
@@ -272,7 +273,7 @@ void FrontierMap::grow(const OccupancyGrid& grid, VoxelAddress seed) {
   }
 }
 
-void FrontierMap::buildClusters(const OccupancyGrid& grid, int slot) {
+void FrontierMap::buildClusters(const map::OccupancyGrid& grid, int slot) {
   std::vector<ClusterId> ids;
   const Component& c = components_[static_cast<std::size_t>(slot)];
   splitInto(grid, c.voxels, c.id, ids, 0);
@@ -341,7 +342,7 @@ std::vector<VoxelAddress> FrontierMap::downsampled(std::span<const VoxelAddress>
   return out;
 }
 
-void FrontierMap::splitInto(const OccupancyGrid& grid, std::vector<VoxelAddress> voxels,
+void FrontierMap::splitInto(const map::OccupancyGrid& grid, std::vector<VoxelAddress> voxels,
                             std::int64_t component, std::vector<ClusterId>& ids, int depth) {
   FrontierCluster k = makeCluster(std::move(voxels));
   const Vec2 m = k.centroid_W.head<2>();
@@ -396,7 +397,7 @@ void FrontierMap::splitInto(const OccupancyGrid& grid, std::vector<VoxelAddress>
   clusters_.push_back(std::move(k));  // ids increase, so clusters_ stays sorted
 }
 
-bool FrontierMap::isInvalidated(const OccupancyGrid& grid, ClusterId id,
+bool FrontierMap::isInvalidated(const map::OccupancyGrid& grid, ClusterId id,
                                 const IndexBox& update_box) const {
   const FrontierCluster* k = find(id);
   if (k == nullptr) return true;

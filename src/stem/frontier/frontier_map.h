@@ -21,7 +21,8 @@
 //  * Viewpoints are sampled once, when the cluster is created (FUEL), or again on request
 //    (resampleViewpoints). A cluster without any viewpoint covering >= I_min cells is dormant.
 //
-// Thread-safety: none; one FrontierMap is driven by one thread together with its OccupancyGrid.
+// Thread-safety: none; one FrontierMap is driven by one thread together with its
+// map::OccupancyGrid.
 
 #include <cstdint>
 #include <limits>
@@ -143,20 +144,20 @@ struct FrontierUpdateStats {
 
 /// True when voxel `i` is a frontier voxel of `grid` under the definition above (any index: outside
 /// the map or the exploration box gives false).
-bool isFrontierVoxel(const OccupancyGrid& grid, const Index3& i, double min_height_m);
+bool isFrontierVoxel(const map::OccupancyGrid& grid, const Index3& i, double min_height_m);
 
 /// True when voxel `voxel` (an address of `grid`) is visible from a level camera at position_W with
 /// yaw_rad (looking along body +x): its centre is inside the frustum of `camera` (projects into the
 /// image with depth within [min_range_m, max_range_m]) and the segment camera -> voxel centre
 /// crosses only known free, non-inflated voxels (both end voxels included,
-/// RayBlocking::kInflatedOrUnknown).
-bool isVoxelVisible(const OccupancyGrid& grid, const CameraIntrinsics& camera,
+/// map::RayBlocking::kInflatedOrUnknown).
+bool isVoxelVisible(const map::OccupancyGrid& grid, const CameraIntrinsics& camera,
                     const Vec3& position_W, double yaw_rad, VoxelAddress voxel);
 /// Same for many voxels: visible is resized to voxels.size(), visible[k] = 1 iff voxels[k] is
 /// visible. Returns the number of visible voxels. This is the per-voxel visibility the semantic
 /// gain weighs.
-int visibleVoxels(const OccupancyGrid& grid, const CameraIntrinsics& camera, const Vec3& position_W,
-                  double yaw_rad, std::span<const VoxelAddress> voxels,
+int visibleVoxels(const map::OccupancyGrid& grid, const CameraIntrinsics& camera,
+                  const Vec3& position_W, double yaw_rad, std::span<const VoxelAddress> voxels,
                   std::vector<std::uint8_t>& visible);
 /// Frustum part of the test only (no ray cast), for a point p_W.
 bool isInLevelFrustum(const CameraIntrinsics& camera, const Vec3& position_W, double yaw_rad,
@@ -164,26 +165,26 @@ bool isInLevelFrustum(const CameraIntrinsics& camera, const Vec3& position_W, do
 /// FUEL's mean-bearing yaw (fuel_spec.md 2.8) from position_W to `points_W`; 0 for no points.
 double meanBearingYaw(const Vec3& position_W, std::span<const Vec3> points_W);
 
-/// The incremental frontier structure over one OccupancyGrid.
+/// The incremental frontier structure over one map::OccupancyGrid.
 class FrontierMap {
  public:
   /// Validates the config. Per-voxel arrays are sized to the grid's map (4 bytes per voxel).
-  FrontierMap(const FrontierConfig& config, const OccupancyGrid& grid);
+  FrontierMap(const FrontierConfig& config, const map::OccupancyGrid& grid);
 
   const FrontierConfig& config() const { return config_; }
 
   /// Incremental update after the map changed inside `update_box` (the union of the boxes returned
-  /// by OccupancyGrid::integrateDepth since the last update; any index box, it is clipped). Work is
-  /// bounded by the update box, the re-grown components and their viewpoints, never by the map.
-  /// Throws stem::Error if `grid` has a different geometry than the one at construction.
-  void update(const OccupancyGrid& grid, const IndexBox& update_box);
+  /// by map::OccupancyGrid::integrateDepth since the last update; any index box, it is clipped).
+  /// Work is bounded by the update box, the re-grown components and their viewpoints, never by the
+  /// map. Throws stem::Error if `grid` has a different geometry than the one at construction.
+  void update(const map::OccupancyGrid& grid, const IndexBox& update_box);
   /// Full recomputation (update over the whole exploration box); the result equals the
   /// incremental structure of the same map.
-  void updateAll(const OccupancyGrid& grid) { update(grid, grid.explorationIndexBox()); }
+  void updateAll(const map::OccupancyGrid& grid) { update(grid, grid.explorationIndexBox()); }
   /// Re-samples the viewpoints of the given clusters on the current map (e.g. after their
   /// surroundings changed); each is replaced by a new cluster (new id, same voxels) and reported as
   /// removed + added. Unknown ids throw stem::Error.
-  void resampleViewpoints(const OccupancyGrid& grid, std::span<const ClusterId> ids);
+  void resampleViewpoints(const map::OccupancyGrid& grid, std::span<const ClusterId> ids);
 
   /// Every cluster (active and dormant), ascending id.
   const std::vector<FrontierCluster>& clusters() const { return clusters_; }
@@ -192,7 +193,8 @@ class FrontierMap {
   /// True when cluster `id` does not exist, or when the map changed since the last update so that
   /// one of its voxels inside `update_box` is no longer a frontier voxel (the next update() will
   /// remove it). Cheap: reads only that cluster's voxels (FUEL's "frontier covered" test).
-  bool isInvalidated(const OccupancyGrid& grid, ClusterId id, const IndexBox& update_box) const;
+  bool isInvalidated(const map::OccupancyGrid& grid, ClusterId id,
+                     const IndexBox& update_box) const;
   /// Clusters created / removed by the last update (or resampleViewpoints), ascending ids.
   const std::vector<ClusterId>& addedClusters() const { return added_; }
   const std::vector<ClusterId>& removedClusters() const { return removed_; }
@@ -211,10 +213,10 @@ class FrontierMap {
   /// Samples viewpoints for a set of frontier voxels on `grid` (what a new cluster gets): the
   /// candidates of the rings around `centroid_W`, admissible ones scored on `coverage_cells`,
   /// >= I_min kept, sorted by coverage (ties: sampling order), top-k. Viewpoint ids are assigned.
-  std::vector<Viewpoint> sampleViewpoints(const OccupancyGrid& grid, const Vec3& centroid_W,
+  std::vector<Viewpoint> sampleViewpoints(const map::OccupancyGrid& grid, const Vec3& centroid_W,
                                           std::span<const VoxelAddress> coverage_cells);
   /// True when a candidate position passes the box, obstacle and unknown-clearance tests.
-  bool isAdmissibleViewpoint(const OccupancyGrid& grid, const Vec3& position_W) const;
+  bool isAdmissibleViewpoint(const map::OccupancyGrid& grid, const Vec3& position_W) const;
 
  private:
   struct Component {
@@ -225,11 +227,11 @@ class FrontierMap {
     std::vector<ClusterId> clusters;
   };
 
-  bool frontierAt(const OccupancyGrid& grid, VoxelAddress a, const Index3& i) const;
+  bool frontierAt(const map::OccupancyGrid& grid, VoxelAddress a, const Index3& i) const;
   void dissolve(int slot);
-  void grow(const OccupancyGrid& grid, VoxelAddress seed);
-  void buildClusters(const OccupancyGrid& grid, int slot);
-  void splitInto(const OccupancyGrid& grid, std::vector<VoxelAddress> voxels,
+  void grow(const map::OccupancyGrid& grid, VoxelAddress seed);
+  void buildClusters(const map::OccupancyGrid& grid, int slot);
+  void splitInto(const map::OccupancyGrid& grid, std::vector<VoxelAddress> voxels,
                  std::int64_t component, std::vector<ClusterId>& ids, int depth);
   FrontierCluster makeCluster(std::vector<VoxelAddress> voxels) const;
   std::vector<VoxelAddress> downsampled(std::span<const VoxelAddress> voxels) const;

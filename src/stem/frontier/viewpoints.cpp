@@ -31,17 +31,17 @@ bool isInLevelFrustum(const CameraIntrinsics& camera, const Vec3& position_W, do
   return inFrustum(camera, p_W - position_W, std::cos(yaw_rad), std::sin(yaw_rad));
 }
 
-bool isVoxelVisible(const OccupancyGrid& grid, const CameraIntrinsics& camera,
+bool isVoxelVisible(const map::OccupancyGrid& grid, const CameraIntrinsics& camera,
                     const Vec3& position_W, double yaw_rad, VoxelAddress voxel) {
   const GridGeometry& g = grid.geometry();
   if (voxel < 0 || voxel >= g.numVoxels()) return false;
   const Vec3 p = g.indexToPosition(g.addressToIndex(voxel));
   if (!isInLevelFrustum(camera, position_W, yaw_rad, p)) return false;
-  return grid.isSegmentClear(position_W, p, RayBlocking::kInflatedOrUnknown, true);
+  return grid.isSegmentClear(position_W, p, map::RayBlocking::kInflatedOrUnknown, true);
 }
 
-int visibleVoxels(const OccupancyGrid& grid, const CameraIntrinsics& camera, const Vec3& position_W,
-                  double yaw_rad, std::span<const VoxelAddress> voxels,
+int visibleVoxels(const map::OccupancyGrid& grid, const CameraIntrinsics& camera,
+                  const Vec3& position_W, double yaw_rad, std::span<const VoxelAddress> voxels,
                   std::vector<std::uint8_t>& visible) {
   visible.assign(voxels.size(), 0);
   int count = 0;
@@ -70,9 +70,10 @@ double meanBearingYaw(const Vec3& position_W, std::span<const Vec3> points_W) {
   return wrapAngle(sum / static_cast<double>(points_W.size()) + std::atan2(a.y(), a.x()));
 }
 
-bool FrontierMap::isAdmissibleViewpoint(const OccupancyGrid& grid, const Vec3& position_W) const {
+bool FrontierMap::isAdmissibleViewpoint(const map::OccupancyGrid& grid,
+                                        const Vec3& position_W) const {
   if (!position_W.allFinite() || !grid.explorationBox().contains(position_W)) return false;
-  if (grid.state(position_W) != VoxelState::kFree) return false;
+  if (grid.state(position_W) != map::VoxelState::kFree) return false;
   if (grid.isInflatedOccupied(position_W)) return false;
   const Index3 c = geometry_.positionToIndex(position_W);
   if (!grid.clearOfMapBorder(c)) return false;
@@ -81,15 +82,15 @@ bool FrontierMap::isAdmissibleViewpoint(const OccupancyGrid& grid, const Vec3& p
   for (int dx = -n; dx <= n; ++dx) {
     for (int dy = -n; dy <= n; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
-        const VoxelState s = grid.state(Index3(c.x() + dx, c.y() + dy, c.z() + dz));
-        if (s == VoxelState::kUnknown || s == VoxelState::kOutside) return false;
+        const map::VoxelState s = grid.state(Index3(c.x() + dx, c.y() + dy, c.z() + dz));
+        if (s == map::VoxelState::kUnknown || s == map::VoxelState::kOutside) return false;
       }
     }
   }
   return true;
 }
 
-std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
+std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& grid,
                                                      const Vec3& centroid_W,
                                                      std::span<const VoxelAddress> coverage_cells) {
   std::vector<Viewpoint> result;
@@ -160,7 +161,7 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
           if (!inFrustum(cam, d, yaw_cos[y], yaw_sin[y])) return;
           if (ray[k] < 0) {
             ++stats_.rays_cast;
-            ray[k] = grid.isSegmentClear(q, p, RayBlocking::kInflatedOrUnknown, true) ? 1 : 0;
+            ray[k] = grid.isSegmentClear(q, p, map::RayBlocking::kInflatedOrUnknown, true) ? 1 : 0;
           }
           counts[y] += ray[k];
         };
@@ -212,7 +213,8 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const OccupancyGrid& grid,
   return result;
 }
 
-void FrontierMap::resampleViewpoints(const OccupancyGrid& grid, std::span<const ClusterId> ids) {
+void FrontierMap::resampleViewpoints(const map::OccupancyGrid& grid,
+                                     std::span<const ClusterId> ids) {
   if (grid.geometry() != geometry_) {
     fail(
         "FrontierMap::resampleViewpoints: the occupancy grid's geometry differs from the one the "

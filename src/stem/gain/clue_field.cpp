@@ -34,7 +34,7 @@ ClueField::ClueField(const BeliefConfig& config, const GridGeometry& geometry, d
 
 namespace {
 
-bool hasOccupiedVoxel(const OccupancyGrid& occupancy, const IndexBox& box) {
+bool hasOccupiedVoxel(const map::OccupancyGrid& occupancy, const IndexBox& box) {
   for (int x = box.min.x(); x < box.max.x(); ++x) {
     for (int y = box.min.y(); y < box.max.y(); ++y) {
       for (int z = box.min.z(); z < box.max.z(); ++z) {
@@ -64,7 +64,7 @@ Vec3 ClueField::cellCenter(std::int64_t cell) const {
   return lo + Vec3::Constant(0.5 * voxels_per_cell_ * geometry_.resolution());
 }
 
-void ClueField::update(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+void ClueField::update(const map::PriorityGrid& priorities, const map::OccupancyGrid& occupancy,
                        const IndexBox& changed) {
   for (const GridGeometry* g : {&priorities.geometry(), &occupancy.geometry()}) {
     if (*g != geometry_) {

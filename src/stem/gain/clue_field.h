@@ -37,7 +37,7 @@
 #include "stem/core/types.h"
 #include "stem/map/priority_grid.h"
 
-namespace stem {
+namespace stem::map {
 class OccupancyGrid;
 }
 
@@ -69,10 +69,10 @@ class ClueField {
   const BeliefConfig& config() const { return config_; }
 
   /// Re-reads every clue cell that meets `changed`, an index box of both grids
-  /// (the union of the boxes returned by PriorityGrid::integrate and
-  /// OccupancyGrid::integrateDepth). `occupancy` gives the unlabelled surface of the background.
-  /// Throws stem::Error when a geometry differs.
-  void update(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+  /// (the union of the boxes returned by map::PriorityGrid::integrate and
+  /// map::OccupancyGrid::integrateDepth). `occupancy` gives the unlabelled surface of the
+  /// background. Throws stem::Error when a geometry differs.
+  void update(const map::PriorityGrid& priorities, const map::OccupancyGrid& occupancy,
               const IndexBox& changed);
 
   /// s(p_W) in [0, 1] (see the file comment); 0 without clues within kernel_radius_m.

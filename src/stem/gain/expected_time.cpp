@@ -7,7 +7,8 @@
 
 namespace stem::gain {
 
-ExpectedTimeWeights expectedTimeWeights(const OccupancyGrid& grid, const CameraIntrinsics& camera,
+ExpectedTimeWeights expectedTimeWeights(const map::OccupancyGrid& grid,
+                                        const CameraIntrinsics& camera,
                                         std::span<const PlannerNode> nodes, double clue_mass,
                                         const RevealedVolumeConfig& rays) {
   checkField(std::isfinite(clue_mass) && clue_mass >= 0.0 && clue_mass <= 1.0,

@@ -34,7 +34,8 @@ struct ExpectedTimeWeights {
 
 /// Weights of `nodes` (see the file comment); clue_mass = M in [0, 1] (throws stem::Error
 /// otherwise). `camera` is the coverage camera of the viewpoints (FrontierConfig::camera).
-ExpectedTimeWeights expectedTimeWeights(const OccupancyGrid& grid, const CameraIntrinsics& camera,
+ExpectedTimeWeights expectedTimeWeights(const map::OccupancyGrid& grid,
+                                        const CameraIntrinsics& camera,
                                         std::span<const PlannerNode> nodes, double clue_mass,
                                         const RevealedVolumeConfig& rays = {});
 

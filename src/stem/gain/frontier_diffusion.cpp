@@ -65,7 +65,7 @@ double FrontierDiffusion::weight(const Index3& offset) const {
   return std::exp(-r2 / (2.0 * config_.sigma_voxels * config_.sigma_voxels));
 }
 
-double FrontierDiffusion::convolve(const PriorityGrid& priorities, const Index3& i) const {
+double FrontierDiffusion::convolve(const map::PriorityGrid& priorities, const Index3& i) const {
   const int h = config_.halfWindow();
   double num = 0.0;
   double den = 0.0;
@@ -75,7 +75,7 @@ double FrontierDiffusion::convolve(const PriorityGrid& priorities, const Index3&
     const VoxelAddress center = geometry_.indexToAddress(i);
     for (std::size_t k = 0; k < weights_.size(); ++k) {
       const float p = priorities.priorityAt(center + address_offsets_[k]);
-      if (p == PriorityGrid::kNoPriority) continue;
+      if (p == map::PriorityGrid::kNoPriority) continue;
       num += weights_[k] * static_cast<double>(p);
       den += weights_[k];
     }
@@ -84,7 +84,7 @@ double FrontierDiffusion::convolve(const PriorityGrid& priorities, const Index3&
       const Index3 n = i + offsets_[k];
       if (!geometry_.contains(n)) continue;
       const float p = priorities.priorityAt(geometry_.indexToAddress(n));
-      if (p == PriorityGrid::kNoPriority) continue;
+      if (p == map::PriorityGrid::kNoPriority) continue;
       num += weights_[k] * static_cast<double>(p);
       den += weights_[k];
     }
@@ -93,7 +93,8 @@ double FrontierDiffusion::convolve(const PriorityGrid& priorities, const Index3&
   return std::clamp(num / den, kMinValue, config_.p_max);
 }
 
-double FrontierDiffusion::convolveOriginal(const PriorityGrid& priorities, const Index3& i) const {
+double FrontierDiffusion::convolveOriginal(const map::PriorityGrid& priorities,
+                                           const Index3& i) const {
   double num = 0.0;
   double den = 0.0;
   for (std::size_t k = 0; k < weights_.size(); ++k) {
@@ -110,7 +111,7 @@ double FrontierDiffusion::convolveOriginal(const PriorityGrid& priorities, const
   return std::min(num / den, config_.p_max);
 }
 
-void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
+void FrontierDiffusion::diffuse(const map::PriorityGrid& priorities,
                                 std::span<const VoxelAddress> voxels,
                                 std::vector<VoxelAddress>* changed) {
   const GridGeometry& pg = priorities.geometry();
@@ -143,7 +144,7 @@ void FrontierDiffusion::diffuse(const PriorityGrid& priorities,
   }
 }
 
-void FrontierDiffusion::diffuseOriginal(const PriorityGrid& priorities,
+void FrontierDiffusion::diffuseOriginal(const map::PriorityGrid& priorities,
                                         std::span<const VoxelAddress> voxels,
                                         std::vector<VoxelAddress>* changed) {
   const VoxelAddress n = geometry_.numVoxels();

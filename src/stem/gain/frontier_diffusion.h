@@ -87,18 +87,18 @@ class FrontierDiffusion {
   /// change_tolerance are appended to `changed` when it is not null. `priorities` must have the
   /// same geometry (throws stem::Error otherwise); addresses outside the grid throw. Work: W^3
   /// lookups per address, independent of the map size.
-  void diffuse(const PriorityGrid& priorities, std::span<const VoxelAddress> voxels,
+  void diffuse(const map::PriorityGrid& priorities, std::span<const VoxelAddress> voxels,
                std::vector<VoxelAddress>* changed = nullptr);
   const DiffusionStats& lastStats() const { return stats_; }
 
   /// The partial convolution at voxel `i` from `priorities` (not stored), in [1, p_max]. The voxel
   /// need not be a frontier; indices outside the grid are allowed (out-of-map window voxels are
   /// simply not valid).
-  double convolve(const PriorityGrid& priorities, const Index3& i) const;
+  double convolve(const map::PriorityGrid& priorities, const Index3& i) const;
 
   /// The kStemOriginal rule at voxel `i` before temporal smoothing (not stored): weighted mean of
   /// max(P(n), D(n)) over the window without its centre, counting inputs >= 1; 1 without input.
-  double convolveOriginal(const PriorityGrid& priorities, const Index3& i) const;
+  double convolveOriginal(const map::PriorityGrid& priorities, const Index3& i) const;
 
   /// Stored D(f) of a voxel, in [1, p_max] for kPaper (kStemOriginal: in (0, p_max]); 1 for voxels
   /// never processed. Address must be in the
@@ -122,7 +122,7 @@ class FrontierDiffusion {
   DiffusionConfig config_;
   GridGeometry geometry_;
   std::vector<float> values_;  ///< per voxel; 0 = never processed (reads 1)
-  void diffuseOriginal(const PriorityGrid& priorities, std::span<const VoxelAddress> voxels,
+  void diffuseOriginal(const map::PriorityGrid& priorities, std::span<const VoxelAddress> voxels,
                        std::vector<VoxelAddress>* changed);
   double rawAt(VoxelAddress a) const {
     return static_cast<double>(values_[static_cast<std::size_t>(a)]);

@@ -105,8 +105,8 @@ ObjectFinder::ObjectFinder(const ObjectFinderConfig& config) : config_(config) {
   config_.validate();
 }
 
-std::vector<SemanticObject> ObjectFinder::detect(const PriorityGrid& priorities,
-                                                 const OccupancyGrid& occupancy,
+std::vector<SemanticObject> ObjectFinder::detect(const map::PriorityGrid& priorities,
+                                                 const map::OccupancyGrid& occupancy,
                                                  const IndexBox& local_box,
                                                  ObjectFinderStats* stats) const {
   if (priorities.geometry() != occupancy.geometry()) {
@@ -185,8 +185,8 @@ std::vector<SemanticObject> ObjectFinder::detect(const PriorityGrid& priorities,
   return objects;
 }
 
-const std::vector<SemanticObject>& ObjectFinder::update(const PriorityGrid& priorities,
-                                                        const OccupancyGrid& occupancy,
+const std::vector<SemanticObject>& ObjectFinder::update(const map::PriorityGrid& priorities,
+                                                        const map::OccupancyGrid& occupancy,
                                                         const IndexBox& local_box) {
   ObjectFinderStats stats;
   const std::vector<SemanticObject> detected = detect(priorities, occupancy, local_box, &stats);

@@ -101,13 +101,13 @@ class ObjectFinder {
   /// grids must share their geometry (throws stem::Error otherwise). Returns the global object
   /// list (list order = creation order of the survivors); the reference is valid until the next
   /// update() or clear(). Work: the box volume plus the objects squared.
-  const std::vector<SemanticObject>& update(const PriorityGrid& priorities,
-                                            const OccupancyGrid& occupancy,
+  const std::vector<SemanticObject>& update(const map::PriorityGrid& priorities,
+                                            const map::OccupancyGrid& occupancy,
                                             const IndexBox& local_box);
   /// Steps 1-3 only (no fusion, no state change): the objects found in `local_box`, in order of
   /// their lowest voxel address, with id -1.
-  std::vector<SemanticObject> detect(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
-                                     const IndexBox& local_box,
+  std::vector<SemanticObject> detect(const map::PriorityGrid& priorities,
+                                     const map::OccupancyGrid& occupancy, const IndexBox& local_box,
                                      ObjectFinderStats* stats = nullptr) const;
 
   /// The global object list of the last update().

@@ -111,7 +111,7 @@ std::vector<ObjectViewpoint> ObjectViewpointPlanner::candidates(
   return out;
 }
 
-bool ObjectViewpointPlanner::isAdmissible(const OccupancyGrid& occupancy,
+bool ObjectViewpointPlanner::isAdmissible(const map::OccupancyGrid& occupancy,
                                           const SemanticObject& object, const Vec3& position_W,
                                           double yaw_rad) const {
   checkObject(object, "ObjectViewpointPlanner::isAdmissible");
@@ -119,7 +119,7 @@ bool ObjectViewpointPlanner::isAdmissible(const OccupancyGrid& occupancy,
   return admissibleUnchecked(occupancy, object, position_W, yaw_rad);
 }
 
-bool ObjectViewpointPlanner::admissibleUnchecked(const OccupancyGrid& occupancy,
+bool ObjectViewpointPlanner::admissibleUnchecked(const map::OccupancyGrid& occupancy,
                                                  const SemanticObject& object,
                                                  const Vec3& position_W, double yaw_rad) const {
   if (position_W.z() < config_.min_height_m) return false;
@@ -131,8 +131,8 @@ bool ObjectViewpointPlanner::admissibleUnchecked(const OccupancyGrid& occupancy,
   for (int dx = -n; dx <= n; ++dx) {
     for (int dy = -n; dy <= n; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
-        const VoxelState s = occupancy.state(Index3(ci + Index3(dx, dy, dz)));
-        if (s == VoxelState::kUnknown || s == VoxelState::kOutside) return false;
+        const map::VoxelState s = occupancy.state(Index3(ci + Index3(dx, dy, dz)));
+        if (s == map::VoxelState::kUnknown || s == map::VoxelState::kOutside) return false;
       }
     }
   }
@@ -143,7 +143,7 @@ bool ObjectViewpointPlanner::admissibleUnchecked(const OccupancyGrid& occupancy,
   return true;
 }
 
-double ObjectViewpointPlanner::gain(const OccupancyGrid& occupancy,
+double ObjectViewpointPlanner::gain(const map::OccupancyGrid& occupancy,
                                     const frontier::FrontierMap& frontiers,
                                     const FrontierDiffusion& diffusion,
                                     const SemanticObject& object, const Vec3& position_W,
@@ -158,7 +158,7 @@ double ObjectViewpointPlanner::gain(const OccupancyGrid& occupancy,
   return gainUnchecked(occupancy, frontiers, diffusion, object, position_W, yaw_rad);
 }
 
-double ObjectViewpointPlanner::gainUnchecked(const OccupancyGrid& occupancy,
+double ObjectViewpointPlanner::gainUnchecked(const map::OccupancyGrid& occupancy,
                                              const frontier::FrontierMap& frontiers,
                                              const FrontierDiffusion& diffusion,
                                              const SemanticObject& object, const Vec3& position_W,
@@ -188,14 +188,14 @@ double ObjectViewpointPlanner::gainUnchecked(const OccupancyGrid& occupancy,
         if (!camera_.project(T_C_W * v)) continue;
         bool blocked = false;
         bool first = true;
-        for (VoxelRayIterator it(g, v, camera_W); !it.done(); it.next()) {
+        for (map::VoxelRayIterator it(g, v, camera_W); !it.done(); it.next()) {
           if (first) {
             first = false;
             continue;
           }
           const Index3 j = it.index();
-          const VoxelState s = occupancy.state(j);
-          if (s != VoxelState::kFree) {  // occupied, unknown or outside the map
+          const map::VoxelState s = occupancy.state(j);
+          if (s != map::VoxelState::kFree) {  // occupied, unknown or outside the map
             blocked = true;
             break;
           }
@@ -213,7 +213,7 @@ double ObjectViewpointPlanner::gainUnchecked(const OccupancyGrid& occupancy,
 
 const std::vector<ObjectViewpoint>& ObjectViewpointPlanner::update(
     std::span<const SemanticObject> objects, const IndexBox& local_box,
-    const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
+    const map::OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
     const FrontierDiffusion& diffusion) {
   if (occupancy.geometry() != diffusion.geometry()) {
     fail(

@@ -109,7 +109,7 @@ class ObjectViewpointPlanner {
   /// list order, best first within an object; valid until the next update().
   const std::vector<ObjectViewpoint>& update(std::span<const SemanticObject> objects,
                                              const IndexBox& local_box,
-                                             const OccupancyGrid& occupancy,
+                                             const map::OccupancyGrid& occupancy,
                                              const frontier::FrontierMap& frontiers,
                                              const FrontierDiffusion& diffusion);
   /// Viewpoints of the last update().
@@ -122,20 +122,20 @@ class ObjectViewpointPlanner {
   /// Step 2: every candidate (gain 0), ring-major.
   std::vector<ObjectViewpoint> candidates(const SemanticObject& object) const;
   /// Step 3 for one body pose (non-finite pose: throws).
-  bool isAdmissible(const OccupancyGrid& occupancy, const SemanticObject& object,
+  bool isAdmissible(const map::OccupancyGrid& occupancy, const SemanticObject& object,
                     const Vec3& position_W, double yaw_rad) const;
   /// Step 5 for one body pose (non-finite pose or mismatched geometry: throws).
-  double gain(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
+  double gain(const map::OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
               const FrontierDiffusion& diffusion, const SemanticObject& object,
               const Vec3& position_W, double yaw_rad) const;
   /// Camera pose T_W_C of a body pose.
   Transform cameraPose(const Vec3& position_W, double yaw_rad) const;
 
  private:
-  double gainUnchecked(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
+  double gainUnchecked(const map::OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
                        const FrontierDiffusion& diffusion, const SemanticObject& object,
                        const Vec3& position_W, double yaw_rad) const;
-  bool admissibleUnchecked(const OccupancyGrid& occupancy, const SemanticObject& object,
+  bool admissibleUnchecked(const map::OccupancyGrid& occupancy, const SemanticObject& object,
                            const Vec3& position_W, double yaw_rad) const;
 
   ObjectViewpointConfig config_;

@@ -15,7 +15,7 @@ void RevealedVolumeConfig::validate() const {
   }
 }
 
-double revealedUnknownVolume(const OccupancyGrid& grid, const CameraIntrinsics& camera,
+double revealedUnknownVolume(const map::OccupancyGrid& grid, const CameraIntrinsics& camera,
                              const Vec3& position_W, double yaw_rad,
                              const RevealedVolumeConfig& config) {
   config.validate();
@@ -46,17 +46,17 @@ double revealedUnknownVolume(const OccupancyGrid& grid, const CameraIntrinsics& 
         if (!g.contains(p)) break;
         const Index3 i = g.positionToIndex(p);
         if (!grid.inExplorationBox(i)) break;
-        const VoxelState s = grid.state(i);
-        if (s == VoxelState::kOccupied) break;
-        if (s == VoxelState::kUnknown) volume += r * r * cell;
+        const map::VoxelState s = grid.state(i);
+        if (s == map::VoxelState::kOccupied) break;
+        if (s == map::VoxelState::kUnknown) volume += r * r * cell;
       }
     }
   }
   return volume;
 }
 
-double unknownVolume(const OccupancyGrid& grid) {
-  const ExplorationCounts& c = grid.explorationCounts();
+double unknownVolume(const map::OccupancyGrid& grid) {
+  const map::ExplorationCounts& c = grid.explorationCounts();
   const double r = grid.geometry().resolution();
   return static_cast<double>(c.total - c.known) * r * r * r;
 }

@@ -30,11 +30,11 @@ struct RevealedVolumeConfig {
 /// Unknown volume [m^3] of the exploration box inside the camera's view from (position_W, yaw_rad)
 /// (see the file comment). position_W must be finite (throws stem::Error); a camera outside the
 /// exploration box still counts what its rays meet inside it.
-double revealedUnknownVolume(const OccupancyGrid& grid, const CameraIntrinsics& camera,
+double revealedUnknownVolume(const map::OccupancyGrid& grid, const CameraIntrinsics& camera,
                              const Vec3& position_W, double yaw_rad,
                              const RevealedVolumeConfig& config = {});
 
 /// Unknown volume [m^3] of the exploration box: (voxels - known voxels) * voxel volume.
-double unknownVolume(const OccupancyGrid& grid);
+double unknownVolume(const map::OccupancyGrid& grid);
 
 }  // namespace stem::gain

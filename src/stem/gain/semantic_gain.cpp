@@ -37,8 +37,8 @@ SemanticGain::SemanticGain(const GainConfig& config, const GridGeometry& geometr
   }
 }
 
-void SemanticGain::updateClues(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
-                               const IndexBox& changed) {
+void SemanticGain::updateClues(const map::PriorityGrid& priorities,
+                               const map::OccupancyGrid& occupancy, const IndexBox& changed) {
   if (config_.weighting == GainWeighting::kBelief) clues_.update(priorities, occupancy, changed);
 }
 
@@ -111,7 +111,8 @@ const ClusterGains* SemanticGain::clusterGains(frontier::ClusterId id) const {
   return it == cache_.end() ? nullptr : &it->second.gains;
 }
 
-void SemanticGain::evaluate(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
+void SemanticGain::evaluate(const map::OccupancyGrid& occupancy,
+                            const frontier::FrontierMap& frontiers,
                             const frontier::FrontierCluster& cluster, ClusterGains& out) {
   out.cluster = cluster.id;
   out.gains.assign(cluster.viewpoints.size(), 0.0);
@@ -144,8 +145,8 @@ void SemanticGain::evaluate(const OccupancyGrid& occupancy, const frontier::Fron
   chooseBest(out);
 }
 
-const std::vector<PlannerNode>& SemanticGain::update(const PriorityGrid& priorities,
-                                                     const OccupancyGrid& occupancy,
+const std::vector<PlannerNode>& SemanticGain::update(const map::PriorityGrid& priorities,
+                                                     const map::OccupancyGrid& occupancy,
                                                      const frontier::FrontierMap& frontiers,
                                                      const Vec3& robot_position_W) {
   if (priorities.geometry() != geometry_ || occupancy.geometry() != geometry_) {

@@ -3,7 +3,7 @@
 // 3). It owns the frontier diffusion D and the gains of every frontier viewpoint, keeps them
 // consistent with the priority map and the frontier structure, and hands the planner its nodes.
 //
-// Call once per planning iteration, after PriorityGrid::integrate and FrontierMap::update:
+// Call once per planning iteration, after map::PriorityGrid::integrate and FrontierMap::update:
 //
 //   const std::vector<PlannerNode>& nodes = gain.update(priorities, occupancy, frontiers, p_W);
 //
@@ -152,8 +152,8 @@ class SemanticGain {
   /// One planning iteration (see the file comment). The three maps must share `geometry` (throws
   /// stem::Error otherwise), robot_position_W must be finite (throws). Returns the planner nodes in
   /// ascending cluster id; the reference is valid until the next update().
-  const std::vector<PlannerNode>& update(const PriorityGrid& priorities,
-                                         const OccupancyGrid& occupancy,
+  const std::vector<PlannerNode>& update(const map::PriorityGrid& priorities,
+                                         const map::OccupancyGrid& occupancy,
                                          const frontier::FrontierMap& frontiers,
                                          const Vec3& robot_position_W);
 
@@ -164,9 +164,9 @@ class SemanticGain {
   std::vector<PlannerNode> nodesWithoutMinGain(const frontier::FrontierMap& frontiers) const;
 
   /// Gives the clue field the voxels that changed: the union of the boxes returned by
-  /// PriorityGrid::integrate and OccupancyGrid::integrateDepth (ClueField::update); call after
-  /// every frame. No-op unless weighting is kBelief.
-  void updateClues(const PriorityGrid& priorities, const OccupancyGrid& occupancy,
+  /// map::PriorityGrid::integrate and map::OccupancyGrid::integrateDepth (ClueField::update); call
+  /// after every frame. No-op unless weighting is kBelief.
+  void updateClues(const map::PriorityGrid& priorities, const map::OccupancyGrid& occupancy,
                    const IndexBox& changed);
   const ClueField& clues() const { return clues_; }
   /// kBelief: the target is found, so there is no belief left for the clues to move: from the next
@@ -200,7 +200,7 @@ class SemanticGain {
   /// Picks best / best_any of `g` from its gains.
   void chooseBest(ClusterGains& g) const;
 
-  void evaluate(const OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
+  void evaluate(const map::OccupancyGrid& occupancy, const frontier::FrontierMap& frontiers,
                 const frontier::FrontierCluster& cluster, ClusterGains& out);
 
   GainConfig config_;

@@ -58,17 +58,17 @@ bool TargetSightings::inImage(const Transform& T_W_C, const Vec3& p_W) const {
          uv->y() <= camera_.height - mv;
 }
 
-bool TargetSightings::seesTarget(const OccupancyGrid& grid, const Transform& T_W_C,
-                                 const TargetSighting& sighting, RayBlocking rule) const {
+bool TargetSightings::seesTarget(const map::OccupancyGrid& grid, const Transform& T_W_C,
+                                 const TargetSighting& sighting, map::RayBlocking rule) const {
   const std::vector<VoxelAddress>& voxels = sighting.voxels;
   const std::size_t stride = std::max<std::size_t>(1, voxels.size() / kLineOfSightSamples);
   const Vec3 camera_W = T_W_C.translation();
   for (std::size_t k = 0; k < voxels.size(); k += stride) {
     const Vec3 p_W = grid.geometry().indexToPosition(grid.geometry().addressToIndex(voxels[k]));
     if (!inImage(T_W_C, p_W)) continue;
-    const RayCastResult ray = grid.castRay(camera_W, p_W, rule, true);
+    const map::RayCastResult ray = grid.castRay(camera_W, p_W, rule, true);
     if (!ray.blocked) return true;
-    if (ray.blocking_state == VoxelState::kOutside) continue;
+    if (ray.blocking_state == map::VoxelState::kOutside) continue;
     const VoxelAddress hit = grid.geometry().indexToAddress(ray.blocking_index);
     if (std::binary_search(voxels.begin(), voxels.end(), hit)) return true;
   }
@@ -77,7 +77,7 @@ bool TargetSightings::seesTarget(const OccupancyGrid& grid, const Transform& T_W
 
 void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
                               SegmentationValue target, const Transform& T_W_C, double t_s,
-                              const OccupancyGrid& grid) {
+                              const map::OccupancyGrid& grid) {
   if (target == kBackground || depth.empty() || !depth.sameShape(labels) ||
       !depth.sameShape(camera_.width, camera_.height)) {
     return;
@@ -109,7 +109,7 @@ void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
       continue;
     }
     if ((s.position_W - camera_W).norm() > config_.close_range_m) continue;
-    if (seesTarget(grid, T_W_C, s, RayBlocking::kOccupied)) s.open = false;
+    if (seesTarget(grid, T_W_C, s, map::RayBlocking::kOccupied)) s.open = false;
   }
   if (count < config_.min_pixels) return;
   const Vec3 centre = sum / static_cast<double>(count);
@@ -134,7 +134,7 @@ void TargetSightings::observe(const DepthImage& depth, const LabelImage& labels,
   sightings_.push_back(std::move(opened));
 }
 
-std::optional<SightingViewpoint> TargetSightings::viewpoint(int id, const OccupancyGrid& grid,
+std::optional<SightingViewpoint> TargetSightings::viewpoint(int id, const map::OccupancyGrid& grid,
                                                             const frontier::FrontierMap& frontiers,
                                                             const Vec3& from_W) const {
   if (id < 0 || id >= static_cast<int>(sightings_.size()) || !sightings_[id].open) {
@@ -143,7 +143,8 @@ std::optional<SightingViewpoint> TargetSightings::viewpoint(int id, const Occupa
   const TargetSighting& sighting = sightings_[static_cast<std::size_t>(id)];
   const Vec3 s = sighting.position_W;
   // Pass 0: line of sight through known free space; pass 1: unknown space is transparent.
-  for (const RayBlocking rule : {RayBlocking::kOccupiedOrUnknown, RayBlocking::kOccupied}) {
+  for (const map::RayBlocking rule :
+       {map::RayBlocking::kOccupiedOrUnknown, map::RayBlocking::kOccupied}) {
     for (const double r : config_.ring_radii_m) {
       std::optional<SightingViewpoint> best;
       double best_distance = std::numeric_limits<double>::infinity();

@@ -98,9 +98,9 @@ class TargetSightings {
   /// One frame (see the file comment): depth and labels of `camera`'s size, `target` the
   /// segmentation value of the target label, `T_W_C` the camera pose at time t_s.
   void observe(const DepthImage& depth, const LabelImage& labels, SegmentationValue target,
-               const Transform& T_W_C, double t_s, const OccupancyGrid& grid);
+               const Transform& T_W_C, double t_s, const map::OccupancyGrid& grid);
   /// The viewpoint of open sighting `id` nearest to `from_W`; nullopt when none is admissible.
-  std::optional<SightingViewpoint> viewpoint(int id, const OccupancyGrid& grid,
+  std::optional<SightingViewpoint> viewpoint(int id, const map::OccupancyGrid& grid,
                                              const frontier::FrontierMap& frontiers,
                                              const Vec3& from_W) const;
   /// Postpones sighting `id` until `until_s` (its viewpoint could not be reached). Unknown ids
@@ -118,8 +118,8 @@ class TargetSightings {
   bool inImage(const Transform& T_W_C, const Vec3& p_W) const;
   /// True when the camera at T_W_C sees one of the sampled voxels of `sighting`: in the image, and
   /// the ray to it (blocked by `rule`) meets no voxel before a voxel of the sighting.
-  bool seesTarget(const OccupancyGrid& grid, const Transform& T_W_C, const TargetSighting& sighting,
-                  RayBlocking rule) const;
+  bool seesTarget(const map::OccupancyGrid& grid, const Transform& T_W_C,
+                  const TargetSighting& sighting, map::RayBlocking rule) const;
 
   TargetSightingConfig config_;
   CameraIntrinsics camera_;

@@ -7,7 +7,7 @@
 #include "stem/core/error.h"
 #include "stem/map/raycast.h"
 
-namespace stem {
+namespace stem::map {
 namespace {
 
 constexpr std::uint32_t kStampHit = 1u;
@@ -473,4 +473,4 @@ RayCastResult OccupancyGrid::castRay(const Vec3& from_W, const Vec3& to_W, RayBl
   return result;
 }
 
-}  // namespace stem
+}  // namespace stem::map

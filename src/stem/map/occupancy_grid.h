@@ -15,7 +15,7 @@
 #include "stem/core/image.h"
 #include "stem/core/types.h"
 
-namespace stem {
+namespace stem::map {
 
 /// Occupancy classification of one voxel. kOutside is returned for queries outside the map: it is
 /// neither free, occupied nor unknown (callers treat it as "not traversable").
@@ -299,4 +299,4 @@ class OccupancyGrid {
   IntegrationStats stats_;
 };
 
-}  // namespace stem
+}  // namespace stem::map

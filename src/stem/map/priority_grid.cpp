@@ -8,7 +8,7 @@
 #include "stem/core/error.h"
 #include "stem/map/occupancy_grid.h"
 
-namespace stem {
+namespace stem::map {
 
 void PriorityConfig::validate() const {
   constexpr const char* kOwner = "PriorityConfig";
@@ -150,4 +150,4 @@ void PriorityGrid::setPriority(const Index3& i, float priority) {
   p = priority;
 }
 
-}  // namespace stem
+}  // namespace stem::map

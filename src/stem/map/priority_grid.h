@@ -13,7 +13,7 @@
 #include "stem/core/grid.h"
 #include "stem/core/types.h"
 
-namespace stem {
+namespace stem::map {
 
 class OccupancyGrid;
 
@@ -142,4 +142,4 @@ class PriorityGrid {
   std::vector<std::pair<VoxelAddress, float>> scratch_;  ///< reused per call
 };
 
-}  // namespace stem
+}  // namespace stem::map

@@ -20,7 +20,7 @@
 #include "stem/core/grid.h"
 #include "stem/core/types.h"
 
-namespace stem {
+namespace stem::map {
 
 /// Iterator over the voxels of a segment, start voxel first, end voxel last. Cheap to construct, no
 /// allocation. Usage: `for (VoxelRayIterator it(a, b); !it.done(); it.next()) use(it.index());`
@@ -146,4 +146,4 @@ inline bool clipSegmentToBox(const AlignedBox& box, Vec3& a, Vec3& b) {
   return true;
 }
 
-}  // namespace stem
+}  // namespace stem::map

@@ -117,7 +117,7 @@ std::uint8_t EpisodeRecorder::code(std::vector<std::string>& table, const std::s
 void EpisodeRecorder::recordIteration(const sim::Observation& observation,
                                       const planner::SearchPlanner& planner) {
   const planner::PlanningRecord& record = planner.planningRecords().back();
-  const OccupancyGrid& occupancy = planner.occupancy();
+  const map::OccupancyGrid& occupancy = planner.occupancy();
   std::vector<char>& b = buffer_;
   b.clear();
   put(b, observation.t_s);

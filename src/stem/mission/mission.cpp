@@ -145,7 +145,7 @@ sim::EpisodeConfig episodeConfig(const planner::PlannerConfig& config,
 }
 
 Mission::Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
-                 PriorityTable priorities, const MissionOptions& options)
+                 semantics::PriorityTable priorities, const MissionOptions& options)
     : scene_(scene), options_(options) {
   options_.validate();
   scene_.validate();

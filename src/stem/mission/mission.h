@@ -189,8 +189,8 @@ class Mission {
  public:
   /// Validates the scene (must have a target), the options and the config; throws stem::Error
   /// before anything runs, e.g. for a start pose inside an obstacle.
-  Mission(const sim::Scene& scene, const planner::PlannerConfig& config, PriorityTable priorities,
-          const MissionOptions& options);
+  Mission(const sim::Scene& scene, const planner::PlannerConfig& config,
+          semantics::PriorityTable priorities, const MissionOptions& options);
   ~Mission();
 
   /// Runs the whole episode and returns its result (also kept in result()).

@@ -111,22 +111,22 @@ void AStarConfig::validate() const {
              goal_pocket_expansions, "must be >= 0 (0 = off)");
 }
 
-bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
+bool isTraversable(const map::OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
                    bool confine_to_exploration_box) {
   if (!grid.clearOfMapBorder(i)) return false;
   if (confine_to_exploration_box && !grid.inExplorationBox(i)) return false;
   const VoxelAddress a = grid.geometry().indexToAddress(i);
   if (grid.isInflatedOccupiedAt(a)) return false;
-  const VoxelState s = grid.stateAt(a);
-  if (s == VoxelState::kOccupied) return false;
+  const map::VoxelState s = grid.stateAt(a);
+  if (s == map::VoxelState::kOccupied) return false;
   if (unknown == UnknownPolicy::kClear && grid.isNearUnknownAt(a)) return false;
-  return s == VoxelState::kFree || unknown == UnknownPolicy::kOptimistic;
+  return s == map::VoxelState::kFree || unknown == UnknownPolicy::kOptimistic;
 }
 
-bool isSegmentTraversable(const OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
+bool isSegmentTraversable(const map::OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
                           UnknownPolicy unknown, bool confine_to_exploration_box) {
   if (!from_W.allFinite() || !to_W.allFinite()) return false;
-  return forEachVoxelOnSegment(
+  return map::forEachVoxelOnSegment(
       (from_W - grid.geometry().origin()) / grid.geometry().resolution(),
       (to_W - grid.geometry().origin()) / grid.geometry().resolution(),
       [&](const Index3& i) { return isTraversable(grid, i, unknown, confine_to_exploration_box); });
@@ -169,12 +169,13 @@ std::int32_t GridAStar::findOrInsert(VoxelAddress key, bool& inserted) {
   return node;
 }
 
-PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W) {
+PathResult GridAStar::search(const map::OccupancyGrid& grid, const Vec3& start_W,
+                             const Vec3& goal_W) {
   return search(grid, start_W, goal_W, config_.unknown);
 }
 
-PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
-                             UnknownPolicy unknown) {
+PathResult GridAStar::search(const map::OccupancyGrid& grid, const Vec3& start_W,
+                             const Vec3& goal_W, UnknownPolicy unknown) {
   PathResult result;
   const GridGeometry& geom = grid.geometry();
   const bool confine = config_.confine_to_exploration_box;
@@ -222,7 +223,7 @@ PathResult GridAStar::search(const OccupancyGrid& grid, const Vec3& start_W, con
   return searchLattice(grid, start_W, goal_W, unknown, config_.max_expansions);
 }
 
-PathResult GridAStar::searchLattice(const OccupancyGrid& grid, const Vec3& start_W,
+PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
                                     const Vec3& goal_W, UnknownPolicy unknown,
                                     std::int64_t max_expansions) {
   PathResult result;

@@ -25,7 +25,7 @@ enum class UnknownPolicy : std::uint8_t {
   kBlocked,     ///< unknown space is not traversable (paths to execute)
   kOptimistic,  ///< unknown space is traversable (cost estimates, as FUEL's tour costs)
   /// As kBlocked, and a voxel within the vehicle radius of unknown space is not traversable
-  /// either (OccupancyGrid::isNearUnknownAt): a surface hidden in unknown space stays clear.
+  /// either (map::OccupancyGrid::isNearUnknownAt): a surface hidden in unknown space stays clear.
   kClear,
 };
 std::string_view toString(UnknownPolicy policy);
@@ -75,12 +75,12 @@ struct PathResult {
 };
 
 /// True when voxel i can be occupied by the vehicle: inside the map and clear of its border by the
-/// inflation (OccupancyGrid::clearOfMapBorder), inside the exploration box when confined, not
+/// inflation (map::OccupancyGrid::clearOfMapBorder), inside the exploration box when confined, not
 /// inflated-occupied, known free unless unknown is optimistic, and (kClear) not near unknown.
-bool isTraversable(const OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
+bool isTraversable(const map::OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
                    bool confine_to_exploration_box);
 /// True when every voxel the segment crosses is traversable (Amanatides-Woo traversal).
-bool isSegmentTraversable(const OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
+bool isSegmentTraversable(const map::OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
                           UnknownPolicy unknown, bool confine_to_exploration_box);
 
 class GridAStar {
@@ -91,9 +91,9 @@ class GridAStar {
 
   /// Shortest 26-connected path from start_W to goal_W. Never throws for bad positions: returns
   /// kOutsideMap / kStartBlocked / kGoalBlocked instead.
-  PathResult search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W);
+  PathResult search(const map::OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W);
   /// As search(), with `unknown` instead of config().unknown.
-  PathResult search(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
+  PathResult search(const map::OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
                     UnknownPolicy unknown);
 
  private:
@@ -113,7 +113,7 @@ class GridAStar {
     std::int32_t node;
   };
   /// A* over the lattice from start_W to goal_W (both checked traversable by search()).
-  PathResult searchLattice(const OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
+  PathResult searchLattice(const map::OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
                            UnknownPolicy unknown, std::int64_t max_expansions);
   std::int32_t findOrInsert(VoxelAddress key, bool& inserted);
   void rehash(std::size_t capacity);

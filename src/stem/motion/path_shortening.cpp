@@ -11,7 +11,7 @@ void ShorteningConfig::validate() const {
              max_segment_m, "must be finite and > 0 m");
 }
 
-std::vector<Vec3> shortenPath(const OccupancyGrid& grid, std::span<const Vec3> path_W,
+std::vector<Vec3> shortenPath(const map::OccupancyGrid& grid, std::span<const Vec3> path_W,
                               const ShorteningConfig& config) {
   config.validate();
   if (path_W.size() < 2) return {path_W.begin(), path_W.end()};

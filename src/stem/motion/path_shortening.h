@@ -23,7 +23,7 @@ struct ShorteningConfig {
 /// kept point, or when the segment from the last kept point to path[i + 1] is not traversable;
 /// appends path[n-1]; if only two points remain, inserts their midpoint (at least 3 waypoints,
 /// as FUEL). Paths with fewer than 2 points are returned unchanged.
-std::vector<Vec3> shortenPath(const OccupancyGrid& grid, std::span<const Vec3> path_W,
+std::vector<Vec3> shortenPath(const map::OccupancyGrid& grid, std::span<const Vec3> path_W,
                               const ShorteningConfig& config = {});
 
 }  // namespace stem::motion

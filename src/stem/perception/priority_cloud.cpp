@@ -10,12 +10,12 @@
 
 #include "stem/core/error.h"
 
-namespace stem {
+namespace stem::perception {
 namespace {
 
-/// nanoflann dataset adaptor over a PriorityCloud (positions only).
+/// nanoflann dataset adaptor over a map::PriorityCloud (positions only).
 struct CloudAdaptor {
-  const PriorityCloud& cloud;
+  const map::PriorityCloud& cloud;
   std::size_t kdtree_get_point_count() const { return cloud.size(); }
   double kdtree_get_pt(std::size_t i, std::size_t dim) const {
     return cloud[i].p_W[static_cast<int>(dim)];
@@ -44,7 +44,7 @@ void BackProjectionConfig::validate() const {
              "max_ray_length_m", max_ray_length_m, "must be finite and > min_depth_m");
 }
 
-BackProjectionConfig BackProjectionConfig::fromOccupancy(const OccupancyConfig& config) {
+BackProjectionConfig BackProjectionConfig::fromOccupancy(const map::OccupancyConfig& config) {
   BackProjectionConfig out;
   out.pixel_skip = config.pixel_skip;
   out.border_margin_px = config.border_margin_px;
@@ -55,7 +55,7 @@ BackProjectionConfig BackProjectionConfig::fromOccupancy(const OccupancyConfig& 
 
 void backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
                              const CameraIntrinsics& intrinsics, const Transform& T_W_C,
-                             const BackProjectionConfig& config, PriorityCloud& out) {
+                             const BackProjectionConfig& config, map::PriorityCloud& out) {
   config.validate();
   intrinsics.validate();
   if (depth.empty() || mask.empty()) {
@@ -87,15 +87,16 @@ void backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
   }
 }
 
-PriorityCloud backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
-                                      const CameraIntrinsics& intrinsics, const Transform& T_W_C,
-                                      const BackProjectionConfig& config) {
-  PriorityCloud out;
+map::PriorityCloud backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
+                                           const CameraIntrinsics& intrinsics,
+                                           const Transform& T_W_C,
+                                           const BackProjectionConfig& config) {
+  map::PriorityCloud out;
   backProjectPriorityMask(depth, mask, intrinsics, T_W_C, config, out);
   return out;
 }
 
-PriorityCloud voxelGridFilter(const PriorityCloud& cloud, double leaf_m) {
+map::PriorityCloud voxelGridFilter(const map::PriorityCloud& cloud, double leaf_m) {
   checkField(std::isfinite(leaf_m) && leaf_m > 0, "voxelGridFilter", "leaf_m", leaf_m,
              "must be finite and > 0 m");
   struct Keyed {
@@ -119,7 +120,7 @@ PriorityCloud voxelGridFilter(const PriorityCloud& cloud, double leaf_m) {
     if (a.z != b.z) return a.z < b.z;
     return a.index < b.index;
   });
-  PriorityCloud out;
+  map::PriorityCloud out;
   for (std::size_t k = 0; k < keyed.size();) {
     std::size_t end = k;
     Vec3 sum = Vec3::Zero();
@@ -137,15 +138,15 @@ PriorityCloud voxelGridFilter(const PriorityCloud& cloud, double leaf_m) {
   return out;
 }
 
-PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
-                                        double stddev_multiplier) {
+map::PriorityCloud removeStatisticalOutliers(const map::PriorityCloud& cloud, int k,
+                                             double stddev_multiplier) {
   checkField(k >= 1 && k <= 1000, "removeStatisticalOutliers", "k", k, "must be in [1, 1000]");
   checkField(std::isfinite(stddev_multiplier) && stddev_multiplier >= 0,
              "removeStatisticalOutliers", "stddev_multiplier", stddev_multiplier,
              "must be finite and >= 0");
   const auto kk = static_cast<std::size_t>(k);
   if (cloud.size() <= kk) return cloud;
-  for (const PriorityPoint& p : cloud) {
+  for (const map::PriorityPoint& p : cloud) {
     if (!p.p_W.allFinite()) fail("removeStatisticalOutliers: the cloud has a non-finite point");
   }
   const CloudAdaptor adaptor{cloud};
@@ -177,7 +178,7 @@ PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
   for (const double d : mean_dist) var += (d - mean) * (d - mean);
   const double stddev = std::sqrt(var / (n - 1.0));
   const double threshold = mean + stddev_multiplier * stddev;
-  PriorityCloud out;
+  map::PriorityCloud out;
   out.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (mean_dist[i] <= threshold) out.push_back(cloud[i]);
@@ -185,14 +186,14 @@ PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
   return out;
 }
 
-PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m,
-                                   int min_neighbours) {
+map::PriorityCloud removeRadiusOutliers(const map::PriorityCloud& cloud, double radius_m,
+                                        int min_neighbours) {
   checkField(std::isfinite(radius_m) && radius_m > 0, "removeRadiusOutliers", "radius_m", radius_m,
              "must be finite and > 0 m");
   checkField(min_neighbours >= 0, "removeRadiusOutliers", "min_neighbours", min_neighbours,
              "must be >= 0");
   if (cloud.empty() || min_neighbours == 0) return cloud;
-  for (const PriorityPoint& p : cloud) {
+  for (const map::PriorityPoint& p : cloud) {
     if (!p.p_W.allFinite()) fail("removeRadiusOutliers: the cloud has a non-finite point");
   }
   const CloudAdaptor adaptor{cloud};
@@ -200,7 +201,7 @@ PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m,
   std::vector<std::pair<std::size_t, double>> matches;
   nanoflann::SearchParams params;
   params.sorted = false;
-  PriorityCloud out;
+  map::PriorityCloud out;
   out.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const std::size_t found =
@@ -255,10 +256,10 @@ PriorityCloudFilterConfig PriorityCloudFilterConfig::stemOriginal() {
   return config;
 }
 
-PriorityCloud filterPriorityCloud(const PriorityCloud& cloud,
-                                  const PriorityCloudFilterConfig& config) {
+map::PriorityCloud filterPriorityCloud(const map::PriorityCloud& cloud,
+                                       const PriorityCloudFilterConfig& config) {
   config.validate();
-  PriorityCloud filtered =
+  map::PriorityCloud filtered =
       config.voxel_leaf_m > 0 ? voxelGridFilter(cloud, config.voxel_leaf_m) : cloud;
   switch (config.outlier_filter) {
     case OutlierFilter::kNone:
@@ -272,4 +273,4 @@ PriorityCloud filterPriorityCloud(const PriorityCloud& cloud,
   return filtered;
 }
 
-}  // namespace stem
+}  // namespace stem::perception

@@ -2,8 +2,8 @@
 // The 4D priority point cloud of the STEM paper ("Priority Map"): back-projection of a priority
 // mask with its depth image into world points (x, y, z, priority), and its post-processing
 // (voxel-grid filter, statistical outlier removal; radius outlier removal as the original code).
-// The cloud type itself (PriorityPoint / PriorityCloud) lives in stem/map/priority_grid.h, which
-// consumes it.
+// The cloud type itself (map::PriorityPoint / map::PriorityCloud) lives in
+// stem/map/priority_grid.h, which consumes it.
 
 #include <cstdint>
 #include <string_view>
@@ -14,7 +14,7 @@
 #include "stem/map/occupancy_grid.h"
 #include "stem/map/priority_grid.h"
 
-namespace stem {
+namespace stem::perception {
 
 /// Pixel sampling and range limits of the back-projection; use fromOccupancy() to share the
 /// occupancy integration's values (the paper uses the same skip and ranges for both).
@@ -25,7 +25,7 @@ struct BackProjectionConfig {
   double max_ray_length_m = 3.0;  ///< points farther from the camera than this are skipped
 
   void validate() const;
-  static BackProjectionConfig fromOccupancy(const OccupancyConfig& config);
+  static BackProjectionConfig fromOccupancy(const map::OccupancyConfig& config);
 };
 
 /// Back-projects every sampled pixel with a semantic label (mask value > 0) and a valid depth into
@@ -36,26 +36,28 @@ struct BackProjectionConfig {
 /// intrinsics or a non-finite pose. The output is cleared first and its capacity reused.
 void backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
                              const CameraIntrinsics& intrinsics, const Transform& T_W_C,
-                             const BackProjectionConfig& config, PriorityCloud& out);
-PriorityCloud backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
-                                      const CameraIntrinsics& intrinsics, const Transform& T_W_C,
-                                      const BackProjectionConfig& config = {});
+                             const BackProjectionConfig& config, map::PriorityCloud& out);
+map::PriorityCloud backProjectPriorityMask(const DepthImage& depth, const PriorityMask& mask,
+                                           const CameraIntrinsics& intrinsics,
+                                           const Transform& T_W_C,
+                                           const BackProjectionConfig& config = {});
 
 /// Voxel-grid filter: points in the same cubic leaf (edge leaf_m, leaves aligned at the world
 /// origin) are replaced by their centroid with the mean priority. Output order: by leaf key
 /// (deterministic). Throws for leaf_m not finite or <= 0.
-PriorityCloud voxelGridFilter(const PriorityCloud& cloud, double leaf_m);
+map::PriorityCloud voxelGridFilter(const map::PriorityCloud& cloud, double leaf_m);
 
 /// Statistical outlier removal (as PCL's StatisticalOutlierRemoval): for each point the mean
 /// distance d_i to its k nearest neighbours (itself excluded) is computed; points with
 /// d_i > mean(d) + stddev_multiplier * stddev(d) are removed. Neighbour search with nanoflann.
 /// Clouds with at most k points are returned unchanged. Throws for k < 1 or a negative multiplier.
-PriorityCloud removeStatisticalOutliers(const PriorityCloud& cloud, int k,
-                                        double stddev_multiplier);
+map::PriorityCloud removeStatisticalOutliers(const map::PriorityCloud& cloud, int k,
+                                             double stddev_multiplier);
 
 /// Radius outlier removal (the original STEM code): keeps points with at least `min_neighbours`
 /// other points within `radius_m`. Throws for a radius not finite or <= 0 or min_neighbours < 0.
-PriorityCloud removeRadiusOutliers(const PriorityCloud& cloud, double radius_m, int min_neighbours);
+map::PriorityCloud removeRadiusOutliers(const map::PriorityCloud& cloud, double radius_m,
+                                        int min_neighbours);
 
 enum class OutlierFilter : std::uint8_t { kNone, kStatistical, kRadius };
 std::string_view toString(OutlierFilter filter);
@@ -77,7 +79,7 @@ struct PriorityCloudFilterConfig {
 };
 
 /// Applies the configured filters in order (voxel grid, then outliers).
-PriorityCloud filterPriorityCloud(const PriorityCloud& cloud,
-                                  const PriorityCloudFilterConfig& config);
+map::PriorityCloud filterPriorityCloud(const map::PriorityCloud& cloud,
+                                       const PriorityCloudFilterConfig& config);
 
-}  // namespace stem
+}  // namespace stem::perception

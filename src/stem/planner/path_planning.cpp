@@ -25,7 +25,7 @@ std::vector<Vec3> truncated(const std::vector<Vec3>& path, double max_length) {
 }
 
 /// Nearest traversable voxel centre to p_W within `radius` voxels (Chebyshev), nearest first.
-std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_W, int radius,
+std::optional<Vec3> nearestTraversable(const map::OccupancyGrid& grid, const Vec3& p_W, int radius,
                                        motion::UnknownPolicy unknown) {
   const GridGeometry& g = grid.geometry();
   const Index3 c = g.positionToIndex(p_W);
@@ -49,7 +49,7 @@ std::optional<Vec3> nearestTraversable(const OccupancyGrid& grid, const Vec3& p_
 }
 
 /// executablePath under one unknown-space rule.
-std::optional<std::vector<Vec3>> pathUnder(const OccupancyGrid& grid, motion::GridAStar& astar,
+std::optional<std::vector<Vec3>> pathUnder(const map::OccupancyGrid& grid, motion::GridAStar& astar,
                                            const Vec3& from_W, const Vec3& to_W,
                                            const PathSearchConfig& config,
                                            motion::UnknownPolicy unknown) {
@@ -77,14 +77,14 @@ std::optional<std::vector<Vec3>> pathUnder(const OccupancyGrid& grid, motion::Gr
 
 }  // namespace
 
-bool isExecutableSegment(const OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W,
+bool isExecutableSegment(const map::OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W,
                          motion::UnknownPolicy unknown) {
   return motion::isSegmentTraversable(grid, a_W, b_W, unknown, true);
 }
 
-std::optional<ExecutablePath> executablePath(const OccupancyGrid& grid, motion::GridAStar& astar,
-                                             const Vec3& from_W, const Vec3& to_W,
-                                             const PathSearchConfig& config) {
+std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
+                                             motion::GridAStar& astar, const Vec3& from_W,
+                                             const Vec3& to_W, const PathSearchConfig& config) {
   using motion::UnknownPolicy;
   if (config.clear_of_unknown) {
     if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear)) {

@@ -27,13 +27,13 @@ struct ExecutablePath {
 /// A start voxel that is not traversable (the vehicle's own voxel can still be unknown, or it
 /// drifted into the inflation margin) is left towards the nearest traversable voxel within
 /// two voxels. nullopt when there is no path within the search budget.
-std::optional<ExecutablePath> executablePath(const OccupancyGrid& grid, motion::GridAStar& astar,
-                                             const Vec3& from_W, const Vec3& to_W,
-                                             const PathSearchConfig& config);
+std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
+                                             motion::GridAStar& astar, const Vec3& from_W,
+                                             const Vec3& to_W, const PathSearchConfig& config);
 
 /// True when the segment crosses only traversable voxels under `unknown` (known free, not
 /// inflated, in the box; kClear: also not near unknown).
-bool isExecutableSegment(const OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W,
+bool isExecutableSegment(const map::OccupancyGrid& grid, const Vec3& a_W, const Vec3& b_W,
                          motion::UnknownPolicy unknown = motion::UnknownPolicy::kBlocked);
 
 }  // namespace stem::planner

@@ -96,7 +96,7 @@ void PlannerConfig::validate() const {
 
 namespace {
 
-void readMap(ConfigNode& node, OccupancyConfig& c) {
+void readMap(ConfigNode& node, map::OccupancyConfig& c) {
   node.read("resolution_m", c.resolution_m);
   node.read("p_hit", c.p_hit);
   node.read("p_miss", c.p_miss);
@@ -119,7 +119,7 @@ void readMap(ConfigNode& node, OccupancyConfig& c) {
   node.finish();
 }
 
-void readPriority(ConfigNode& node, PriorityConfig& c) {
+void readPriority(ConfigNode& node, map::PriorityConfig& c) {
   node.read("alpha", c.alpha);
   node.read("p_max", c.p_max);
   node.read("only_occupied", c.only_occupied);
@@ -128,11 +128,11 @@ void readPriority(ConfigNode& node, PriorityConfig& c) {
   node.finish();
 }
 
-void readPerception(ConfigNode& node, PriorityCloudFilterConfig& c) {
+void readPerception(ConfigNode& node, perception::PriorityCloudFilterConfig& c) {
   node.read("voxel_leaf_m", c.voxel_leaf_m);
   std::string filter;
   if (node.read("outlier_filter", filter))
-    c.outlier_filter = parseOutlierFilter(filter, node.where("outlier_filter"));
+    c.outlier_filter = perception::parseOutlierFilter(filter, node.where("outlier_filter"));
   node.read("statistical_k", c.statistical_k);
   node.read("statistical_stddev_multiplier", c.statistical_stddev_multiplier);
   node.read("radius_m", c.radius_m);

@@ -8,15 +8,16 @@
 //   base: stem                    # optional: start from another method (name or relative file)
 //   method: stem                  # name reported in summaries
 //   route: {solver: lns, objective: wmlp, max_rounds: 100}
-//   map: {resolution_m: 0.1, inflation_radius_m: 0.2, ...}         # OccupancyConfig
-//   priority: {alpha: 0.9, p_max: 8}                               # PriorityConfig
-//   perception: {voxel_leaf_m: 0.08, outlier_filter: statistical}  # PriorityCloudFilterConfig
-//   frontier: {min_cluster_size: 0, min_coverage: 1, downsample: true, ...}  # FrontierConfig
-//   gain: {sigma_voxels: 2, window: 5, gamma: 4, min_gain: 10}     # GainConfig
-//   motion: {max_speed_m_s: 0.5, max_acceleration_m_s2: 0.5, max_yaw_rate_rad_s: 0.7}
-//   loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10, ...}  # LoopConfig
-//   search: {semantic_range_m: 6, fallback_to_any_gain: true}               # SearchConfig
-//   per_scene: {cave: {gain: {min_gain: 0}}}   # overrides applied when running that scene
+//   map: {resolution_m: 0.1, inflation_radius_m: 0.2, ...}         # map::OccupancyConfig
+//   priority: {alpha: 0.9, p_max: 8}                               # map::PriorityConfig
+//   perception: {voxel_leaf_m: 0.08, outlier_filter: statistical}  #
+//   perception::PriorityCloudFilterConfig frontier: {min_cluster_size: 0, min_coverage: 1,
+//   downsample: true, ...}  # FrontierConfig gain: {sigma_voxels: 2, window: 5, gamma: 4, min_gain:
+//   10}     # GainConfig motion: {max_speed_m_s: 0.5, max_acceleration_m_s2: 0.5,
+//   max_yaw_rate_rad_s: 0.7} loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10, ...}
+//   # LoopConfig search: {semantic_range_m: 6, fallback_to_any_gain: true}               #
+//   SearchConfig per_scene: {cave: {gain: {min_gain: 0}}}   # overrides applied when running that
+//   scene
 //
 // docs/parameters.md lists every key with its unit, default and accepted range.
 
@@ -68,7 +69,7 @@ struct PathSearchConfig {
   /// Only occupied voxels inflate, so without it a surface hidden in unknown space can lie within
   /// the radius of a known-free path (the cave-gen contact of issue 14). FUEL keeps this
   /// clearance as a trajectory cost (its distance field treats unknown as an obstacle). Sets the
-  /// map's OccupancyConfig::track_unknown_clearance (the counts it needs).
+  /// map's map::OccupancyConfig::track_unknown_clearance (the counts it needs).
   bool clear_of_unknown = true;
   void validate() const;
 };
@@ -151,9 +152,9 @@ struct SearchConfig {
 
 struct PlannerConfig {
   std::string method = "stem";
-  OccupancyConfig map;
-  PriorityConfig priority;
-  PriorityCloudFilterConfig perception;
+  map::OccupancyConfig map;
+  map::PriorityConfig priority;
+  perception::PriorityCloudFilterConfig perception;
   frontier::FrontierConfig frontier;
   gain::GainConfig gain;
   RouteStageConfig route;

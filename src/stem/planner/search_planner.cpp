@@ -72,7 +72,7 @@ const char* toString(PlanOutcome outcome) {
 
 SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_bounds,
                              const AlignedBox& exploration_box, const CameraIntrinsics& camera,
-                             const Transform& T_B_C, PriorityTable priority_table,
+                             const Transform& T_B_C, semantics::PriorityTable priority_table,
                              std::uint64_t seed)
     : config_(config),
       camera_(camera),
@@ -91,8 +91,8 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   config_.frontier.camera.max_range_m = config_.map.max_ray_length_m;
   // The unknown-clearance counts serve only the clear path search: not kept when it is off.
   config_.map.track_unknown_clearance = config_.path.clear_of_unknown;
-  occupancy_ = std::make_unique<OccupancyGrid>(config_.map, map_bounds, exploration_box);
-  priority_grid_ = std::make_unique<PriorityGrid>(config_.priority, occupancy_->geometry());
+  occupancy_ = std::make_unique<map::OccupancyGrid>(config_.map, map_bounds, exploration_box);
+  priority_grid_ = std::make_unique<map::PriorityGrid>(config_.priority, occupancy_->geometry());
   frontiers_ = std::make_unique<frontier::FrontierMap>(config_.frontier, *occupancy_);
   gain_ = std::make_unique<gain::SemanticGain>(config_.gain, occupancy_->geometry());
   solver_ = route::makeRouteSolver(config_.route.solver, config_.route.solvers);
@@ -244,11 +244,12 @@ FrameResult SearchPlanner::processFrame(const SensorFrame& frame) {
 
 IndexBox SearchPlanner::integrateSemantics(const SensorFrame& frame, const IndexBox& update) {
   table_.mask(*frame.labels, mask_);
-  BackProjectionConfig projection = BackProjectionConfig::fromOccupancy(config_.map);
+  perception::BackProjectionConfig projection =
+      perception::BackProjectionConfig::fromOccupancy(config_.map);
   const double map_range_m = projection.max_ray_length_m;
   projection.max_ray_length_m = std::max(map_range_m, config_.search.semantic_range_m);
-  const PriorityCloud cloud = filterPriorityCloud(
-      backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C, projection),
+  const map::PriorityCloud cloud = perception::filterPriorityCloud(
+      perception::backProjectPriorityMask(*frame.depth, mask_, camera_, frame.T_W_C, projection),
       config_.perception);
   IndexBox semantic_update;
   if (projection.max_ray_length_m > map_range_m) {
@@ -257,12 +258,12 @@ IndexBox SearchPlanner::integrateSemantics(const SensorFrame& frame, const Index
     near_cloud_.clear();
     far_cloud_.clear();
     const Vec3 camera_W = frame.T_W_C.translation();
-    for (const PriorityPoint& point : cloud) {
+    for (const map::PriorityPoint& point : cloud) {
       ((point.p_W - camera_W).norm() <= map_range_m ? near_cloud_ : far_cloud_).push_back(point);
     }
     semantic_update = priority_grid_->integrate(near_cloud_, *occupancy_);
     semantic_update = semantic_update.merged(
-        priority_grid_->integrate(far_cloud_, *occupancy_, OccupancyRule::kIgnore));
+        priority_grid_->integrate(far_cloud_, *occupancy_, map::OccupancyRule::kIgnore));
   } else {
     semantic_update = priority_grid_->integrate(cloud, *occupancy_);
   }
@@ -477,7 +478,7 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
     const auto& samples = next.samples();
     for (std::size_t i = 1; i < samples.size() && clear; ++i) {
       clear = occupancy_->isSegmentClear(samples[i - 1].position_W, samples[i].position_W,
-                                         RayBlocking::kInflated);
+                                         map::RayBlocking::kInflated);
     }
     if (!clear) {
       mark_unreachable();

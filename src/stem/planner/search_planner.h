@@ -141,7 +141,8 @@ class SearchPlanner {
   /// intrinsics. `T_B_C` mounts the camera on the body. `priority_table` maps labels to r(label).
   SearchPlanner(const PlannerConfig& config, const AlignedBox& map_bounds,
                 const AlignedBox& exploration_box, const CameraIntrinsics& camera,
-                const Transform& T_B_C, PriorityTable priority_table, std::uint64_t seed);
+                const Transform& T_B_C, semantics::PriorityTable priority_table,
+                std::uint64_t seed);
   ~SearchPlanner();
 
   /// Integrates one frame and replans when a trigger fires. Bad input is skipped, never thrown:
@@ -149,7 +150,8 @@ class SearchPlanner {
   ///    pose or velocity, a frame not newer than the last accepted one (out of order), a pose jump
   ///    (LoopConfig::max_pose_jump_m): rejected, nothing is integrated;
   ///  * no label image, an empty one or one of another size than the depth: depth only;
-  ///  * NaN / -inf / negative depth pixels are skipped by the map (OccupancyGrid::integrateDepth).
+  ///  * NaN / -inf / negative depth pixels are skipped by the map
+  ///  (map::OccupancyGrid::integrateDepth).
   /// The result says which, with a message naming the problem.
   FrameResult processFrame(const SensorFrame& frame);
   /// Frames rejected / integrated as depth only so far.
@@ -173,12 +175,12 @@ class SearchPlanner {
   const std::vector<gain::PlannerNode>& tour() const { return tour_; }
 
   const PlannerConfig& config() const { return config_; }
-  const OccupancyGrid& occupancy() const { return *occupancy_; }
-  const PriorityGrid& priorities() const { return *priority_grid_; }
+  const map::OccupancyGrid& occupancy() const { return *occupancy_; }
+  const map::PriorityGrid& priorities() const { return *priority_grid_; }
   /// Frontier clusters as of the last planning iteration (map changes since then are pending).
   const frontier::FrontierMap& frontiers() const { return *frontiers_; }
   const gain::SemanticGain& gain() const { return *gain_; }
-  const PriorityTable& priorityTable() const { return table_; }
+  const semantics::PriorityTable& priorityTable() const { return table_; }
   /// Semantic objects found so far (SearchConfig::object_viewpoints); nullptr when that is off.
   const gain::ObjectFinder* objectFinder() const { return objects_.get(); }
   /// Target sightings so far (SearchConfig::target_sightings); nullptr when that is off.
@@ -253,10 +255,10 @@ class SearchPlanner {
   PlannerConfig config_;
   CameraIntrinsics camera_;
   Transform T_B_C_;
-  PriorityTable table_;
+  semantics::PriorityTable table_;
   std::uint64_t seed_;
-  std::unique_ptr<OccupancyGrid> occupancy_;
-  std::unique_ptr<PriorityGrid> priority_grid_;
+  std::unique_ptr<map::OccupancyGrid> occupancy_;
+  std::unique_ptr<map::PriorityGrid> priority_grid_;
   std::unique_ptr<frontier::FrontierMap> frontiers_;
   std::unique_ptr<gain::SemanticGain> gain_;
   std::unique_ptr<route::RouteSolver> solver_;
@@ -292,8 +294,9 @@ class SearchPlanner {
   double last_pose_t_ = 0.0;
   int rejected_frames_ = 0;
   int depth_only_frames_ = 0;
-  PriorityMask mask_;                     ///< scratch
-  PriorityCloud near_cloud_, far_cloud_;  ///< scratch: semantic points within / beyond map range
+  PriorityMask mask_;  ///< scratch
+  map::PriorityCloud near_cloud_,
+      far_cloud_;  ///< scratch: semantic points within / beyond map range
 };
 
 }  // namespace stem::planner

@@ -18,7 +18,8 @@ bool SearchPlanner::trajectoryCollides(double t_s) const {
   Vec3 previous = trajectory_.at(t_s).position_W;
   for (const auto& s : samples) {
     if (s.t_s <= t_s) continue;
-    if (!occupancy_->isSegmentClear(previous, s.position_W, RayBlocking::kInflated)) return true;
+    if (!occupancy_->isSegmentClear(previous, s.position_W, map::RayBlocking::kInflated))
+      return true;
     travelled += (s.position_W - previous).norm();
     previous = s.position_W;
     if (travelled > config_.loop.collision_check_distance_m) break;

@@ -43,9 +43,9 @@ void TravelTimeMatrix::rememberFailure(std::int64_t id, const Vec3& p_W) {
   list.push_back(p_W);
 }
 
-double TravelTimeMatrix::lengthOrRememberedFailure(const OccupancyGrid& grid, const Vec3& from_W,
-                                                   std::int64_t from_id, const TravelNode& to,
-                                                   bool& ok) {
+double TravelTimeMatrix::lengthOrRememberedFailure(const map::OccupancyGrid& grid,
+                                                   const Vec3& from_W, std::int64_t from_id,
+                                                   const TravelNode& to, bool& ok) {
   if (config_.retry_unreachable_after_m > 0 &&
       (failedNear(to.id, from_W) || (from_id >= 0 && failedNear(from_id, to.position_W)))) {
     ok = false;
@@ -69,7 +69,7 @@ void TravelTimeMatrix::clearCache() {
   ok_.clear();
 }
 
-void TravelTimeMatrix::update(const OccupancyGrid& grid, const Pose& robot,
+void TravelTimeMatrix::update(const map::OccupancyGrid& grid, const Pose& robot,
                               std::span<const TravelNode> viewpoints,
                               const Vec3& robot_velocity_W) {
   if (!robot.isFinite())

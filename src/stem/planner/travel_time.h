@@ -74,8 +74,8 @@ class TravelTimeMatrix {
   /// finite; otherwise stem::Error naming the node). Cached lengths of known id pairs are reused.
   /// C(0, j) includes the velocity term when enabled; C(i, 0) = the plain time back to the robot;
   /// C(i, i) = 0. Unreachable pairs get unreachable_length_m.
-  void update(const OccupancyGrid& grid, const Pose& robot, std::span<const TravelNode> viewpoints,
-              const Vec3& robot_velocity_W = Vec3::Zero());
+  void update(const map::OccupancyGrid& grid, const Pose& robot,
+              std::span<const TravelNode> viewpoints, const Vec3& robot_velocity_W = Vec3::Zero());
   /// Drops every cached length (e.g. after large map changes).
   void clearCache();
 
@@ -94,7 +94,7 @@ class TravelTimeMatrix {
   /// Path length from a (robot or viewpoint) position to viewpoint `to` (unreachable_length_m and
   /// ok = false without a path), skipping the search when a failure of the pair from nearby is
   /// remembered; `from_id` < 0 for the robot.
-  double lengthOrRememberedFailure(const OccupancyGrid& grid, const Vec3& from_W,
+  double lengthOrRememberedFailure(const map::OccupancyGrid& grid, const Vec3& from_W,
                                    std::int64_t from_id, const TravelNode& to, bool& ok);
   bool failedNear(std::int64_t id, const Vec3& p_W) const;
   void rememberFailure(std::int64_t id, const Vec3& p_W);

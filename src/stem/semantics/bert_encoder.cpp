@@ -10,7 +10,7 @@
 #include "stem/core/random.h"
 #include "stem/semantics/safetensors.h"
 
-namespace stem {
+namespace stem::semantics {
 
 namespace {
 
@@ -402,4 +402,4 @@ Eigen::VectorXf BertEncoder::embed(std::string_view phrase) const {
   return hidden.colwise().mean().transpose();
 }
 
-}  // namespace stem
+}  // namespace stem::semantics

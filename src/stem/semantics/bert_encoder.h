@@ -21,7 +21,7 @@
 #include "stem/semantics/text_encoder.h"
 #include "stem/semantics/wordpiece.h"
 
-namespace stem {
+namespace stem::semantics {
 
 struct BertConfig {
   int vocab_size = 30522;
@@ -100,4 +100,4 @@ class BertEncoder : public TextEncoder {
   std::string name_;
 };
 
-}  // namespace stem
+}  // namespace stem::semantics

@@ -19,7 +19,7 @@
 #include "stem/core/error.h"
 #include "stem/semantics/wordpiece.h"
 
-namespace stem {
+namespace stem::semantics {
 
 static_assert(std::endian::native == std::endian::little,
               "the GloVe cache format is little-endian");
@@ -407,4 +407,4 @@ Eigen::VectorXf GloveEncoder::embed(std::string_view phrase) const {
   return sum / static_cast<float>(words.used.size());
 }
 
-}  // namespace stem
+}  // namespace stem::semantics

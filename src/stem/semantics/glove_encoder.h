@@ -30,7 +30,7 @@
 
 #include "stem/semantics/text_encoder.h"
 
-namespace stem {
+namespace stem::semantics {
 
 class GloveEncoder : public TextEncoder {
  public:
@@ -97,4 +97,4 @@ class GloveEncoder : public TextEncoder {
   const char* blob_ = nullptr;
 };
 
-}  // namespace stem
+}  // namespace stem::semantics

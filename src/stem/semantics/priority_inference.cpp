@@ -7,7 +7,7 @@
 
 #include "stem/core/error.h"
 
-namespace stem {
+namespace stem::semantics {
 
 namespace {
 
@@ -130,4 +130,4 @@ double spearmanCorrelation(const std::vector<double>& a, const std::vector<doubl
   return sab / std::sqrt(saa * sbb);
 }
 
-}  // namespace stem
+}  // namespace stem::semantics

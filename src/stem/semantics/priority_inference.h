@@ -16,7 +16,7 @@
 #include "stem/semantics/priority_table.h"
 #include "stem/semantics/text_encoder.h"
 
-namespace stem {
+namespace stem::semantics {
 
 struct PriorityInferenceConfig {
   std::string target = "human";  ///< a label of the label set
@@ -50,4 +50,4 @@ PriorityInferenceResult inferPriorities(const TextEncoder& encoder, const LabelS
 /// either sequence is constant.
 double spearmanCorrelation(const std::vector<double>& a, const std::vector<double>& b);
 
-}  // namespace stem
+}  // namespace stem::semantics

@@ -7,7 +7,7 @@
 
 #include "stem/core/error.h"
 
-namespace stem {
+namespace stem::semantics {
 
 namespace {
 
@@ -224,4 +224,4 @@ LabelSet loadLabelFile(const std::string& path) {
   return LabelSet(std::move(names));
 }
 
-}  // namespace stem
+}  // namespace stem::semantics

@@ -25,7 +25,7 @@
 #include "stem/core/image.h"
 #include "stem/core/labels.h"
 
-namespace stem {
+namespace stem::semantics {
 
 /// Integer semantic priority; 0 only for "no label" in a mask.
 using Priority = std::uint8_t;
@@ -109,4 +109,4 @@ class PriorityTable {
 /// duplicates or an empty list.
 LabelSet loadLabelFile(const std::string& path);
 
-}  // namespace stem
+}  // namespace stem::semantics

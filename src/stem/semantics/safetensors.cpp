@@ -10,7 +10,7 @@
 
 #include "stem/core/error.h"
 
-namespace stem {
+namespace stem::semantics {
 
 namespace {
 
@@ -237,4 +237,4 @@ FloatTensor SafetensorsFile::tensor(const std::string& name,
   return tensor(name);
 }
 
-}  // namespace stem
+}  // namespace stem::semantics

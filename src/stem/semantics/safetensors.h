@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace stem {
+namespace stem::semantics {
 
 enum class SafetensorsDtype { kF32, kF16, kBF16, kOther };
 
@@ -67,4 +67,4 @@ class SafetensorsFile {
 /// "[a, b, c]".
 std::string shapeToString(const std::vector<std::int64_t>& shape);
 
-}  // namespace stem
+}  // namespace stem::semantics

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-namespace stem {
+namespace stem::semantics {
 
 class TextEncoder {
  public:
@@ -20,4 +20,4 @@ class TextEncoder {
   virtual Eigen::VectorXf embed(std::string_view phrase) const = 0;
 };
 
-}  // namespace stem
+}  // namespace stem::semantics

@@ -4,7 +4,7 @@
 
 #include "stem/core/error.h"
 
-namespace stem {
+namespace stem::semantics {
 
 namespace {
 
@@ -272,4 +272,4 @@ int WordPieceTokenizer::id(const std::string& token) const {
   return it == ids_.end() ? -1 : it->second;
 }
 
-}  // namespace stem
+}  // namespace stem::semantics

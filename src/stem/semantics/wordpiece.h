@@ -24,7 +24,7 @@
 #include <unordered_map>
 #include <vector>
 
-namespace stem {
+namespace stem::semantics {
 
 class WordPieceTokenizer {
  public:
@@ -63,4 +63,4 @@ class WordPieceTokenizer {
   int unk_id_ = -1;
 };
 
-}  // namespace stem
+}  // namespace stem::semantics

@@ -267,9 +267,8 @@ void OccupancyGrid::setState(const Index3& i, VoxelState state) {
   fail("OccupancyGrid::setState: state must be free, occupied or unknown, got ", toString(state));
 }
 
-IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntrinsics& intrinsics,
-                                       const Transform& T_W_C) {
-  stats_ = IntegrationStats{};
+void OccupancyGrid::checkDepthFrame(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                                    const Transform& T_W_C) {
   if (depth.empty()) fail("OccupancyGrid::integrateDepth: depth image is empty");
   intrinsics.validate();
   if (!depth.sameShape(intrinsics.width, intrinsics.height)) {
@@ -281,22 +280,93 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   if (!(R_W_C.transpose() * R_W_C).isIdentity(1e-6)) {
     fail("OccupancyGrid::integrateDepth: the rotation of T_W_C is not orthonormal");
   }
-  const Vec3 camera_W = T_W_C.translation();
-  if (!geometry_.contains(camera_W)) {
-    stats_.camera_outside_map = true;
-    return {};
-  }
+}
 
+void OccupancyGrid::beginFrame() {
   if (frame_ >= kMaxFrame) {
     std::fill(stamp_.begin(), stamp_.end(), 0u);
     frame_ = 0;
   }
   ++frame_;
-  const std::uint32_t frame_bits = frame_ << 2;
   touched_.clear();
+}
+
+void OccupancyGrid::touch(VoxelAddress a, bool hit) {
+  std::uint32_t& s = stamp_[static_cast<std::size_t>(a)];
+  if ((s >> 2) != frame_) {
+    s = (frame_ << 2) | (hit ? kStampHit : 0u);
+    touched_.push_back(a);
+  } else if (hit) {
+    s |= kStampHit;
+  }
+}
+
+bool OccupancyGrid::pixelRayEnd(float d, double ray_len_sq, const Vec3& ray_g, const Vec3& camera_g,
+                                const AlignedBox& grid_box, Vec3& start_g, Vec3& end_g, bool& hit) {
+  const double max_len = config_.max_ray_length_m;
+  double scale;  // end point = camera + scale * ray (scale = depth for hits)
+  hit = true;
+  if (d == std::numeric_limits<float>::infinity() ||
+      (d == 0.0f && config_.zero_depth_is_no_return)) {
+    if (!config_.clear_no_return) {
+      ++stats_.pixels_skipped;
+      return false;
+    }
+    scale = max_len / std::sqrt(ray_len_sq);
+    hit = false;
+  } else if (!(d >= config_.min_depth_m) || !std::isfinite(d)) {
+    // NaN, -inf, negative and too close.
+    ++stats_.pixels_skipped;
+    return false;
+  } else {
+    scale = static_cast<double>(d);
+    if (scale * scale * ray_len_sq > max_len * max_len) {
+      scale = max_len / std::sqrt(ray_len_sq);
+      hit = false;
+    }
+  }
+  start_g = camera_g;
+  end_g = camera_g + scale * ray_g;
+  if (!grid_box.contains(end_g)) {
+    if (!clipSegmentToBox(grid_box, start_g, end_g)) {
+      ++stats_.pixels_skipped;
+      return false;
+    }
+    start_g = camera_g;
+    hit = false;
+  }
+  ++stats_.pixels_used;
+  return true;
+}
+
+void OccupancyGrid::traverseRay(const Vec3& start_g, const Vec3& end_g,
+                                const std::array<std::int64_t, 3>& strides) {
+  ++stats_.rays_cast;
+  VoxelRayIterator it(start_g, end_g);
+  stats_.voxel_steps += it.remaining();
+  const Index3& first = it.index();
+  VoxelAddress a = first.x() * strides[0] + first.y() * strides[1] + first.z();
+  while (!it.atEnd()) {
+    touch(a, false);
+    it.next();
+    // Follow the address along the traversal instead of recomputing it from the index.
+    const int axis = it.lastAxis();
+    a += it.stepSign(axis) * strides[static_cast<std::size_t>(axis)];
+  }
+}
+
+IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                                       const Transform& T_W_C) {
+  stats_ = IntegrationStats{};
+  checkDepthFrame(depth, intrinsics, T_W_C);
+  const Vec3 camera_W = T_W_C.translation();
+  if (!geometry_.contains(camera_W)) {
+    stats_.camera_outside_map = true;
+    return {};
+  }
+  beginFrame();
 
   const double inv_res = 1.0 / geometry_.resolution();
-  const Vec3 origin = geometry_.origin();
   const Index3 dims = geometry_.dims();
   const std::int64_t stride_x = static_cast<std::int64_t>(dims.y()) * dims.z();
   const std::int64_t stride_y = dims.z();
@@ -308,81 +378,37 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
   const Vec3 grid_max = dims.cast<double>().array() - 1e-6;
   const AlignedBox grid_box{Vec3::Constant(1e-6), grid_max};
 
-  const Vec3 camera_g = (camera_W - origin) * inv_res;
-  const Index3 camera_index = camera_g.array().floor().cast<int>();
+  const Vec3 camera_g = (camera_W - geometry_.origin()) * inv_res;
   IndexBox box;
-  box.extend(camera_index);
+  box.extend(camera_g.array().floor().cast<int>());
 
-  auto touch = [&](VoxelAddress a, bool hit) {
-    std::uint32_t& s = stamp_[static_cast<std::size_t>(a)];
-    if ((s >> 2) != frame_) {
-      s = frame_bits | (hit ? kStampHit : 0u);
-      touched_.push_back(a);
-    } else if (hit) {
-      s |= kStampHit;
-    }
-  };
-
-  const double max_len = config_.max_ray_length_m;
-  const double min_depth = config_.min_depth_m;
   const int skip = config_.pixel_skip;
   const bool deduplicate = config_.deduplicate_rays;
   const int margin = config_.border_margin_px;
   const int width = depth.width();
   const int height = depth.height();
-  const float* pixels = depth.data();
-  // The camera->world map in grid units: p_g = A * p_C + b.
-  const Mat3 A = R_W_C * inv_res;
-  const Vec3 b = camera_g;
+  // The camera->world rotation in grid units: p_g = A * p_C + camera_g.
+  const Mat3 A = T_W_C.linear() * inv_res;
 
   // Pixel rays: ray_C(u, v) = (x_u, y_v, 1); in grid units A * ray_C = A.col(0) x_u + A.col(1) y_v
   // + A.col(2), split into a per-column and a per-row term (no division in the pixel loop).
   column_x_.clear();
   for (int u = 0; u < width; ++u) column_x_.push_back((u - intrinsics.cx) / intrinsics.fx);
-  const double max_len_sq = max_len * max_len;
-  const bool zero_is_no_return = config_.zero_depth_is_no_return;
   VoxelAddress last_end_address = -1;  // end voxel of the previous used pixel and its hit flag
   bool last_end_hit = false;
   for (int v = margin; v < height - margin; v += skip) {
-    const float* row = pixels + static_cast<std::size_t>(v) * width;
+    const float* row = depth.data() + static_cast<std::size_t>(v) * width;
     const double y = (v - intrinsics.cy) / intrinsics.fy;
     const Vec3 row_term = A.col(1) * y + A.col(2);
     for (int u = margin; u < width - margin; u += skip) {
-      const float d = row[u];
       const double x = column_x_[static_cast<std::size_t>(u)];
       const double ray_len_sq = x * x + y * y + 1.0;
       const Vec3 ray_g = A.col(0) * x + row_term;  // A * ray_C
-      double scale;  // end point = camera + scale * ray (scale = depth for hits)
-      bool hit = true;
-      if (d == std::numeric_limits<float>::infinity() || (d == 0.0f && zero_is_no_return)) {
-        if (!config_.clear_no_return) {
-          ++stats_.pixels_skipped;
-          continue;
-        }
-        scale = max_len / std::sqrt(ray_len_sq);
-        hit = false;
-      } else if (!(d >= min_depth) || !std::isfinite(d)) {
-        // NaN, -inf, negative and too close.
-        ++stats_.pixels_skipped;
+      Vec3 start_g, end_g;
+      bool hit;
+      if (!pixelRayEnd(row[u], ray_len_sq, ray_g, camera_g, grid_box, start_g, end_g, hit)) {
         continue;
-      } else {
-        scale = static_cast<double>(d);
-        if (scale * scale * ray_len_sq > max_len_sq) {
-          scale = max_len / std::sqrt(ray_len_sq);
-          hit = false;
-        }
       }
-      Vec3 start_g = camera_g;
-      Vec3 end_g = b + scale * ray_g;
-      if (!grid_box.contains(end_g)) {
-        if (!clipSegmentToBox(grid_box, start_g, end_g)) {
-          ++stats_.pixels_skipped;
-          continue;
-        }
-        start_g = camera_g;
-        hit = false;
-      }
-      ++stats_.pixels_used;
       // end_g lies in grid_box (all coordinates > 0), so truncation is floor.
       const Index3 end_index(static_cast<int>(end_g.x()), static_cast<int>(end_g.y()),
                              static_cast<int>(end_g.z()));
@@ -397,27 +423,20 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
         continue;  // same frame (touch() just refreshed the stamp)
       end_stamp |= kStampCast;
       box.extend(end_index);
-      ++stats_.rays_cast;
-      VoxelRayIterator it(start_g, end_g);
-      stats_.voxel_steps += it.remaining();
-      VoxelAddress a = addressOf(it.index());
-      while (!it.atEnd()) {
-        touch(a, false);
-        it.next();
-        // Follow the address along the traversal instead of recomputing it from the index.
-        const int axis = it.lastAxis();
-        a += it.stepSign(axis) * strides[static_cast<std::size_t>(axis)];
-      }
+      traverseRay(start_g, end_g, strides);
     }
   }
+  applyTouchedVoxels();
+  return box;
+}
 
+void OccupancyGrid::applyTouchedVoxels() {
   for (const VoxelAddress a : touched_) {
     const bool hit = (stamp_[static_cast<std::size_t>(a)] & kStampHit) != 0;
     stats_.hit_voxels += hit ? 1 : 0;
     applyUpdate(a, hit);
   }
   stats_.voxels_updated = static_cast<std::int64_t>(touched_.size());
-  return box;
 }
 
 RayCastResult OccupancyGrid::castRay(const Vec3& from_W, const Vec3& to_W, RayBlocking rule,

@@ -5,6 +5,7 @@
 //
 // Thread-safety: none; one grid is owned and driven by one thread (the planning loop).
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <string_view>
@@ -257,6 +258,24 @@ class OccupancyGrid {
   void setState(const Index3& i, VoxelState state);
 
  private:
+  /// integrateDepth's input checks; throws stem::Error naming what is wrong.
+  static void checkDepthFrame(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                              const Transform& T_W_C);
+  /// Starts a frame: a new stamp (stamps reset when the counter would overflow), no voxel touched.
+  void beginFrame();
+  /// Marks a voxel as touched in this frame, as a hit when `hit`.
+  void touch(VoxelAddress a, bool hit);
+  /// The ray of one pixel with depth d [m] in grid units (ray_g = A * ray_C, ray_len_sq =
+  /// |ray_C|^2): start and end point, `hit` false for no-return, clipped or beyond-range rays.
+  /// False when the pixel is not used (counted in stats_).
+  bool pixelRayEnd(float d, double ray_len_sq, const Vec3& ray_g, const Vec3& camera_g,
+                   const AlignedBox& grid_box, Vec3& start_g, Vec3& end_g, bool& hit);
+  /// Touches every voxel the segment start_g -> end_g (grid units) passes before its end voxel
+  /// (strides: address steps along x, y, z).
+  void traverseRay(const Vec3& start_g, const Vec3& end_g,
+                   const std::array<std::int64_t, 3>& strides);
+  /// Applies the frame's hits and misses to the touched voxels.
+  void applyTouchedVoxels();
   void applyUpdate(VoxelAddress a, bool hit);
   /// Sets a voxel's log-odds and keeps counts and inflation. from_sensor: an update of the rays
   /// (obstacle memory applies, OccupancyConfig::remember_obstacles); else a direct write

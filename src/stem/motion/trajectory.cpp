@@ -215,11 +215,8 @@ void requireFinite(const Vec3& v, const char* what) {
   if (!v.allFinite()) fail("planTrajectory: ", what, " is not finite");
 }
 
-}  // namespace
-
-Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& waypoints,
-                          double goal_yaw_rad, const TrajectoryConfig& config,
-                          const SegmentFreeFn& is_free) {
+void checkPlanInput(const MotionStart& start, const std::vector<Vec3>& waypoints,
+                    double goal_yaw_rad, const TrajectoryConfig& config) {
   config.validate();
   requireFinite(start.position_W, "start position");
   requireFinite(start.velocity_W, "start velocity");
@@ -227,21 +224,26 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     fail("planTrajectory: start time, start yaw or goal yaw is not finite");
   }
   for (const Vec3& w : waypoints) requireFinite(w, "a waypoint");
+}
 
-  const MotionLimits& limits = config.limits;
-  const double a_t = config.acceleration_share * limits.max_acceleration_m_s2;
-  const double a_n = a_t;
-  const double v0 = std::min(start.velocity_W.norm(), limits.max_speed_m_s);
+/// The corner points of a plan: the start, an optional braking prefix along the current
+/// velocity, then the waypoints (duplicates dropped).
+struct Corners {
+  std::vector<Vec3> points;
+  std::size_t stop_corner = 0;  ///< a corner where the vehicle must be at rest (0 = none)
+  double start_speed = 0.0;     ///< speed kept at the start [m/s] (0 when no prefix fits)
+};
 
-  // Corner points: start, optional braking prefix along the current velocity, the waypoints.
-  std::vector<Vec3> corners{start.position_W};
+Corners planCorners(const MotionStart& start, const std::vector<Vec3>& waypoints,
+                    const TrajectoryConfig& config, double a_t, const SegmentFreeFn& is_free) {
+  const double v0 = std::min(start.velocity_W.norm(), config.limits.max_speed_m_s);
+  Corners corners;
+  corners.points.push_back(start.position_W);
   std::vector<Vec3> rest;
   for (const Vec3& w : waypoints) {
     const Vec3& last = rest.empty() ? start.position_W : rest.back();
     if ((w - last).norm() > kSamePointM) rest.push_back(w);
   }
-  double start_speed = 0.0;
-  std::size_t stop_corner = 0;  // index of a corner where the vehicle must be at rest (0 = none)
   if (v0 > 1e-3) {
     const Vec3 direction = start.velocity_W.normalized();
     const double stopping_m = v0 * v0 / (2 * a_t);
@@ -251,160 +253,185 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     const Vec3 short_prefix = start.position_W + direction * stopping_m;
     if (is_free(start.position_W, long_prefix) &&
         (rest.empty() || is_free(long_prefix, rest.front()))) {
-      corners.push_back(long_prefix);
-      start_speed = v0;
+      corners.points.push_back(long_prefix);
+      corners.start_speed = v0;
     } else if (is_free(start.position_W, short_prefix) &&
                (rest.empty() || is_free(short_prefix, rest.front()))) {
-      corners.push_back(short_prefix);
-      stop_corner = corners.size() - 1;
-      start_speed = v0;
+      corners.points.push_back(short_prefix);
+      corners.stop_corner = corners.points.size() - 1;
+      corners.start_speed = v0;
     }
   }
-  corners.insert(corners.end(), rest.begin(), rest.end());
+  corners.points.insert(corners.points.end(), rest.begin(), rest.end());
+  return corners;
+}
 
-  const double dt = config.sample_period_s;
-  std::vector<TrajectorySample> samples;
-  samples.push_back({start.t_s, start.position_W, start_speed > 0 ? start.velocity_W : Vec3::Zero(),
-                     wrapAngle(start.yaw_rad), 0.0});
+/// Speed and time at each point of a dense path: the curvature and corner-stop limits, then the
+/// forward (acceleration) and backward (braking) passes at a_t; constant acceleration between
+/// points.
+struct SpeedProfile {
+  std::vector<double> ds;  ///< ds[k] = length of the step k-1 -> k [m] (ds[0] = 0)
+  std::vector<double> v;   ///< speed at each point [m/s]
+  std::vector<double> t;   ///< time of each point from the start [s]
+};
 
-  if (corners.size() >= 2) {
-    const DensePath path = buildDensePath(corners, stop_corner, config, is_free);
-    const std::size_t n = path.points.size();
-    // Speed limits from curvature and corner stops.
-    // 0.1% below v_max leaves room for the end-residual correction of the integrated positions.
-    std::vector<double> v_limit(n, 0.999 * limits.max_speed_m_s);
-    for (std::size_t k = 1; k + 1 < n; ++k) {
-      if (path.stop[k]) {
-        v_limit[k] = 0.0;
-        continue;
-      }
-      const Vec3 a = path.points[k] - path.points[k - 1];
-      const Vec3 b = path.points[k + 1] - path.points[k];
-      const double turn = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
-      if (turn > 0.5) {
-        v_limit[k] = 0.0;
-      } else if (turn > 1e-9) {
-        const double curvature = turn / (0.5 * (a.norm() + b.norm()));
-        v_limit[k] = std::min(v_limit[k], std::sqrt(a_n / curvature));
-      }
+SpeedProfile speedProfile(const DensePath& path, double start_speed, const MotionLimits& limits,
+                          double a_t, double a_n) {
+  const std::size_t n = path.points.size();
+  // A turn sharper than this between two dense steps stops the vehicle there [rad].
+  constexpr double kStopTurnRad = 0.5;
+  // 0.1% below v_max leaves room for the end-residual correction of the integrated positions.
+  std::vector<double> v_limit(n, 0.999 * limits.max_speed_m_s);
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    if (path.stop[k]) {
+      v_limit[k] = 0.0;
+      continue;
     }
-    v_limit.back() = 0.0;
-    std::vector<double> ds(n, 0.0);
-    for (std::size_t k = 1; k < n; ++k) ds[k] = (path.points[k] - path.points[k - 1]).norm();
-    std::vector<double> v(v_limit);
-    v[0] = start_speed;
-    for (std::size_t k = 1; k < n; ++k)
-      v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2 * a_t * ds[k]));
-    for (std::size_t k = n - 1; k-- > 1;)
-      v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2 * a_t * ds[k + 1]));
-    // A start speed the path cannot absorb (only when the braking prefix was blocked) is capped.
-    v[0] = std::min(v[0], std::sqrt(v[1] * v[1] + 2 * a_t * ds[1]));
-
-    // Time of each dense point; constant acceleration between points.
-    // A step between two rests (two corner stops a step apart) accelerates for its first half and
-    // brakes for its second half.
-    std::vector<double> t(n, 0.0);
-    for (std::size_t k = 1; k < n; ++k) {
-      const double mean_speed = 0.5 * (v[k - 1] + v[k]);
-      t[k] = t[k - 1] + (mean_speed > 0 ? ds[k] / mean_speed : 2 * std::sqrt(ds[k] / a_t));
-    }
-    STEM_ASSERT(std::isfinite(t.back()), "non-finite trajectory duration");
-    const double duration = t.back();
-    // Unit tangents at the dense points (mean of the adjacent segment directions), so that the
-    // velocity direction turns smoothly between points instead of jumping at each one. At a
-    // corner stop the speed is zero and each side keeps its own segment direction.
-    std::vector<Vec3> direction(n);
-    for (std::size_t j = 1; j < n; ++j)
-      direction[j] = (path.points[j] - path.points[j - 1]) / ds[j];
-    std::vector<Vec3> tangent(n);
-    tangent[0] = direction[1];
-    tangent[n - 1] = direction[n - 1];
-    for (std::size_t j = 1; j + 1 < n; ++j) {
-      const Vec3 mean = direction[j] + direction[j + 1];
-      tangent[j] = mean.norm() > 1e-9 ? mean.normalized() : direction[j + 1];
-    }
-    // Sample times: a uniform grid plus the exact times of the corner stops, so no sample
-    // interval straddles a stop (where the direction of motion changes at rest).
-    std::vector<double> times;
-    std::vector<std::size_t> anchors;  // dense point index anchoring a sample (stops and the end)
-    {
-      std::vector<std::pair<double, std::size_t>> stops;
-      for (std::size_t j = 1; j + 1 < n; ++j) {
-        if (path.stop[j] && v[j] == 0.0) stops.emplace_back(t[j], j);
-      }
-      stops.emplace_back(duration, n - 1);
-      std::size_t next_stop = 0;
-      for (int i = 1;; ++i) {
-        const double grid = i * dt;
-        while (next_stop < stops.size() && stops[next_stop].first <= grid + 1e-4) {
-          if (times.empty() || stops[next_stop].first > times.back() + 1e-9) {
-            times.push_back(stops[next_stop].first);
-            anchors.push_back(stops[next_stop].second);
-          }
-          ++next_stop;
-        }
-        if (next_stop == stops.size()) break;
-        if (times.empty() || grid > times.back() + 1e-4) {
-          times.push_back(grid);
-          anchors.push_back(n);  // not anchored
-        }
-      }
-    }
-    std::size_t k = 0;
-    std::size_t leg_begin = 0;  // index in `samples` of the last anchored sample
-    for (std::size_t i = 0; i < times.size(); ++i) {
-      const double ti = times[i];
-      while (k + 2 < n && t[k + 1] <= ti) ++k;
-      const double tau = ti - t[k];
-      const double h = t[k + 1] - t[k];
-      double s = 0.0, speed = 0.0;
-      if (v[k] + v[k + 1] > 0) {
-        const double acc = (v[k + 1] - v[k]) / h;
-        s = v[k] * tau + 0.5 * acc * tau * tau;
-        speed = v[k] + acc * tau;
-      } else if (tau < 0.5 * h) {  // rest-to-rest step: accelerate ...
-        s = 0.5 * a_t * tau * tau;
-        speed = a_t * tau;
-      } else {  // ... then brake
-        const double left = h - tau;
-        s = ds[k + 1] - 0.5 * a_t * left * left;
-        speed = a_t * left;
-      }
-      s = std::clamp(s, 0.0, ds[k + 1]);
-      const Vec3& d = direction[k + 1];
-      const Vec3 from = path.stop[k] ? d : tangent[k];
-      const Vec3 to = path.stop[k + 1] ? d : tangent[k + 1];
-      const Vec3 heading = (from + (to - from) * (s / ds[k + 1])).normalized();
-      TrajectorySample sample;
-      sample.t_s = start.t_s + ti;
-      sample.velocity_W =
-          anchors[i] < n ? Vec3(Vec3::Zero()) : Vec3(heading * std::max(0.0, speed));
-      // Positions integrate the velocities (trapezoid rule) rather than following the dense
-      // polyline, so that every sample pair is consistent and the Hermite interpolation between
-      // them has no acceleration spikes. The integrated curve stays within a fraction of a
-      // millimetre of the polyline; at every stop and at the end the residual to the exact point
-      // is spread linearly over the leg (a tiny constant velocity offset).
-      const TrajectorySample& prev = samples.back();
-      sample.position_W =
-          prev.position_W + 0.5 * (prev.velocity_W + sample.velocity_W) * (sample.t_s - prev.t_s);
-      samples.push_back(sample);
-      if (anchors[i] < n) {
-        const std::size_t leg_end = samples.size() - 1;
-        const Vec3 residual = path.points[anchors[i]] - samples[leg_end].position_W;
-        const double t0 = samples[leg_begin].t_s;
-        const double span = samples[leg_end].t_s - t0;
-        for (std::size_t j = leg_begin + 1; j <= leg_end && span > 0; ++j) {
-          samples[j].position_W += residual * ((samples[j].t_s - t0) / span);
-          if (j < leg_end) samples[j].velocity_W += residual / span;
-        }
-        samples[leg_end].position_W = path.points[anchors[i]];
-        leg_begin = leg_end;
-      }
+    const Vec3 a = path.points[k] - path.points[k - 1];
+    const Vec3 b = path.points[k + 1] - path.points[k];
+    const double turn = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+    if (turn > kStopTurnRad) {
+      v_limit[k] = 0.0;
+    } else if (turn > 1e-9) {
+      const double curvature = turn / (0.5 * (a.norm() + b.norm()));
+      v_limit[k] = std::min(v_limit[k], std::sqrt(a_n / curvature));
     }
   }
+  v_limit.back() = 0.0;
+  SpeedProfile profile;
+  std::vector<double>& ds = profile.ds;
+  ds.assign(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k) ds[k] = (path.points[k] - path.points[k - 1]).norm();
+  std::vector<double>& v = profile.v;
+  v = v_limit;
+  v[0] = start_speed;
+  for (std::size_t k = 1; k < n; ++k)
+    v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2 * a_t * ds[k]));
+  for (std::size_t k = n - 1; k-- > 1;)
+    v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2 * a_t * ds[k + 1]));
+  // A start speed the path cannot absorb (only when the braking prefix was blocked) is capped.
+  v[0] = std::min(v[0], std::sqrt(v[1] * v[1] + 2 * a_t * ds[1]));
 
-  // Yaw: look at the point look_ahead_s ahead; during the last relax_time_s turn to the goal.
-  // The final turn starts early enough to reach the goal yaw at omega_max by the end of the path.
+  // A step between two rests (two corner stops a step apart) accelerates for its first half and
+  // brakes for its second half.
+  std::vector<double>& t = profile.t;
+  t.assign(n, 0.0);
+  for (std::size_t k = 1; k < n; ++k) {
+    const double mean_speed = 0.5 * (v[k - 1] + v[k]);
+    t[k] = t[k - 1] + (mean_speed > 0 ? ds[k] / mean_speed : 2 * std::sqrt(ds[k] / a_t));
+  }
+  STEM_ASSERT(std::isfinite(t.back()), "non-finite trajectory duration");
+  return profile;
+}
+
+/// Sample times: a uniform grid of period dt plus the exact times of the corner stops, so no
+/// sample interval straddles a stop (where the direction of motion changes at rest). anchors[i]
+/// is the dense point a sample is pinned to (a stop or the end), or n when it is not anchored.
+void sampleTimes(const DensePath& path, const SpeedProfile& profile, double dt,
+                 std::vector<double>& times, std::vector<std::size_t>& anchors) {
+  const std::size_t n = path.points.size();
+  std::vector<std::pair<double, std::size_t>> stops;
+  for (std::size_t j = 1; j + 1 < n; ++j) {
+    if (path.stop[j] && profile.v[j] == 0.0) stops.emplace_back(profile.t[j], j);
+  }
+  stops.emplace_back(profile.t.back(), n - 1);
+  std::size_t next_stop = 0;
+  for (int i = 1;; ++i) {
+    const double grid = i * dt;
+    while (next_stop < stops.size() && stops[next_stop].first <= grid + 1e-4) {
+      if (times.empty() || stops[next_stop].first > times.back() + 1e-9) {
+        times.push_back(stops[next_stop].first);
+        anchors.push_back(stops[next_stop].second);
+      }
+      ++next_stop;
+    }
+    if (next_stop == stops.size()) break;
+    if (times.empty() || grid > times.back() + 1e-4) {
+      times.push_back(grid);
+      anchors.push_back(n);  // not anchored
+    }
+  }
+}
+
+/// Appends the samples of the motion along `path` (after the start sample already in `samples`).
+void appendPathSamples(const DensePath& path, const SpeedProfile& profile, double t0_s, double a_t,
+                       double dt, std::vector<TrajectorySample>& samples) {
+  const std::size_t n = path.points.size();
+  const std::vector<double>& ds = profile.ds;
+  const std::vector<double>& v = profile.v;
+  const std::vector<double>& t = profile.t;
+  // Unit tangents at the dense points (mean of the adjacent segment directions), so that the
+  // velocity direction turns smoothly between points instead of jumping at each one. At a
+  // corner stop the speed is zero and each side keeps its own segment direction.
+  std::vector<Vec3> direction(n);
+  for (std::size_t j = 1; j < n; ++j) direction[j] = (path.points[j] - path.points[j - 1]) / ds[j];
+  std::vector<Vec3> tangent(n);
+  tangent[0] = direction[1];
+  tangent[n - 1] = direction[n - 1];
+  for (std::size_t j = 1; j + 1 < n; ++j) {
+    const Vec3 mean = direction[j] + direction[j + 1];
+    tangent[j] = mean.norm() > 1e-9 ? mean.normalized() : direction[j + 1];
+  }
+  std::vector<double> times;
+  std::vector<std::size_t> anchors;
+  sampleTimes(path, profile, dt, times, anchors);
+  std::size_t k = 0;
+  std::size_t leg_begin = samples.size() - 1;  // index in `samples` of the last anchored sample
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const double ti = times[i];
+    while (k + 2 < n && t[k + 1] <= ti) ++k;
+    const double tau = ti - t[k];
+    const double h = t[k + 1] - t[k];
+    double s = 0.0, speed = 0.0;
+    if (v[k] + v[k + 1] > 0) {
+      const double acc = (v[k + 1] - v[k]) / h;
+      s = v[k] * tau + 0.5 * acc * tau * tau;
+      speed = v[k] + acc * tau;
+    } else if (tau < 0.5 * h) {  // rest-to-rest step: accelerate ...
+      s = 0.5 * a_t * tau * tau;
+      speed = a_t * tau;
+    } else {  // ... then brake
+      const double left = h - tau;
+      s = ds[k + 1] - 0.5 * a_t * left * left;
+      speed = a_t * left;
+    }
+    s = std::clamp(s, 0.0, ds[k + 1]);
+    const Vec3& d = direction[k + 1];
+    const Vec3 from = path.stop[k] ? d : tangent[k];
+    const Vec3 to = path.stop[k + 1] ? d : tangent[k + 1];
+    const Vec3 heading = (from + (to - from) * (s / ds[k + 1])).normalized();
+    TrajectorySample sample;
+    sample.t_s = t0_s + ti;
+    sample.velocity_W = anchors[i] < n ? Vec3(Vec3::Zero()) : Vec3(heading * std::max(0.0, speed));
+    // Positions integrate the velocities (trapezoid rule) rather than following the dense
+    // polyline, so that every sample pair is consistent and the Hermite interpolation between
+    // them has no acceleration spikes. The integrated curve stays within a fraction of a
+    // millimetre of the polyline; at every stop and at the end the residual to the exact point
+    // is spread linearly over the leg (a tiny constant velocity offset).
+    const TrajectorySample& prev = samples.back();
+    sample.position_W =
+        prev.position_W + 0.5 * (prev.velocity_W + sample.velocity_W) * (sample.t_s - prev.t_s);
+    samples.push_back(sample);
+    if (anchors[i] < n) {
+      const std::size_t leg_end = samples.size() - 1;
+      const Vec3 residual = path.points[anchors[i]] - samples[leg_end].position_W;
+      const double leg_t0 = samples[leg_begin].t_s;
+      const double span = samples[leg_end].t_s - leg_t0;
+      for (std::size_t j = leg_begin + 1; j <= leg_end && span > 0; ++j) {
+        samples[j].position_W += residual * ((samples[j].t_s - leg_t0) / span);
+        if (j < leg_end) samples[j].velocity_W += residual / span;
+      }
+      samples[leg_end].position_W = path.points[anchors[i]];
+      leg_begin = leg_end;
+    }
+  }
+}
+
+/// Yaw: look at the point look_ahead_s ahead; during the last relax_time_s turn to the goal. The
+/// final turn starts early enough to reach the goal yaw at omega_max by the end of the path.
+void applyYawProfile(const std::vector<Vec3>& corners, double goal_yaw_rad,
+                     const TrajectoryConfig& config, std::vector<TrajectorySample>& samples) {
+  const double omega = config.limits.max_yaw_rate_rad_s;
   const double path_end = samples.back().t_s;
   double relax_s = config.relax_time_s;
   if (samples.size() >= 2) {
@@ -412,11 +439,9 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
     if (last_leg.head<2>().norm() > 0.05) {
       const Vec3 final_direction = corners.back() - corners[corners.size() - 2];
       const double final_heading = std::atan2(final_direction.y(), final_direction.x());
-      relax_s =
-          std::max(relax_s, angleDistance(final_heading, goal_yaw_rad) / limits.max_yaw_rate_rad_s);
+      relax_s = std::max(relax_s, angleDistance(final_heading, goal_yaw_rad) / omega);
     }
   }
-  const double omega = limits.max_yaw_rate_rad_s;
   std::size_t ahead = 0;
   double desired = samples.front().yaw_rad;
   for (std::size_t i = 1; i < samples.size(); ++i) {
@@ -433,7 +458,29 @@ Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& way
         stepYaw(samples[i - 1].yaw_rad, desired, omega * (ti - samples[i - 1].t_s));
   }
   // Hover and finish the turn if the path was too short for it.
-  finishYawAtRest(samples, goal_yaw_rad, omega, dt);
+  finishYawAtRest(samples, goal_yaw_rad, omega, config.sample_period_s);
+}
+
+}  // namespace
+
+Trajectory planTrajectory(const MotionStart& start, const std::vector<Vec3>& waypoints,
+                          double goal_yaw_rad, const TrajectoryConfig& config,
+                          const SegmentFreeFn& is_free) {
+  checkPlanInput(start, waypoints, goal_yaw_rad, config);
+  const double a_t = config.acceleration_share * config.limits.max_acceleration_m_s2;
+  const double a_n = a_t;
+  const Corners corners = planCorners(start, waypoints, config, a_t, is_free);
+
+  std::vector<TrajectorySample> samples;
+  samples.push_back({start.t_s, start.position_W,
+                     corners.start_speed > 0 ? start.velocity_W : Vec3::Zero(),
+                     wrapAngle(start.yaw_rad), 0.0});
+  if (corners.points.size() >= 2) {
+    const DensePath path = buildDensePath(corners.points, corners.stop_corner, config, is_free);
+    const SpeedProfile profile = speedProfile(path, corners.start_speed, config.limits, a_t, a_n);
+    appendPathSamples(path, profile, start.t_s, a_t, config.sample_period_s, samples);
+  }
+  applyYawProfile(corners.points, goal_yaw_rad, config, samples);
   return Trajectory(std::move(samples));
 }
 

@@ -194,7 +194,24 @@ TEST_P(GeneratedScenes, RulesHoldAndSeedsAreDeterministic) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, GeneratedScenes,
-                         ::testing::Values("earthquake-gen", "cave-gen"));
+                         ::testing::Values("earthquake-gen", "cave-gen", "office-gen"));
+
+TEST(OfficeGen, ThirtyByThirtyMetresWithTheTargetReachableInARoom) {
+  for (std::uint64_t seed : {0ull, 3ull}) {
+    const Scene s = builtinScene("office-gen:" + std::to_string(seed));
+    EXPECT_EQ(s.exploration_box.size(), Vec3(30, 30, 2.5));
+    EXPECT_TRUE(s.exploration_box.contains(s.start.position_W));
+    const Vec3 target = markerCentres(s, s.targets.at(0)).at(0);
+    // At least 10 m from the start, behind walls, reachable by the vehicle's sphere.
+    EXPECT_GE((target - s.start.position_W).head<2>().norm(), 10.0 - 1.0);
+    EXPECT_TRUE(isReachable(s, s.start.position_W, Vec3(target.x(), target.y(), 1.0), 0.3, 0.25));
+    // Rooms and corridors: dozens of walls, one per partition and corridor-wall piece.
+    int walls = 0;
+    for (const SceneObject& object : s.objects()) walls += object.name.rfind("wall_", 0) == 0;
+    EXPECT_GT(walls, 40);
+  }
+  EXPECT_TRUE(isBuiltinScene("office-gen:7"));
+}
 
 TEST(BuiltinScenes, NamesAndErrors) {
   EXPECT_TRUE(isBuiltinScene("earthquake"));

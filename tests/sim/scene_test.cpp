@@ -34,6 +34,27 @@ TEST(Scene, PrimitivesHaveExpectedTriangleCounts) {
   EXPECT_THROW(makeCylinder(1, 1, 2), Error);
 }
 
+TEST(Scene, VoxelSurfaceKeepsOnlyFacesBetweenOccupiedAndEmpty) {
+  // One voxel: the 6 faces of its cube.
+  EXPECT_EQ(surfaceOfVoxels({Index3(0, 0, 0)}, 0.1).size(), 12u);
+  // A solid 3 x 3 x 3 block: 6 x 9 outer faces, no inner ones (a cube per voxel: 27 x 12).
+  std::vector<Index3> block;
+  for (int x = 0; x < 3; ++x)
+    for (int y = 0; y < 3; ++y)
+      for (int z = 0; z < 3; ++z) block.emplace_back(x, y, z);
+  const TriangleMesh mesh = surfaceOfVoxels(block, 0.5);
+  ASSERT_EQ(mesh.size(), 2u * 54u);
+  // Every face lies on the block's boundary and its normal points out of the block.
+  const Vec3 centre = Vec3::Constant(0.75);
+  for (const auto& t : mesh.triangles) {
+    const Vec3 a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    const Vec3 normal = (b - a).cross(c - a);
+    const Vec3 mid = (a + b + c) / 3.0;
+    EXPECT_GT(normal.dot(mid - centre), 0.0);
+    EXPECT_NEAR((mid - centre).cwiseAbs().maxCoeff(), 0.75, 1e-12);
+  }
+}
+
 TEST(Scene, TagsFollowSegmentationMode) {
   Scene scene;
   SceneObject human{"human", scene.labelValue("human"), SegmentationMode::kMarker};

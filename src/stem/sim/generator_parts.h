@@ -147,7 +147,7 @@ class TunnelCarver {
               n[axis] += side ? 1 : -1;
               if (grid_.contains(n) && free_[static_cast<std::size_t>(grid_.indexToAddress(n))])
                 continue;
-              addFace(mesh, lo, r, axis, side);
+              appendVoxelFace(mesh, lo, r, axis, side, FaceNormal::kIntoVoxel);
             }
           }
         }
@@ -175,27 +175,6 @@ class TunnelCarver {
           if (!cell && inside(grid_.indexToPosition(i))) cell = 1;
         }
       }
-    }
-  }
-  static void addFace(TriangleMesh& mesh, const Vec3& lo, double r, int axis, int side) {
-    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-    Vec3 base = lo;
-    base[axis] += side ? r : 0.0;
-    Vec3 du = Vec3::Zero(), dv = Vec3::Zero();
-    du[u] = r;
-    dv[v] = r;
-    const auto o = static_cast<std::uint32_t>(mesh.vertices.size());
-    mesh.vertices.push_back(base);
-    mesh.vertices.push_back(base + du);
-    mesh.vertices.push_back(base + du + dv);
-    mesh.vertices.push_back(base + dv);
-    // Normal into the free voxel: -axis for side 1, +axis for side 0 (du x dv = +axis).
-    if (side) {
-      mesh.triangles.push_back({o, o + 2, o + 1});
-      mesh.triangles.push_back({o, o + 3, o + 2});
-    } else {
-      mesh.triangles.push_back({o, o + 1, o + 2});
-      mesh.triangles.push_back({o, o + 2, o + 3});
     }
   }
 

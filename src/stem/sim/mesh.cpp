@@ -39,6 +39,51 @@ TriangleMesh TriangleMesh::transformed(const Transform& T, const Vec3& scale) co
   return out;
 }
 
+void appendVoxelFace(TriangleMesh& mesh, const Vec3& lo, double edge_m, int axis, int side,
+                     FaceNormal normal) {
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  Vec3 base = lo;
+  base[axis] += side ? edge_m : 0.0;
+  Vec3 du = Vec3::Zero(), dv = Vec3::Zero();
+  du[u] = edge_m;
+  dv[v] = edge_m;
+  const auto o = static_cast<std::uint32_t>(mesh.vertices.size());
+  mesh.vertices.push_back(base);
+  mesh.vertices.push_back(base + du);
+  mesh.vertices.push_back(base + du + dv);
+  mesh.vertices.push_back(base + dv);
+  // du x dv = +axis. Into the voxel: -axis on the high side, +axis on the low side.
+  const bool minus_axis = (side == 1) == (normal == FaceNormal::kIntoVoxel);
+  if (minus_axis) {
+    mesh.triangles.push_back({o, o + 2, o + 1});
+    mesh.triangles.push_back({o, o + 3, o + 2});
+  } else {
+    mesh.triangles.push_back({o, o + 1, o + 2});
+    mesh.triangles.push_back({o, o + 2, o + 3});
+  }
+}
+
+TriangleMesh surfaceOfVoxels(const std::vector<Index3>& voxels, double voxel_m) {
+  const auto less = [](const Index3& a, const Index3& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  const auto occupied = [&](const Index3& i) {
+    return std::binary_search(voxels.begin(), voxels.end(), i, less);
+  };
+  TriangleMesh mesh;
+  for (const Index3& i : voxels) {
+    const Vec3 lo = i.cast<double>() * voxel_m;
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int side = 0; side < 2; ++side) {
+        Index3 n = i;
+        n[axis] += side ? 1 : -1;
+        if (!occupied(n)) appendVoxelFace(mesh, lo, voxel_m, axis, side, FaceNormal::kOutOfVoxel);
+      }
+    }
+  }
+  return mesh;
+}
+
 TriangleMesh makeBox(const Vec3& size_m) {
   const Vec3 h = 0.5 * size_m;
   TriangleMesh mesh;

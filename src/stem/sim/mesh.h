@@ -35,6 +35,22 @@ TriangleMesh makeSphere(double radius_m, int rings = 12);
 /// Rectangle in the z = 0 plane centred at the origin, normal +z, extent `size_m` (x, y).
 TriangleMesh makePlane(const Vec2& size_m);
 
+/// Which way a voxel face's normal points (voxel faces of surfaceOfVoxels-style meshes).
+enum class FaceNormal : std::uint8_t {
+  kIntoVoxel,   ///< into the voxel whose face it is (its neighbour is solid: a carved cavity)
+  kOutOfVoxel,  ///< out of the voxel into its neighbour (the voxel is solid: an occupied set)
+};
+/// Appends the face of the voxel [lo, lo + edge_m]^3 on its `side` (0 = low, 1 = high) along
+/// `axis` (0, 1, 2 = x, y, z) as two triangles.
+void appendVoxelFace(TriangleMesh& mesh, const Vec3& lo, double edge_m, int axis, int side,
+                     FaceNormal normal);
+
+/// The surface of a set of occupied voxels of edge voxel_m (voxel i spans [i, i + 1) * voxel_m):
+/// only the faces between an occupied and an empty voxel, two triangles each, normals out of the
+/// occupied voxels. `voxels` must be sorted (lexicographic x, y, z) and unique. Linear in the
+/// number of voxels times log of it (the neighbour lookups).
+TriangleMesh surfaceOfVoxels(const std::vector<Index3>& voxels, double voxel_m);
+
 /// Twice the area of a triangle [m^2]; 0 for degenerate ones.
 double doubleArea(const Vec3& a, const Vec3& b, const Vec3& c);
 

@@ -184,13 +184,9 @@ Scene loadPcdScene(const std::string& path, double voxel_m, const std::string& l
   SceneObject object{scene.name};
   object.label = scene.labelValue(label);
   const ObjectId id = scene.addObject(object);
-  const TriangleMesh cube = makeBox(Vec3::Constant(voxel_m));
-  TriangleMesh all;
-  for (const Index3& v : voxels) {
-    all.append(
-        cube, Transform(Eigen::Translation3d((v.cast<double>().array() + 0.5).matrix() * voxel_m)));
-  }
-  scene.addMesh(id, all);
+  // Only the faces between occupied and empty voxels: a wall of one voxel's thickness costs about
+  // 4 triangles per voxel instead of a closed cube's 12, and the inside of thick walls nothing.
+  scene.addMesh(id, surfaceOfVoxels(voxels, voxel_m));
   return scene;
 }
 

@@ -213,6 +213,21 @@ TEST(OfficeGen, ThirtyByThirtyMetresWithTheTargetReachableInARoom) {
   EXPECT_TRUE(isBuiltinScene("office-gen:7"));
 }
 
+TEST(CaveGenLarge, TheCaveRulesOnEightTimesTheLattice) {
+  const Scene large = builtinScene("cave-gen-large:0");
+  const Scene small = builtinScene("cave-gen:0");
+  EXPECT_NO_THROW(large.validate());
+  EXPECT_EQ(large.vertices(), builtinScene("cave-gen-large:0").vertices());
+  // 12 x 8 nodes at 7.5 m against 4 x 3: the lattice spans 8x the nodes.
+  EXPECT_EQ(large.exploration_box.size().head<2>(), Vec2(90.0, 63.5));
+  EXPECT_EQ(small.exploration_box.size().head<2>(), Vec2(30.0, 26.0));
+  EXPECT_GT(large.numTriangles(), 4 * small.numTriangles());
+  ASSERT_EQ(large.targets.size(), 1u);
+  EXPECT_FALSE(isTargetVisibleFrom(large, large.start.position_W));
+  const Vec3 target = markerCentres(large, large.targets[0]).at(0);
+  EXPECT_GE((target - large.start.position_W).head<2>().norm(), 2 * 7.5 - 1.2);
+}
+
 TEST(BuiltinScenes, NamesAndErrors) {
   EXPECT_TRUE(isBuiltinScene("earthquake"));
   EXPECT_TRUE(isBuiltinScene("cave-gen:12"));

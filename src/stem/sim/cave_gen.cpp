@@ -7,20 +7,36 @@ namespace stem::sim {
 
 using namespace detail;
 
-// cave-gen: branching tunnels on a 7.5 m lattice with height changes.
+namespace {
 
-Scene makeCaveGen(std::uint64_t seed) {
+/// The tunnel lattice of a cave-gen family: nodes i in [0, nx) at x = 7.5 i and j in
+/// [j_min, j_max] at y = 7.5 j; the start node is (0, 0).
+struct CaveLattice {
+  const char* family;
+  int nx;
+  int j_min, j_max;
+};
+
+// cave-gen: branching tunnels on a 7.5 m lattice with height changes.
+Scene makeCaveOnLattice(std::uint64_t seed, const CaveLattice& lattice) {
+  const double pitch = 7.5;
+  const int nx = lattice.nx, ny = lattice.j_max - lattice.j_min + 1;
+  const int j_min = lattice.j_min, j_max = lattice.j_max;
+  const int nodes = nx * ny;
   for (int attempt = 0; attempt < 50; ++attempt) {
     Random rng = Random(seed).split(static_cast<std::uint64_t>(attempt));
     Scene scene;
-    scene.name = "cave-gen:" + std::to_string(seed);
+    scene.name = std::string(lattice.family) + ":" + std::to_string(seed);
     scene.description = "procedural cave (branching tunnels 2.6-3.2 m wide with height changes)";
-    scene.map_bounds = {Vec3(-4, -13, -0.2), Vec3(26, 13, 3.4)};
-    scene.exploration_box = {Vec3(-4, -13, 0), Vec3(26, 13, 2.6)};
+    if (nodes != 12) {
+      scene.description += ", " + std::to_string(nx) + " x " + std::to_string(ny) + " lattice";
+    }
+    // The lattice plus a 3.5 m margin in x and 5.5 m in y (room for the chambers and the noise).
+    const Vec2 lo(-4.0, pitch * j_min - 5.5), hi(pitch * (nx - 1) + 3.5, pitch * j_max + 5.5);
+    scene.map_bounds = {Vec3(lo.x(), lo.y(), -0.2), Vec3(hi.x(), hi.y(), 3.4)};
+    scene.exploration_box = {Vec3(lo.x(), lo.y(), 0), Vec3(hi.x(), hi.y(), 2.6)};
     scene.target_label = "human";
-    const double pitch = 7.5;
-    const int nx = 4, ny = 3;  // lattice nodes i in [0, 3] (x = 7.5 i), j in [-1, 1] (y = 7.5 j)
-    auto nodeId = [&](int i, int j) { return i * ny + (j + 1); };
+    auto nodeId = [&](int i, int j) { return i * ny + (j - j_min); };
     std::vector<double> floor(nx * ny, 0.0);
     std::vector<std::vector<int>> adj(nx * ny);
     // Random spanning tree from the start node (0, 0) by randomized Prim, then 1-2 extra loops.
@@ -28,17 +44,18 @@ Scene makeCaveGen(std::uint64_t seed) {
     std::vector<std::pair<int, int>> edges, frontier;
     auto neighbours = [&](int n) {
       std::vector<int> out;
-      const int i = n / ny, j = n % ny - 1;
+      const int i = n / ny, j = n % ny + j_min;
       if (i > 0) out.push_back(nodeId(i - 1, j));
       if (i + 1 < nx) out.push_back(nodeId(i + 1, j));
-      if (j > -1) out.push_back(nodeId(i, j - 1));
-      if (j < 1) out.push_back(nodeId(i, j + 1));
+      if (j > j_min) out.push_back(nodeId(i, j - 1));
+      if (j < j_max) out.push_back(nodeId(i, j + 1));
       return out;
     };
     const int start_node = nodeId(0, 0);
     in_tree[start_node] = 1;
     for (int m : neighbours(start_node)) frontier.emplace_back(start_node, m);
-    const int target_tree_size = static_cast<int>(rng.uniformInt(8, nx * ny));
+    // Two thirds of the lattice or more (8 to 12 of cave-gen's 12 nodes).
+    const int target_tree_size = static_cast<int>(rng.uniformInt((2 * nodes + 2) / 3, nodes));
     int tree_size = 1;
     while (!frontier.empty() && tree_size < target_tree_size) {
       const auto k = static_cast<std::size_t>(
@@ -54,7 +71,7 @@ Scene makeCaveGen(std::uint64_t seed) {
       for (int m : neighbours(b))
         if (!in_tree[m]) frontier.emplace_back(b, m);
     }
-    const int loops = static_cast<int>(rng.uniformInt(0, 2));
+    const int loops = static_cast<int>(rng.uniformInt(0, nodes / 6));
     for (int l = 0; l < loops; ++l) {
       const int a = static_cast<int>(rng.uniformInt(0, nx * ny - 1));
       if (!in_tree[a]) continue;
@@ -71,7 +88,7 @@ Scene makeCaveGen(std::uint64_t seed) {
       adj[a].push_back(b);
       adj[b].push_back(a);
     }
-    auto pos = [&](int n) { return Vec2(pitch * (n / ny), pitch * (n % ny - 1)); };
+    auto pos = [&](int n) { return Vec2(pitch * (n / ny), pitch * (n % ny + j_min)); };
     TunnelCarver carver({scene.map_bounds.min, scene.map_bounds.max}, 0.2, rng.engine()(), 0.25);
     std::vector<double> half_width(edges.size());
     for (std::size_t e = 0; e < edges.size(); ++e) {
@@ -141,7 +158,15 @@ Scene makeCaveGen(std::uint64_t seed) {
     }
     return scene;
   }
-  fail("cave-gen: seed ", seed, ": no valid layout in 50 attempts");
+  fail(lattice.family, ": seed ", seed, ": no valid layout in 50 attempts");
+}
+
+}  // namespace
+
+Scene makeCaveGen(std::uint64_t seed) { return makeCaveOnLattice(seed, {"cave-gen", 4, -1, 1}); }
+
+Scene makeCaveGenLarge(std::uint64_t seed) {
+  return makeCaveOnLattice(seed, {"cave-gen-large", 12, -3, 4});
 }
 
 }  // namespace stem::sim

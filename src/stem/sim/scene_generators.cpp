@@ -25,12 +25,13 @@ Scene earthquakeScene(std::uint64_t) {
 Scene caveScene(std::uint64_t) { return makeCaveScene(); }
 
 /// The registry, in the order of builtinSceneNames().
-constexpr std::array<Generator, 5> kGenerators{{
+constexpr std::array<Generator, 6> kGenerators{{
     {"earthquake", false, false, earthquakeScene},
     {"cave", false, true, caveScene},
     {"earthquake-gen", true, true, makeEarthquakeGen},
     {"cave-gen", true, true, makeCaveGen},
     {"office-gen", true, true, makeOfficeGen},
+    {"cave-gen-large", true, true, makeCaveGenLarge},
 }};
 
 bool splitSeed(const std::string& name, std::string& base, std::uint64_t& seed) {

@@ -5,7 +5,8 @@
 //  * "earthquake-gen[:SEED]", "cave-gen[:SEED]": procedural families (rooms, walls with gaps,
 //    rubble, clutter / branching tunnels with height changes), target hidden from the start, clues
 //    placed by the fixed ClueRules below. SEED defaults to 0.
-//  * "office-gen[:SEED]": a 30 x 30 x 2.5 m office floor for exploration at scale (issue 15).
+//  * "office-gen[:SEED]": a 30 x 30 x 2.5 m office floor for exploration at scale (issue 15);
+//  * "cave-gen-large[:SEED]": cave-gen on a lattice of 8x the nodes (issue 15).
 
 #include <cstdint>
 #include <string>
@@ -31,13 +32,13 @@ std::vector<ClueRule> defaultClueRules();
 
 /// Names accepted by builtinScene() without the optional ":SEED" suffix.
 std::vector<std::string> builtinSceneNames();
-/// True for "earthquake", "cave", "earthquake-gen", "cave-gen", "office-gen" and the families
-/// with ":SEED".
+/// True for "earthquake", "cave", "earthquake-gen", "cave-gen", "office-gen", "cave-gen-large"
+/// and the families with ":SEED".
 bool isBuiltinScene(const std::string& name);
 /// Builds a built-in scene; throws stem::Error for unknown names or bad seeds.
 Scene builtinScene(const std::string& name);
 /// Generators usable from YAML (`generator: {type, seed}`): "cave", "earthquake-gen", "cave-gen",
-/// "office-gen".
+/// "office-gen", "cave-gen-large".
 Scene generateScene(const std::string& type, std::uint64_t seed);
 
 /// The paper's cave section (stem_original.md 7.2).
@@ -46,6 +47,9 @@ Scene makeEarthquakeGen(std::uint64_t seed);
 Scene makeCaveGen(std::uint64_t seed);
 /// office-gen: a 30 x 30 x 2.5 m office floor (corridors, rooms with doors, desks); docs/scenes.md.
 Scene makeOfficeGen(std::uint64_t seed);
+/// cave-gen-large: the cave-gen rules on a 12 x 8 lattice (96 nodes, 8x cave-gen's 12), about
+/// 90 x 64 m; docs/scenes.md.
+Scene makeCaveGenLarge(std::uint64_t seed);
 /// Directory of the built-in scene files: dataDirectory()/scenes (stem/core/paths.h).
 std::string builtinSceneDirectory();
 

@@ -1,7 +1,7 @@
 // bench_map: depth integration of 848 x 480 frames of a cluttered analytic scene into stem's
 // map::OccupancyGrid versus OctoMap's insertPointCloud (same frames, resolution and max range),
-// with the OctoMap / stem time ratio printed at the end of the run (from medians when repetitions >
-// 1).
+// with the OctoMap / stem time ratio printed at the end of the run (from the medians when there
+// are repetitions).
 //
 //   bench_map --benchmark_repetitions=5
 

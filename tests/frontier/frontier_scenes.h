@@ -1,7 +1,7 @@
 #pragma once
 // Scenes and scripted flights for the frontier tests and bench_frontier: an earthquake-like rubble
 // room (1.5 m high, pillars and debris, seeded) and a cave-like winding tunnel, rendered with the
-// simulator's Embree renderer and integrated into an map::OccupancyGrid frame by frame.
+// simulator's Embree renderer and integrated into a map::OccupancyGrid frame by frame.
 
 #include <cmath>
 #include <memory>

@@ -10,14 +10,13 @@
 //   route: {solver: lns, objective: wmlp, max_rounds: 100}
 //   map: {resolution_m: 0.1, inflation_radius_m: 0.2, ...}         # map::OccupancyConfig
 //   priority: {alpha: 0.9, p_max: 8}                               # map::PriorityConfig
-//   perception: {voxel_leaf_m: 0.08, outlier_filter: statistical}  #
-//   perception::PriorityCloudFilterConfig frontier: {min_cluster_size: 0, min_coverage: 1,
-//   downsample: true, ...}  # FrontierConfig gain: {sigma_voxels: 2, window: 5, gamma: 4, min_gain:
-//   10}     # GainConfig motion: {max_speed_m_s: 0.5, max_acceleration_m_s2: 0.5,
-//   max_yaw_rate_rad_s: 0.7} loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10, ...}
-//   # LoopConfig search: {semantic_range_m: 6, fallback_to_any_gain: true}               #
-//   SearchConfig per_scene: {cave: {gain: {min_gain: 0}}}   # overrides applied when running that
-//   scene
+//   perception: {voxel_leaf_m: 0.08, outlier_filter: statistical}  # PriorityCloudFilterConfig
+//   frontier: {min_cluster_size: 0, min_coverage: 1, downsample: true, ...}  # FrontierConfig
+//   gain: {sigma_voxels: 2, window: 5, gamma: 4, min_gain: 10}     # GainConfig
+//   motion: {max_speed_m_s: 0.5, max_acceleration_m_s2: 0.5, max_yaw_rate_rad_s: 0.7}
+//   loop: {target_pixel_fraction: 0.01, no_frontier_iterations: 10, ...}  # LoopConfig
+//   search: {semantic_range_m: 6, fallback_to_any_gain: true}               # SearchConfig
+//   per_scene: {cave: {gain: {min_gain: 0}}}   # overrides applied when running that scene
 //
 // docs/parameters.md lists every key with its unit, default and accepted range.
 

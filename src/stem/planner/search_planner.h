@@ -151,7 +151,7 @@ class SearchPlanner {
   ///    (LoopConfig::max_pose_jump_m): rejected, nothing is integrated;
   ///  * no label image, an empty one or one of another size than the depth: depth only;
   ///  * NaN / -inf / negative depth pixels are skipped by the map
-  ///  (map::OccupancyGrid::integrateDepth).
+  ///    (map::OccupancyGrid::integrateDepth).
   /// The result says which, with a message naming the problem.
   FrameResult processFrame(const SensorFrame& frame);
   /// Frames rejected / integrated as depth only so far.

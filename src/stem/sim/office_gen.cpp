@@ -170,10 +170,9 @@ Scene makeOfficeGen(std::uint64_t seed) {
     // 5. Clues by the rules; props keep 0.45 m from the geometry (the target included).
     try {
       const CollisionChecker before(scene);
-      if (before.nearest(Vec3(target_xy.x(), target_xy.y(), 0.3), 0.6).object != kNoObject &&
-          before.nearest(Vec3(target_xy.x(), target_xy.y(), 0.3), 0.6).object != ground) {
-        continue;
-      }
+      const ObjectId near_target =
+          before.nearest(Vec3(target_xy.x(), target_xy.y(), 0.3), 0.6).object;
+      if (near_target != kNoObject && near_target != ground) continue;  // a desk is in the way
       addProp(scene, "human", "human", target_xy, 0.0, rng.uniform(-kPi, kPi), true);
       auto clear_candidate = [&](Random& r) -> std::optional<Vec3> {
         const Vec3 p(r.uniform(-h + 0.6, h - 0.6), r.uniform(-h + 0.6, h - 0.6), 0.0);

@@ -15,7 +15,7 @@
 namespace stem::motion {
 
 struct TrajectoryConfig {
-  MotionLimits limits;  ///< stem::MotionLimits (core/motion_limits.h)
+  MotionLimits limits;            ///< stem::MotionLimits (core/motion_limits.h)
   double sample_period_s = 0.05;  ///< spacing of the stored samples
   double corner_blend_m = 0.4;    ///< largest distance from a corner at which its blend starts
   double path_step_m = 0.02;      ///< arc-length step of the speed profile

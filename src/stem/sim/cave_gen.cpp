@@ -37,10 +37,10 @@ Scene makeCaveOnLattice(std::uint64_t seed, const CaveLattice& lattice) {
     scene.exploration_box = {Vec3(lo.x(), lo.y(), 0), Vec3(hi.x(), hi.y(), 2.6)};
     scene.target_label = "human";
     auto nodeId = [&](int i, int j) { return i * ny + (j - j_min); };
-    std::vector<double> floor(nx * ny, 0.0);
-    std::vector<std::vector<int>> adj(nx * ny);
+    std::vector<double> floor(nodes, 0.0);
+    std::vector<std::vector<int>> adj(nodes);
     // Random spanning tree from the start node (0, 0) by randomized Prim, then 1-2 extra loops.
-    std::vector<char> in_tree(nx * ny, 0);
+    std::vector<char> in_tree(nodes, 0);
     std::vector<std::pair<int, int>> edges, frontier;
     auto neighbours = [&](int n) {
       std::vector<int> out;
@@ -73,7 +73,7 @@ Scene makeCaveOnLattice(std::uint64_t seed, const CaveLattice& lattice) {
     }
     const int loops = static_cast<int>(rng.uniformInt(0, nodes / 6));
     for (int l = 0; l < loops; ++l) {
-      const int a = static_cast<int>(rng.uniformInt(0, nx * ny - 1));
+      const int a = static_cast<int>(rng.uniformInt(0, nodes - 1));
       if (!in_tree[a]) continue;
       for (int b : neighbours(a)) {
         if (!in_tree[b]) continue;
@@ -97,7 +97,7 @@ Scene makeCaveOnLattice(std::uint64_t seed, const CaveLattice& lattice) {
       carver.add(
           TunnelSegment{pos(a), pos(b), floor[a], floor[b], half_width[e], rng.uniform(2.3, 2.7)});
     }
-    for (int n = 0; n < nx * ny; ++n) {
+    for (int n = 0; n < nodes; ++n) {
       if (!in_tree[n]) continue;
       const double r = adj[n].size() >= 3 ? rng.uniform(2.2, 2.8) : 1.6;
       carver.add(Chamber{pos(n), r, floor[n], 2.6});
@@ -108,7 +108,7 @@ Scene makeCaveOnLattice(std::uint64_t seed, const CaveLattice& lattice) {
     scene.start = Pose{Vec3(0, 0, floor[start_node] + 1.0), 0.0};
     // Target: at the tree node farthest (in hops) from the start, offset up to 0.8 m from its
     // centre.
-    std::vector<int> hops(nx * ny, -1);
+    std::vector<int> hops(nodes, -1);
     std::deque<int> queue{start_node};
     hops[start_node] = 0;
     while (!queue.empty()) {

@@ -105,8 +105,7 @@ Scene makeEarthquakeGen(std::uint64_t seed) {
       auto clear_candidate = [&](Random& r) -> std::optional<Vec3> {
         const Vec3 c = *candidate(r);
         if ((c.head<2>() - start_xy).norm() < 1.0) return std::nullopt;
-        const auto n = before.nearest(Vec3(c.x(), c.y(), 0.3), 0.45);
-        if (n.object != kNoObject && n.object != ground) return std::nullopt;
+        if (!isFloorClear(before, c.head<2>(), 0.45, ground)) return std::nullopt;
         return c;
       };
       placeClues(scene, rng, target_xy, rules, clear_candidate);
@@ -114,11 +113,7 @@ Scene makeEarthquakeGen(std::uint64_t seed) {
       continue;  // next attempt
     }
     // 5. Acceptance: target hidden from the start and reachable at flight height.
-    if (isTargetVisibleFrom(scene, scene.start.position_W)) continue;
-    if (!isReachable(scene, scene.start.position_W, Vec3(target_xy.x(), target_xy.y(), 1.0), 0.3,
-                     0.25))
-      continue;
-    return scene;
+    if (isAcceptedFloorLayout(scene, target_xy)) return scene;
   }
   fail("earthquake-gen: seed ", seed, ": no valid layout in 50 attempts");
 }

@@ -216,9 +216,9 @@ PlannerCallback makeWaypointPlanner(std::vector<Pose> waypoints, MotionLimits li
     if (std::isnan(*end_time)) {
       std::vector<Pose> path{obs.pose};
       path.insert(path.end(), waypoints.begin(), waypoints.end());
-      Trajectory trajectory = Trajectory::throughWaypoints(
-          path, obs.t_s, limits.max_speed_m_s, limits.max_acceleration_m_s2,
-          limits.max_yaw_rate_rad_s);
+      Trajectory trajectory =
+          Trajectory::throughWaypoints(path, obs.t_s, limits.max_speed_m_s,
+                                       limits.max_acceleration_m_s2, limits.max_yaw_rate_rad_s);
       *end_time = trajectory.empty() ? obs.t_s : trajectory.endTime();
       command.trajectory = std::move(trajectory);
     }

@@ -185,6 +185,25 @@ class TunnelCarver {
 };
 
 // ---------------------------------------------------------------------------------------------
+// Layout checks of the floor families (earthquake-gen, office-gen).
+
+/// True when nothing but `ground` lies within radius_m of the floor point `xy` at 0.3 m height
+/// (where a prop or the target would stand).
+inline bool isFloorClear(const CollisionChecker& checker, const Vec2& xy, double radius_m,
+                         ObjectId ground) {
+  const ObjectId near = checker.nearest(Vec3(xy.x(), xy.y(), 0.3), radius_m).object;
+  return near == kNoObject || near == ground;
+}
+
+/// The acceptance rule of a floor layout: the target is hidden from the start and reachable at
+/// 1 m flight height by a 0.3 m sphere (0.25 m cells).
+inline bool isAcceptedFloorLayout(const Scene& scene, const Vec2& target_xy) {
+  return !isTargetVisibleFrom(scene, scene.start.position_W) &&
+         isReachable(scene, scene.start.position_W, Vec3(target_xy.x(), target_xy.y(), 1.0), 0.3,
+                     0.25);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Semantic props: a box (or flat patch) with a marker cube, segmentation by marker as in the paper.
 
 struct PropShape {

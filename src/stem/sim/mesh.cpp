@@ -63,12 +63,13 @@ void appendVoxelFace(TriangleMesh& mesh, const Vec3& lo, double edge_m, int axis
   }
 }
 
+bool voxelLess(const Index3& a, const Index3& b) {
+  return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+}
+
 TriangleMesh surfaceOfVoxels(const std::vector<Index3>& voxels, double voxel_m) {
-  const auto less = [](const Index3& a, const Index3& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-  };
   const auto occupied = [&](const Index3& i) {
-    return std::binary_search(voxels.begin(), voxels.end(), i, less);
+    return std::binary_search(voxels.begin(), voxels.end(), i, voxelLess);
   };
   TriangleMesh mesh;
   for (const Index3& i : voxels) {

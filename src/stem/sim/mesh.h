@@ -50,6 +50,8 @@ void appendVoxelFace(TriangleMesh& mesh, const Vec3& lo, double edge_m, int axis
 /// occupied voxels. `voxels` must be sorted (lexicographic x, y, z) and unique. Linear in the
 /// number of voxels times log of it (the neighbour lookups).
 TriangleMesh surfaceOfVoxels(const std::vector<Index3>& voxels, double voxel_m);
+/// The order surfaceOfVoxels expects: lexicographic in x, then y, then z.
+bool voxelLess(const Index3& a, const Index3& b);
 
 /// Twice the area of a triangle [m^2]; 0 for degenerate ones.
 double doubleArea(const Vec3& a, const Vec3& b, const Vec3& c);

@@ -170,15 +170,12 @@ Scene makeOfficeGen(std::uint64_t seed) {
     // 5. Clues by the rules; props keep 0.45 m from the geometry (the target included).
     try {
       const CollisionChecker before(scene);
-      const ObjectId near_target =
-          before.nearest(Vec3(target_xy.x(), target_xy.y(), 0.3), 0.6).object;
-      if (near_target != kNoObject && near_target != ground) continue;  // a desk is in the way
+      if (!isFloorClear(before, target_xy, 0.6, ground)) continue;  // a desk is in the way
       addProp(scene, "human", "human", target_xy, 0.0, rng.uniform(-kPi, kPi), true);
       auto clear_candidate = [&](Random& r) -> std::optional<Vec3> {
         const Vec3 p(r.uniform(-h + 0.6, h - 0.6), r.uniform(-h + 0.6, h - 0.6), 0.0);
         if ((p.head<2>() - start_xy).norm() < 1.0) return std::nullopt;
-        const auto n = before.nearest(Vec3(p.x(), p.y(), 0.3), 0.45);
-        if (n.object != kNoObject && n.object != ground) return std::nullopt;
+        if (!isFloorClear(before, p.head<2>(), 0.45, ground)) return std::nullopt;
         return p;
       };
       placeClues(scene, rng, target_xy, defaultClueRules(), clear_candidate);
@@ -186,11 +183,7 @@ Scene makeOfficeGen(std::uint64_t seed) {
       continue;  // next attempt
     }
     // 6. Acceptance: target hidden from the start and reachable at flight height.
-    if (isTargetVisibleFrom(scene, scene.start.position_W)) continue;
-    if (!isReachable(scene, scene.start.position_W, Vec3(target_xy.x(), target_xy.y(), 1.0), 0.3,
-                     0.25))
-      continue;
-    return scene;
+    if (isAcceptedFloorLayout(scene, target_xy)) return scene;
   }
   fail("office-gen: seed ", seed, ": no valid layout in 50 attempts");
 }

@@ -174,10 +174,7 @@ Scene loadPcdScene(const std::string& path, double voxel_m, const std::string& l
       fail(path, ": point [", p.transpose(), "] is too far for voxel ", voxel_m);
     voxels.push_back(i.cast<int>());
   }
-  auto less = [](const Index3& a, const Index3& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-  };
-  std::sort(voxels.begin(), voxels.end(), less);
+  std::sort(voxels.begin(), voxels.end(), voxelLess);
   voxels.erase(std::unique(voxels.begin(), voxels.end()), voxels.end());
   Scene scene;
   scene.name = std::filesystem::path(path).stem().string();

@@ -220,6 +220,67 @@ TEST(GridAStar, ShortcutDetourAndBudget) {
   EXPECT_EQ(again.path_W, r.path_W);
 }
 
+TEST(GridAStar, CoarseLatticeCrossesADoorWithFewerExpansions) {
+  // 2 x 2 x 1 m, a wall at x = 1.0 m with a 0.5 x 0.5 m door: the fine and the 4-voxel lattice
+  // both go through the door, the coarse one with far fewer expansions and a similar length.
+  map::OccupancyGrid grid = freeGrid();
+  for (int y = 0; y < 20; ++y)
+    for (int z = 0; z < 10; ++z)
+      if (!(y >= 12 && y < 17 && z >= 3 && z < 8))
+        grid.setState(Index3(10, y, z), map::VoxelState::kOccupied);
+  const Vec3 a(0.25, 0.25, 0.45), b(1.75, 0.35, 0.55);
+  AStarConfig fine_config;
+  fine_config.straight_line_shortcut = false;
+  AStarConfig coarse_config = fine_config;
+  coarse_config.lattice_step = 4;
+  const PathResult fine = GridAStar(fine_config).search(grid, a, b);
+  const PathResult coarse = GridAStar(coarse_config).search(grid, a, b);
+  ASSERT_TRUE(fine.ok()) << toString(fine.status);
+  ASSERT_TRUE(coarse.ok()) << toString(coarse.status);
+  EXPECT_EQ(coarse.path_W.front(), a);
+  EXPECT_EQ(coarse.path_W.back(), b);
+  EXPECT_LT(coarse.expansions * 5, fine.expansions);
+  EXPECT_NEAR(coarse.length_m, fine.length_m, 0.15 * fine.length_m);
+  // Every vertex is traversable and one step apart; the last segment runs straight to the goal.
+  for (std::size_t k = 1; k < coarse.path_W.size(); ++k) {
+    const Index3 i = grid.geometry().positionToIndex(coarse.path_W[k]);
+    EXPECT_TRUE(isTraversable(grid, i, UnknownPolicy::kBlocked, true));
+    if (k + 1 < coarse.path_W.size()) {
+      const Index3 prev = grid.geometry().positionToIndex(coarse.path_W[k - 1]);
+      EXPECT_LE((i - prev).cwiseAbs().maxCoeff(), 4);
+    }
+  }
+  const Vec3& last_node = coarse.path_W[coarse.path_W.size() - 2];
+  EXPECT_TRUE(isSegmentTraversable(grid, last_node, b, UnknownPolicy::kBlocked, true));
+}
+
+TEST(GridAStar, CoarseLatticeFallsBackToTheMapLatticeForANarrowGap) {
+  // A one-voxel hole at (10, 3, 2): no 4-voxel step from the start's lattice passes it, so the
+  // coarse search exhausts its lattice and the map's lattice finds the hole.
+  map::OccupancyGrid grid = freeGrid();
+  for (int y = 0; y < 20; ++y)
+    for (int z = 0; z < 10; ++z)
+      if (!(y == 3 && z == 2)) grid.setState(Index3(10, y, z), map::VoxelState::kOccupied);
+  AStarConfig c;
+  c.straight_line_shortcut = false;
+  c.lattice_step = 4;
+  const Vec3 a = centre(grid, Index3(1, 1, 1)), b = centre(grid, Index3(18, 17, 8));
+  const PathResult r = GridAStar(c).search(grid, a, b);
+  ASSERT_TRUE(r.ok()) << toString(r.status);
+  bool through_hole = false;
+  for (const Vec3& p : r.path_W) through_hole |= grid.geometry().positionToIndex(p) == Index3(10, 3, 2);
+  EXPECT_TRUE(through_hole);
+  // Without the hole neither lattice finds a path.
+  grid.setState(Index3(10, 3, 2), map::VoxelState::kOccupied);
+  EXPECT_EQ(GridAStar(c).search(grid, a, b).status, PathStatus::kNoPath);
+  // The step must be 1..8 voxels.
+  for (int bad : {0, 9, -1}) {
+    AStarConfig b2;
+    b2.lattice_step = bad;
+    EXPECT_THROW(GridAStar{b2}, Error) << bad;
+  }
+}
+
 TEST(GridAStar, BadStartAndGoal) {
   map::OccupancyGrid grid = freeGrid(0.1);
   grid.setState(Index3(5, 5, 5), map::VoxelState::kOccupied);

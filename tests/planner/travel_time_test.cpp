@@ -105,6 +105,88 @@ TEST(TravelTimeMatrix, IncrementalRowsAndColumnsEqualFullRecomputation) {
   EXPECT_EQ(incremental.lastComputedPaths(), n);  // nothing new: robot row only
 }
 
+TEST(TravelTimeMatrix, UpdateBudgetPricesTheFarthestPairsAtTheirStraightLineUntilSearched) {
+  const map::OccupancyGrid grid = wallGrid();
+  Random rng(21);
+  const std::vector<TravelNode> nodes = randomNodes(rng, 10, 0);
+  const Pose robot{Vec3(0.5, 0.5, 0.5), 0.0};
+  TravelTimeConfig unlimited;
+  unlimited.astar.straight_line_shortcut = false;  // every pair costs expansions
+  TravelTimeMatrix full(unlimited);
+  full.update(grid, robot, nodes);
+  EXPECT_EQ(full.lastEstimatedPairs(), 0);
+  const std::int64_t all_expansions = full.lastExpansions();
+  ASSERT_GT(all_expansions, 0);
+
+  TravelTimeConfig budgeted = unlimited;
+  budgeted.update_max_expansions = all_expansions / 3;
+  TravelTimeMatrix m(budgeted);
+  m.update(grid, robot, nodes);
+  const int n = 11;
+  ASSERT_GT(m.lastEstimatedPairs(), 0);
+  // The budget stops the searches at most one search past it.
+  EXPECT_LT(m.lastExpansions(), all_expansions);
+  double longest_searched = 0.0, shortest_estimated = 1e9;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const Vec3 pi = i == 0 ? robot.position_W : nodes[i - 1].position_W;
+      const Vec3 pj = nodes[j - 1].position_W;
+      const double straight = (pi - pj).norm();
+      if (m.pathLength(i, j) == full.pathLength(i, j)) {
+        if (i > 0) longest_searched = std::max(longest_searched, straight);
+      } else {
+        // Estimated: the straight line, never longer than the searched length.
+        EXPECT_NEAR(m.pathLength(i, j), straight, 1e-12) << i << " " << j;
+        EXPECT_LE(m.pathLength(i, j), full.pathLength(i, j) + 1e-12);
+        EXPECT_TRUE(m.reachable(i, j));
+        if (i > 0) shortest_estimated = std::min(shortest_estimated, straight);
+      }
+    }
+  }
+  // Viewpoint pairs run nearest first: every searched pair is shorter than every estimated one.
+  EXPECT_LT(shortest_estimated, 1e9);
+  EXPECT_LE(longest_searched, shortest_estimated);
+  // Later updates search the estimated viewpoint pairs until all equal the unlimited matrix; the
+  // robot row, recomputed every update within half of the budget, keeps its farthest entries
+  // at the straight line.
+  for (int k = 0; k < 20; ++k) m.update(grid, robot, nodes);
+  int robot_estimated = 0;
+  for (int j = 1; j < n; ++j) {
+    const double straight = (nodes[j - 1].position_W - robot.position_W).norm();
+    if (m.pathLength(0, j) != full.pathLength(0, j)) {
+      EXPECT_NEAR(m.pathLength(0, j), straight, 1e-12);
+      ++robot_estimated;
+    }
+  }
+  EXPECT_EQ(m.lastEstimatedPairs(), robot_estimated);
+  for (int i = 1; i < n; ++i)
+    for (int j = 1; j < n; ++j) EXPECT_EQ(m.pathLength(i, j), full.pathLength(i, j)) << i << j;
+  // With the robot row's cost within half of the budget, the whole matrix is exact.
+  TravelTimeConfig roomy = unlimited;
+  roomy.update_max_expansions = 2 * all_expansions + 2;
+  TravelTimeMatrix exact(roomy);
+  exact.update(grid, robot, nodes);
+  EXPECT_EQ(exact.lastEstimatedPairs(), 0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) EXPECT_EQ(exact.pathLength(i, j), full.pathLength(i, j));
+  // Same history, same result.
+  TravelTimeMatrix again(budgeted);
+  again.update(grid, robot, nodes);
+  TravelTimeMatrix first(budgeted);
+  first.update(grid, robot, nodes);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) EXPECT_EQ(again.pathLength(i, j), first.pathLength(i, j));
+  // A negative budget is refused with the field's name.
+  TravelTimeConfig bad;
+  bad.update_max_expansions = -1;
+  try {
+    TravelTimeMatrix{bad};
+    FAIL() << "accepted a negative budget";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("update_max_expansions"), std::string::npos);
+  }
+}
+
 TEST(TravelTimeMatrix, FailedSearchesAreRememberedNearWhereTheyRan) {
   const map::OccupancyGrid grid = wallGrid();
   TravelTimeConfig config;

@@ -109,6 +109,8 @@ void AStarConfig::validate() const {
   checkField(max_expansions >= 1, "AStarConfig", "max_expansions", max_expansions, "must be >= 1");
   checkField(goal_pocket_expansions >= 0, "AStarConfig", "goal_pocket_expansions",
              goal_pocket_expansions, "must be >= 0 (0 = off)");
+  checkField(lattice_step >= 1 && lattice_step <= 8, "AStarConfig", "lattice_step", lattice_step,
+             "must be in [1, 8] voxels");
 }
 
 bool isTraversable(const map::OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
@@ -176,6 +178,13 @@ PathResult GridAStar::search(const map::OccupancyGrid& grid, const Vec3& start_W
 
 PathResult GridAStar::search(const map::OccupancyGrid& grid, const Vec3& start_W,
                              const Vec3& goal_W, UnknownPolicy unknown) {
+  PathResult result = searchUncounted(grid, start_W, goal_W, unknown);
+  total_expansions_ += result.expansions;
+  return result;
+}
+
+PathResult GridAStar::searchUncounted(const map::OccupancyGrid& grid, const Vec3& start_W,
+                                      const Vec3& goal_W, UnknownPolicy unknown) {
   PathResult result;
   const GridGeometry& geom = grid.geometry();
   const bool confine = config_.confine_to_exploration_box;
@@ -210,17 +219,80 @@ PathResult GridAStar::search(const map::OccupancyGrid& grid, const Vec3& start_W
   if (config_.goal_pocket_expansions > 0) {
     // Search backwards from the goal with a small budget: a goal inside a small closed pocket is
     // proven unreachable without flooding the (large) component of the start; a goal close to
-    // the start is answered directly (moves are symmetric, so the reversed path is valid).
-    PathResult back = searchLattice(grid, goal_W, start_W, unknown, config_.goal_pocket_expansions);
+    // the start is answered directly (moves are symmetric, so the reversed path is valid). The
+    // coarse lattice gets the budget of the same volume (step^3 fewer nodes).
+    const std::int64_t step3 = std::int64_t{config_.lattice_step} * config_.lattice_step *
+                               config_.lattice_step;
+    PathResult back = searchConfiguredLattice(
+        grid, goal_W, start_W, unknown, config_.goal_pocket_expansions,
+        std::max<std::int64_t>(1, config_.goal_pocket_expansions / step3));
     if (back.status != PathStatus::kBudgetExhausted) {
       std::reverse(back.path_W.begin(), back.path_W.end());
       return back;
     }
-    PathResult forward = searchLattice(grid, start_W, goal_W, unknown, config_.max_expansions);
+    PathResult forward = searchConfiguredLattice(grid, start_W, goal_W, unknown,
+                                                 config_.max_expansions, config_.max_expansions);
     forward.expansions += back.expansions;
     return forward;
   }
-  return searchLattice(grid, start_W, goal_W, unknown, config_.max_expansions);
+  return searchConfiguredLattice(grid, start_W, goal_W, unknown, config_.max_expansions,
+                                 config_.max_expansions);
+}
+
+PathResult GridAStar::searchConfiguredLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
+                                              const Vec3& goal_W, UnknownPolicy unknown,
+                                              std::int64_t max_expansions,
+                                              std::int64_t coarse_max_expansions) {
+  if (config_.lattice_step == 1) {
+    return searchLattice(grid, start_W, goal_W, unknown, max_expansions);
+  }
+  PathResult coarse = searchCoarseLattice(grid, start_W, goal_W, unknown, coarse_max_expansions);
+  if (coarse.status != PathStatus::kNoPath) return coarse;
+  // The coarse lattice may miss a gap narrower than its spacing: the map's lattice decides.
+  PathResult fine = searchLattice(grid, start_W, goal_W, unknown, max_expansions);
+  fine.expansions += coarse.expansions;
+  return fine;
+}
+
+void GridAStar::resetSearch() {
+  // Invalidate the table by bumping the generation.
+  nodes_.clear();
+  open_.clear();
+  ++generation_;
+  if (generation_ == 0) {
+    table_.assign(table_.size(), Slot{0, -1, 0});
+    generation_ = 1;
+  }
+}
+
+PathResult GridAStar::tracePath(const GridGeometry& geom, std::int32_t reached,
+                                const Vec3& start_W, const Vec3& goal_W) const {
+  // Polyline: start_W, the centres of the nodes after the start node up to `reached` (the goal
+  // voxel's own centre left out), goal_W.
+  const auto node = [&](std::int32_t k) -> const Node& {
+    return nodes_[static_cast<std::size_t>(k)];
+  };
+  const auto centre = [&](std::int32_t k) {
+    return geom.indexToPosition(geom.addressToIndex(node(k).address));
+  };
+  const Index3 goal = geom.positionToIndex(goal_W);
+  PathResult result;
+  result.status = PathStatus::kSuccess;
+  result.lattice_cost_m = node(reached).g * geom.resolution();
+  std::int32_t k = reached;
+  if (geom.addressToIndex(node(reached).address) == goal) {
+    k = node(reached).parent;
+  } else {
+    result.lattice_cost_m += (geom.indexToPosition(goal) - centre(reached)).norm();
+  }
+  std::vector<Vec3> reversed{goal_W};
+  for (; k >= 0 && node(k).parent >= 0; k = node(k).parent) reversed.push_back(centre(k));
+  reversed.push_back(start_W);
+  result.path_W.assign(reversed.rbegin(), reversed.rend());
+  for (std::size_t j = 1; j < result.path_W.size(); ++j) {
+    result.length_m += (result.path_W[j] - result.path_W[j - 1]).norm();
+  }
+  return result;
 }
 
 PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
@@ -231,14 +303,7 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   const bool confine = config_.confine_to_exploration_box;
   const Index3 start = geom.positionToIndex(start_W);
   const Index3 goal = geom.positionToIndex(goal_W);
-  // Fresh search: invalidate the table by bumping the generation.
-  nodes_.clear();
-  open_.clear();
-  ++generation_;
-  if (generation_ == 0) {
-    table_.assign(table_.size(), Slot{0, -1, 0});
-    generation_ = 1;
-  }
+  resetSearch();
   const double w = config_.heuristic_weight;
   const NeighbourMoves& moves = neighbourMoves();
   bool inserted = false;
@@ -293,21 +358,79 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
     result.status = PathStatus::kNoPath;
     return result;
   }
-  result.status = PathStatus::kSuccess;
-  result.lattice_cost_m = nodes_[static_cast<std::size_t>(reached)].g * geom.resolution();
-  std::vector<Vec3> reversed{goal_W};
-  for (std::int32_t k = nodes_[static_cast<std::size_t>(reached)].parent; k >= 0;
-       k = nodes_[static_cast<std::size_t>(k)].parent) {
-    if (nodes_[static_cast<std::size_t>(k)].parent < 0) break;  // the start voxel: use start_W
-    reversed.push_back(
-        geom.indexToPosition(geom.addressToIndex(nodes_[static_cast<std::size_t>(k)].address)));
+  PathResult path = tracePath(geom, reached, start_W, goal_W);
+  path.expansions = result.expansions;
+  return path;
+}
+
+
+PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
+                                          const Vec3& goal_W, UnknownPolicy unknown,
+                                          std::int64_t max_expansions) {
+  PathResult result;
+  const GridGeometry& geom = grid.geometry();
+  const bool confine = config_.confine_to_exploration_box;
+  const Index3 start = geom.positionToIndex(start_W);
+  const Index3 goal = geom.positionToIndex(goal_W);
+  const int step = config_.lattice_step;
+  resetSearch();
+  const double w = config_.heuristic_weight;
+  const NeighbourMoves& moves = neighbourMoves();
+  bool inserted = false;
+  const std::int32_t s = findOrInsert(geom.indexToAddress(start), inserted);
+  nodes_[static_cast<std::size_t>(s)].g = 0.0;
+  open_.push_back(Open{w * octile(start, goal), s});
+  const auto reaches_goal = [&](const Index3& i) {
+    if (i == goal) return true;
+    if ((i - goal).cwiseAbs().maxCoeff() >= step) return false;
+    return isSegmentTraversable(grid, geom.indexToPosition(i), goal_W, unknown, confine);
+  };
+  std::int32_t reached = -1;
+  while (!open_.empty()) {
+    std::pop_heap(open_.begin(), open_.end(),
+                  [](const Open& a, const Open& b) { return heapLess(a, b); });
+    const Open top = open_.back();
+    open_.pop_back();
+    Node& n = nodes_[static_cast<std::size_t>(top.node)];
+    if (n.closed) continue;
+    n.closed = true;
+    const Index3 i = geom.addressToIndex(n.address);
+    if (reaches_goal(i)) {
+      reached = top.node;
+      break;
+    }
+    if (result.expansions >= max_expansions) {
+      result.status = PathStatus::kBudgetExhausted;
+      return result;
+    }
+    ++result.expansions;
+    const double g = n.g;
+    for (const NeighbourMove& move : moves.moves) {
+      // A step of `step` voxels is admissible when every voxel it passes is traversable (the
+      // voxels on its diagonal; corners may be cut, as FUEL's tour-cost search samples a step).
+      const Index3& d = moves.offset[move.cell];
+      bool free = true;
+      for (int k = 1; k <= step && free; ++k) free = isTraversable(grid, i + k * d, unknown, confine);
+      if (!free) continue;
+      const double g2 = g + step * move.cost;
+      const Index3 j = i + step * d;
+      const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
+      Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
+      if (!inserted && (nm.closed || nm.g <= g2)) continue;
+      nm.g = g2;
+      nm.parent = top.node;
+      open_.push_back(Open{g2 + w * octile(j, goal), m});
+      std::push_heap(open_.begin(), open_.end(),
+                     [](const Open& a, const Open& b) { return heapLess(a, b); });
+    }
   }
-  reversed.push_back(start_W);
-  result.path_W.assign(reversed.rbegin(), reversed.rend());
-  for (std::size_t k = 1; k < result.path_W.size(); ++k) {
-    result.length_m += (result.path_W[k] - result.path_W[k - 1]).norm();
+  if (reached < 0) {
+    result.status = PathStatus::kNoPath;
+    return result;
   }
-  return result;
+  PathResult path = tracePath(geom, reached, start_W, goal_W);
+  path.expansions = result.expansions;
+  return path;
 }
 
 }  // namespace stem::motion

@@ -47,6 +47,14 @@ struct AStarConfig {
   /// expansions instead of exhausting max_expansions, and a goal near the start is answered by the
   /// reversed path. Only when that budget runs out does the forward search run. 0 = off.
   std::int64_t goal_pocket_expansions = 0;
+  /// Lattice step in voxels. 1: the map's lattice, no corner cutting (paths to execute). k > 1:
+  /// a coarse lattice of k-voxel steps anchored at the start voxel, a step admissible when the k
+  /// voxels along it are traversable (FUEL's tour-cost search: 0.4 m steps checked every 0.1 m;
+  /// corners may be cut, so use it for estimates only). The goal is reached from a node within
+  /// k - 1 voxels of it on every axis whose straight segment to the goal is traversable. When
+  /// the coarse lattice is exhausted without the goal (a gap narrower than its spacing), the
+  /// search is repeated on the map's lattice with the same budget. 1..8.
+  int lattice_step = 1;
 
   /// Throws stem::Error naming AStarConfig.<field>.
   void validate() const;
@@ -95,6 +103,8 @@ class GridAStar {
   /// As search(), with `unknown` instead of config().unknown.
   PathResult search(const map::OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
                     UnknownPolicy unknown);
+  /// Node expansions of every search so far (a monotonic counter for callers' budgets).
+  std::int64_t totalExpansions() const { return total_expansions_; }
 
  private:
   struct Node {
@@ -112,9 +122,27 @@ class GridAStar {
     double f;
     std::int32_t node;
   };
+  /// search() without adding to totalExpansions().
+  PathResult searchUncounted(const map::OccupancyGrid& grid, const Vec3& start_W,
+                             const Vec3& goal_W, UnknownPolicy unknown);
   /// A* over the lattice from start_W to goal_W (both checked traversable by search()).
   PathResult searchLattice(const map::OccupancyGrid& grid, const Vec3& start_W, const Vec3& goal_W,
                            UnknownPolicy unknown, std::int64_t max_expansions);
+  /// As searchLattice() on the coarse lattice of config().lattice_step voxels.
+  PathResult searchCoarseLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
+                                 const Vec3& goal_W, UnknownPolicy unknown,
+                                 std::int64_t max_expansions);
+  /// The lattice search of config(): coarse first with coarse_max_expansions (then the map's
+  /// lattice with max_expansions when it finds no path), or the map's lattice.
+  PathResult searchConfiguredLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
+                                     const Vec3& goal_W, UnknownPolicy unknown,
+                                     std::int64_t max_expansions,
+                                     std::int64_t coarse_max_expansions);
+  /// Clears the node table and the open list for a new search.
+  void resetSearch();
+  /// Start -> ... -> goal polyline of the search that reached node `reached` (length filled in).
+  PathResult tracePath(const GridGeometry& geom, std::int32_t reached, const Vec3& start_W,
+                       const Vec3& goal_W) const;
   std::int32_t findOrInsert(VoxelAddress key, bool& inserted);
   void rehash(std::size_t capacity);
 
@@ -123,6 +151,7 @@ class GridAStar {
   std::vector<Slot> table_;
   std::vector<Open> open_;
   std::uint32_t generation_ = 0;
+  std::int64_t total_expansions_ = 0;
 };
 
 }  // namespace stem::motion

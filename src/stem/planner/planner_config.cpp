@@ -20,8 +20,15 @@ void PathSearchConfig::validate() const {
              "max_plan_length_m", max_plan_length_m, "must be > 0.5 m");
   checkField(max_expansions >= 100, "PathSearchConfig", "max_expansions", max_expansions,
              "must be >= 100");
+  checkField(plan_max_expansions >= 0, "PathSearchConfig", "plan_max_expansions",
+             plan_max_expansions, "must be >= 0 node expansions (0 = no limit)");
   checkField(travel_time_max_expansions >= 100, "PathSearchConfig", "travel_time_max_expansions",
              travel_time_max_expansions, "must be >= 100");
+  checkField(travel_time_lattice_step >= 1 && travel_time_lattice_step <= 8, "PathSearchConfig",
+             "travel_time_lattice_step", travel_time_lattice_step, "must be in [1, 8] voxels");
+  checkField(travel_time_update_expansions >= 0, "PathSearchConfig",
+             "travel_time_update_expansions", travel_time_update_expansions,
+             "must be >= 0 node expansions (0 = no limit)");
   checkField(std::isfinite(travel_time_retry_after_m) && travel_time_retry_after_m >= 0,
              "PathSearchConfig", "travel_time_retry_after_m", travel_time_retry_after_m,
              "must be finite and >= 0 m");
@@ -207,7 +214,10 @@ void readRoute(ConfigNode& node, RouteStageConfig& c) {
 void readPath(ConfigNode& node, PathSearchConfig& c) {
   node.read("max_plan_length_m", c.max_plan_length_m);
   node.read("max_expansions", c.max_expansions);
+  node.read("plan_max_expansions", c.plan_max_expansions);
   node.read("travel_time_max_expansions", c.travel_time_max_expansions);
+  node.read("travel_time_lattice_step", c.travel_time_lattice_step);
+  node.read("travel_time_update_expansions", c.travel_time_update_expansions);
   node.read("pocket_check_expansions", c.pocket_check_expansions);
   node.read("travel_time_retry_after_m", c.travel_time_retry_after_m);
   node.read("optimistic_costs", c.optimistic_costs);

@@ -52,9 +52,21 @@ struct PathSearchConfig {
   double max_plan_length_m = 5.0;
   /// Expansion budget of one executable-path A* search (nodes); the search fails beyond it.
   int max_expansions = 50000;
+  /// Node expansions the executable-path searches of one planning iteration may use together:
+  /// once spent, no further goal of the tour is tried in that iteration (the goals tried and
+  /// failed are marked unreachable as usual). Bounds an iteration whose first goals all fail.
+  /// 0 = no limit (up to 4 goals).
+  int plan_max_expansions = 100000;
   /// Expansion budget of one travel-time A* search; a pair beyond it counts as unreachable
   /// (1000 m), as FUEL's 1 ms budget does. Bounds the route stage in large maps.
   int travel_time_max_expansions = 10000;
+  /// Lattice step of the travel-time A* in voxels (motion::AStarConfig::lattice_step): 1 = the
+  /// map's lattice; 4 = FUEL's 0.4 m tour-cost lattice at 0.1 m voxels, 64x fewer nodes per volume.
+  int travel_time_lattice_step = 4;
+  /// Node expansions all travel-time searches of one planning iteration may use together; pairs
+  /// beyond it get their straight-line length until a later iteration searches them
+  /// (TravelTimeConfig::update_max_expansions). 0 = no limit.
+  int travel_time_update_expansions = 20000;
   /// Both searches first search backwards from the goal with this budget, so a goal walled in a
   /// small pocket fails fast instead of exhausting the budget (motion::AStarConfig); 0 = off.
   int pocket_check_expansions = 1000;

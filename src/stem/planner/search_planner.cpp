@@ -104,6 +104,8 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   travel.astar.unknown = config_.path.optimistic_costs ? motion::UnknownPolicy::kOptimistic
                                                        : motion::UnknownPolicy::kBlocked;
   travel.astar.max_expansions = config_.path.travel_time_max_expansions;
+  travel.astar.lattice_step = config_.path.travel_time_lattice_step;
+  travel.update_max_expansions = config_.path.travel_time_update_expansions;
   travel.astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
   travel.retry_unreachable_after_m = config_.path.travel_time_retry_after_m;
   travel_ = std::make_unique<TravelTimeMatrix>(travel);
@@ -442,7 +444,13 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
   const bool refine =
       config_.search.local_refinement && !route_nodes.object_mode && order.size() > 1;
   const gain::PlannerNode refined = refine ? refinedGoal(nodes, order, start) : gain::PlannerNode{};
-  for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts; ++k, ++attempts) {
+  const std::int64_t expansions_before = astar_->totalExpansions();
+  const auto budget_left = [&] {
+    return config_.path.plan_max_expansions == 0 ||
+           astar_->totalExpansions() - expansions_before < config_.path.plan_max_expansions;
+  };
+  for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts && budget_left();
+       ++k, ++attempts) {
     const gain::PlannerNode& goal = refine && k == 1 ? refined : node_at(k);
     const std::optional<ExecutablePath> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);

@@ -230,8 +230,9 @@ class SearchPlanner {
   /// The travel-time matrix, the route weights and the tour over {start} + nodes.
   route::RouteResult solveRoute(RouteNodes& route_nodes, const motion::MotionStart& start,
                                 bool coverage, PlanningRecord& record);
-  /// Commands the motion to the first reachable node of `order` (at most 4 tried; unreachable
-  /// ones are marked); false when none was reachable.
+  /// Commands the motion to the first reachable node of `order` (at most 4 tried, within
+  /// PathSearchConfig::plan_max_expansions; unreachable ones are marked); false when none was
+  /// reachable.
   bool followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
                   const std::vector<int>& order, PlanningRecord& record);
   /// Turns in place to observe the surroundings and records `outcome`.

@@ -17,6 +17,8 @@ void TravelTimeConfig::validate() const {
   checkField(std::isfinite(retry_unreachable_after_m) && retry_unreachable_after_m >= 0, kOwner,
              "retry_unreachable_after_m", retry_unreachable_after_m,
              "must be finite and >= 0 m (0 = search every update)");
+  checkField(update_max_expansions >= 0, kOwner, "update_max_expansions", update_max_expansions,
+             "must be >= 0 node expansions (0 = no limit)");
   astar.validate();
 }
 
@@ -53,6 +55,7 @@ double TravelTimeMatrix::lengthOrRememberedFailure(const map::OccupancyGrid& gri
   }
   ++last_computed_;
   const motion::PathResult r = astar_.search(grid, from_W, to.position_W);
+  last_expansions_ += r.expansions;
   ok = r.ok();
   // Only failures of the search itself are remembered: a blocked start says nothing about `to`.
   if (r.status == motion::PathStatus::kBudgetExhausted || r.status == motion::PathStatus::kNoPath) {
@@ -62,11 +65,16 @@ double TravelTimeMatrix::lengthOrRememberedFailure(const map::OccupancyGrid& gri
   return ok ? r.length_m : config_.unreachable_length_m;
 }
 
+bool TravelTimeMatrix::budgetSpent(std::int64_t budget) const {
+  return config_.update_max_expansions > 0 && last_expansions_ >= budget;
+}
+
 void TravelTimeMatrix::clearCache() {
   ids_.clear();
   failures_.clear();
   lengths_.clear();
   ok_.clear();
+  estimated_.clear();
 }
 
 void TravelTimeMatrix::update(const map::OccupancyGrid& grid, const Pose& robot,
@@ -99,47 +107,81 @@ void TravelTimeMatrix::update(const map::OccupancyGrid& grid, const Pose& robot,
     if (it != old_index.end()) old_of[static_cast<std::size_t>(i)] = it->second;
   }
   last_computed_ = 0;
-  // Robot row (and mirrored column), always recomputed (except remembered failures).
+  last_estimated_ = 0;
+  last_expansions_ = 0;
+  std::vector<std::uint8_t> estimated(sn * sn, 0);
+  const auto node_of = [&](int i) -> const TravelNode& {
+    return viewpoints[static_cast<std::size_t>(i - 1)];
+  };
+  const auto set = [&](int i, int j, double l, bool reached, bool estimate) {
+    const std::size_t ij = static_cast<std::size_t>(i) * sn + static_cast<std::size_t>(j);
+    const std::size_t ji = static_cast<std::size_t>(j) * sn + static_cast<std::size_t>(i);
+    lengths[ij] = lengths[ji] = l;
+    ok[ij] = ok[ji] = reached;
+    estimated[ij] = estimated[ji] = estimate;
+  };
+  // Robot row (and mirrored column), always recomputed (except remembered failures); under a
+  // budget the nearest viewpoint first.
   std::erase_if(failures_, [&](const auto& entry) { return !new_index.contains(entry.first); });
-  for (int j = 1; j < n; ++j) {
+  std::vector<std::pair<double, int>> robot_jobs;
+  for (int j = 1; j < n; ++j)
+    robot_jobs.emplace_back((node_of(j).position_W - robot.position_W).norm(), j);
+  const bool nearest_first = config_.update_max_expansions > 0;
+  if (nearest_first) std::sort(robot_jobs.begin(), robot_jobs.end());
+  // The robot row may use half of the budget, so that new pairs are never starved.
+  for (const auto& [straight_m, j] : robot_jobs) {
+    if (budgetSpent(config_.update_max_expansions / 2)) {
+      set(0, j, straight_m, true, true);
+      ++last_estimated_;
+      continue;
+    }
     bool reached = false;
-    const double l = lengthOrRememberedFailure(
-        grid, robot.position_W, -1, viewpoints[static_cast<std::size_t>(j - 1)], reached);
-    lengths[static_cast<std::size_t>(j)] = lengths[sn * static_cast<std::size_t>(j)] = l;
-    ok[static_cast<std::size_t>(j)] = ok[sn * static_cast<std::size_t>(j)] = reached;
+    const double l = lengthOrRememberedFailure(grid, robot.position_W, -1, node_of(j), reached);
+    set(0, j, l, reached, false);
   }
-  // Viewpoint pairs: cached when both ids are known, else computed once and mirrored.
+  // Viewpoint pairs: cached when both ids are known and the length was searched, else searched
+  // once (under a budget the nearest pairs first) and mirrored.
+  std::vector<std::pair<double, std::pair<int, int>>> pair_jobs;
   for (int i = 1; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       const int oi = old_of[static_cast<std::size_t>(i)];
       const int oj = old_of[static_cast<std::size_t>(j)];
-      double l;
-      std::uint8_t reached;
       if (oi > 0 && oj > 0) {
         const std::size_t a = static_cast<std::size_t>(oi) * old_n + static_cast<std::size_t>(oj);
-        l = lengths_[a];
-        reached = ok_[a];
-      } else {
-        // Search from the smaller id to the larger one, so the length of a pair does not depend
-        // on the order of the viewpoint list.
-        const TravelNode& a = viewpoints[static_cast<std::size_t>(i - 1)];
-        const TravelNode& b = viewpoints[static_cast<std::size_t>(j - 1)];
-        bool r = false;
-        l = a.id < b.id ? lengthOrRememberedFailure(grid, a.position_W, a.id, b, r)
-                        : lengthOrRememberedFailure(grid, b.position_W, b.id, a, r);
-        reached = r;
+        if (!estimated_[a]) {
+          set(i, j, lengths_[a], ok_[a] != 0, false);
+          continue;
+        }
       }
-      const std::size_t ij = static_cast<std::size_t>(i) * sn + static_cast<std::size_t>(j);
-      const std::size_t ji = static_cast<std::size_t>(j) * sn + static_cast<std::size_t>(i);
-      lengths[ij] = lengths[ji] = l;
-      ok[ij] = ok[ji] = reached;
+      pair_jobs.push_back(
+          {(node_of(i).position_W - node_of(j).position_W).norm(), std::pair{i, j}});
     }
+  }
+  if (nearest_first) std::sort(pair_jobs.begin(), pair_jobs.end());
+  const int searches_before_pairs = last_computed_;
+  for (const auto& [straight_m, pair] : pair_jobs) {
+    const auto [i, j] = pair;
+    // At least one pair is searched per update, so every pair is searched eventually.
+    if (budgetSpent(config_.update_max_expansions) && last_computed_ > searches_before_pairs) {
+      set(i, j, straight_m, true, true);
+      ++last_estimated_;
+      continue;
+    }
+    // Search from the smaller id to the larger one, so the length of a pair does not depend on
+    // the order of the viewpoint list.
+    const TravelNode& a = node_of(i);
+    const TravelNode& b = node_of(j);
+    bool reached = false;
+    const double l = a.id < b.id ? lengthOrRememberedFailure(grid, a.position_W, a.id, b, reached)
+                                 : lengthOrRememberedFailure(grid, b.position_W, b.id, a, reached);
+    set(i, j, l, reached, false);
   }
   ids_.assign(sn, -1);
   for (int i = 1; i < n; ++i)
     ids_[static_cast<std::size_t>(i)] = viewpoints[static_cast<std::size_t>(i - 1)].id;
   lengths_ = std::move(lengths);
   ok_ = std::move(ok);
+  estimated_ = std::move(estimated);
 
   costs_ = route::CostMatrix(n, 0.0);
   auto yawOf = [&](int i) {

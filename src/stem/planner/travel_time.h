@@ -9,7 +9,14 @@
 // Viewpoint-viewpoint lengths are computed once per pair and mirrored, so L is exactly symmetric.
 // A search that failed (budget or no path) is remembered with the viewpoint and the other end's
 // position, and not repeated from within retry_unreachable_after_m of it; the pair is priced
-// unreachable instead. Results therefore depend on the update history (deterministically).
+// unreachable instead.
+//
+// Bounded cost: the searches of one update share update_max_expansions. They run nearest first:
+// the robot row by straight-line distance, within half of the budget, then the new pairs by
+// straight-line distance, within the rest (at least one pair per update, so none is starved).
+// Pairs beyond the budget are priced at their straight-line length, a lower bound, and searched
+// in a later update (robot row: the next one). Results therefore depend on the update history
+// (deterministically: budgets count node expansions, not time).
 // Thread-safety: none.
 
 #include <cstdint>
@@ -40,6 +47,10 @@ struct TravelTimeConfig {
   /// the search budget, which would otherwise exhaust it for the robot on every planning
   /// iteration and for every newly sampled viewpoint.
   double retry_unreachable_after_m = 1.0;
+  /// Node expansions all searches of one update may use together; beyond it, pairs get their
+  /// straight-line length (a lower bound) until a later update searches them. >= 1, or 0 for no
+  /// limit.
+  std::int64_t update_max_expansions = 0;
   /// Path search for lengths: unknown space optimistic, as FUEL's tour costs; weighted A*
   /// (heuristic weight 2: lengths at most 2x the lattice optimum, in practice within a few percent;
   /// bench_frontier: 16x faster than weight 1 in the earthquake scene). FUEL uses weight 10000.
@@ -87,6 +98,11 @@ class TravelTimeMatrix {
   bool reachable(int from, int to) const;
   /// Path searches run by the last update (robot row + new viewpoint pairs).
   int lastComputedPaths() const { return last_computed_; }
+  /// Pairs the last update priced at their straight-line length because its budget was spent
+  /// (each unordered pair and each robot entry counted once).
+  int lastEstimatedPairs() const { return last_estimated_; }
+  /// Node expansions of the last update's searches.
+  std::int64_t lastExpansions() const { return last_expansions_; }
 
  private:
   TravelTimeConfig config_;
@@ -96,6 +112,8 @@ class TravelTimeMatrix {
   /// remembered; `from_id` < 0 for the robot.
   double lengthOrRememberedFailure(const map::OccupancyGrid& grid, const Vec3& from_W,
                                    std::int64_t from_id, const TravelNode& to, bool& ok);
+  /// True when update_max_expansions is set and the update's searches have used `budget`.
+  bool budgetSpent(std::int64_t budget) const;
   bool failedNear(std::int64_t id, const Vec3& p_W) const;
   void rememberFailure(std::int64_t id, const Vec3& p_W);
 
@@ -104,8 +122,12 @@ class TravelTimeMatrix {
   std::vector<std::int64_t> ids_;  ///< node ids of the last update (index 0 = robot, id -1)
   std::vector<double> lengths_;    ///< (n + 1)^2 row-major path lengths
   std::vector<std::uint8_t> ok_;   ///< (n + 1)^2 reachability
+  /// (n + 1)^2: 1 where the length is a straight-line estimate (not cached for the next update).
+  std::vector<std::uint8_t> estimated_;
   route::CostMatrix costs_;
   int last_computed_ = 0;
+  int last_estimated_ = 0;
+  std::int64_t last_expansions_ = 0;
 };
 
 }  // namespace stem::planner

@@ -208,5 +208,35 @@ TEST(ReplanTriggers, ASmallClosedRoomEndsInNoFrontierAndExplorationComplete) {
             0.8 * loop.planner().occupancy().explorationCounts().total);
 }
 
+TEST(ReplanTriggers, ThePlanBudgetStopsTryingFurtherGoalsOnceSpent) {
+  // Executable searches of at most 100 expansions fail for goals behind the wall, so without a
+  // plan budget an iteration may try up to 4 goals whose searches expand nodes; with a budget of
+  // one expansion no goal is tried after a search that expanded a node.
+  const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
+  const auto records = [&](int plan_budget) {
+    PlannerConfig config = testConfig();
+    config.path.max_expansions = 100;
+    config.path.pocket_check_expansions = 0;
+    config.path.plan_max_expansions = plan_budget;
+    ScriptedLoop loop(hall, Vec3(0, 0, 0.75), config);
+    loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
+    loop.run(40.0);
+    return loop.planner().planningRecords();
+  };
+  int several_unlimited = 0;
+  for (const PlanningRecord& r : records(0)) {
+    EXPECT_LE(r.goal_attempts, 4);
+    EXPECT_LE(r.expanded_goal_attempts, r.goal_attempts);
+    if (r.expanded_goal_attempts > 1) ++several_unlimited;
+  }
+  EXPECT_GT(several_unlimited, 0);  // the budget below has something to stop
+  int tried = 0;
+  for (const PlanningRecord& r : records(1)) {
+    EXPECT_LE(r.expanded_goal_attempts, 1) << r.t_s;
+    tried += r.goal_attempts;
+  }
+  EXPECT_GT(tried, 0);
+}
+
 }  // namespace
 }  // namespace stem::planner

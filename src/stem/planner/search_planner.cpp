@@ -452,8 +452,12 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
   for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts && budget_left();
        ++k, ++attempts) {
     const gain::PlannerNode& goal = refine && k == 1 ? refined : node_at(k);
+    const std::int64_t attempt_start = astar_->totalExpansions();
     const std::optional<ExecutablePath> path =
         executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
+    record.goal_attempts = attempts + 1;
+    if (astar_->totalExpansions() > attempt_start) ++record.expanded_goal_attempts;
+    record.path_expansions = astar_->totalExpansions() - expansions_before;
     const std::size_t goal_index = static_cast<std::size_t>(order[k] - 1);
     const auto mark_unreachable = [&] {
       if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);

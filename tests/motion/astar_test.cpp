@@ -268,7 +268,8 @@ TEST(GridAStar, CoarseLatticeFallsBackToTheMapLatticeForANarrowGap) {
   const PathResult r = GridAStar(c).search(grid, a, b);
   ASSERT_TRUE(r.ok()) << toString(r.status);
   bool through_hole = false;
-  for (const Vec3& p : r.path_W) through_hole |= grid.geometry().positionToIndex(p) == Index3(10, 3, 2);
+  for (const Vec3& p : r.path_W)
+    through_hole |= grid.geometry().positionToIndex(p) == Index3(10, 3, 2);
   EXPECT_TRUE(through_hole);
   // Without the hole neither lattice finds a path.
   grid.setState(Index3(10, 3, 2), map::VoxelState::kOccupied);

@@ -221,11 +221,11 @@ PathResult GridAStar::searchUncounted(const map::OccupancyGrid& grid, const Vec3
     // proven unreachable without flooding the (large) component of the start; a goal close to
     // the start is answered directly (moves are symmetric, so the reversed path is valid). The
     // coarse lattice gets the budget of the same volume (step^3 fewer nodes).
-    const std::int64_t step3 = std::int64_t{config_.lattice_step} * config_.lattice_step *
-                               config_.lattice_step;
-    PathResult back = searchConfiguredLattice(
-        grid, goal_W, start_W, unknown, config_.goal_pocket_expansions,
-        std::max<std::int64_t>(1, config_.goal_pocket_expansions / step3));
+    const std::int64_t step3 =
+        std::int64_t{config_.lattice_step} * config_.lattice_step * config_.lattice_step;
+    PathResult back =
+        searchConfiguredLattice(grid, goal_W, start_W, unknown, config_.goal_pocket_expansions,
+                                std::max<std::int64_t>(1, config_.goal_pocket_expansions / step3));
     if (back.status != PathStatus::kBudgetExhausted) {
       std::reverse(back.path_W.begin(), back.path_W.end());
       return back;
@@ -265,8 +265,8 @@ void GridAStar::resetSearch() {
   }
 }
 
-PathResult GridAStar::tracePath(const GridGeometry& geom, std::int32_t reached,
-                                const Vec3& start_W, const Vec3& goal_W) const {
+PathResult GridAStar::tracePath(const GridGeometry& geom, std::int32_t reached, const Vec3& start_W,
+                                const Vec3& goal_W) const {
   // Polyline: start_W, the centres of the nodes after the start node up to `reached` (the goal
   // voxel's own centre left out), goal_W.
   const auto node = [&](std::int32_t k) -> const Node& {
@@ -363,7 +363,6 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   return path;
 }
 
-
 PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
                                           const Vec3& goal_W, UnknownPolicy unknown,
                                           std::int64_t max_expansions) {
@@ -410,7 +409,8 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
       // voxels on its diagonal; corners may be cut, as FUEL's tour-cost search samples a step).
       const Index3& d = moves.offset[move.cell];
       bool free = true;
-      for (int k = 1; k <= step && free; ++k) free = isTraversable(grid, i + k * d, unknown, confine);
+      for (int k = 1; k <= step && free; ++k)
+        free = isTraversable(grid, i + k * d, unknown, confine);
       if (!free) continue;
       const double g2 = g + step * move.cost;
       const Index3 j = i + step * d;

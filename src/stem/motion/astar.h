@@ -4,7 +4,8 @@
 // heuristic (admissible and consistent: heuristic_weight = 1 gives shortest lattice paths).
 // Diagonal moves may not cut corners: every voxel of the 2x2(x2) cube a move spans must be
 // traversable, so each path segment (also from the exact start and to the exact goal) crosses
-// traversable voxels only.
+// traversable voxels only. AStarConfig::lattice_step > 1 searches a coarser lattice instead
+// (FUEL's 0.4 m tour-cost search), for cost estimates.
 //
 // Buffers are reused between searches (an open-addressing table with generation stamps), so a
 // search allocates nothing once warmed up and never touches memory proportional to the map.

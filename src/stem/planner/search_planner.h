@@ -133,7 +133,7 @@ struct PlanningRecord {
   /// from unknown space, "clear-after-entry" relaxes only the braking distance from the current
   /// velocity, "blocked" only avoids it); empty unless planned.
   std::string path_rule;
-  int goal_attempts = 0;  ///< tour goals whose executable path was searched
+  int goal_attempts = 0;           ///< tour goals whose executable path was searched
   int expanded_goal_attempts = 0;  ///< of those, the ones whose searches expanded a node
   /// Executable-path A* expansions of those attempts, the onward legs of fly-throughs before the
   /// last one included (what PathSearchConfig::plan_max_expansions bounds).

@@ -113,16 +113,25 @@ void AStarConfig::validate() const {
              "must be in [1, 8] voxels");
 }
 
-bool isTraversable(const map::OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
-                   bool confine_to_exploration_box) {
-  if (!grid.clearOfMapBorder(i)) return false;
-  if (confine_to_exploration_box && !grid.inExplorationBox(i)) return false;
-  const VoxelAddress a = grid.geometry().indexToAddress(i);
+namespace {
+
+/// isTraversable() of a voxel known to lie inside the map's border-clear box and (when confined)
+/// the exploration box.
+bool isTraversableInside(const map::OccupancyGrid& grid, VoxelAddress a, UnknownPolicy unknown) {
   if (grid.isInflatedOccupiedAt(a)) return false;
   const map::VoxelState s = grid.stateAt(a);
   if (s == map::VoxelState::kOccupied) return false;
   if (unknown == UnknownPolicy::kClear && grid.isNearUnknownAt(a)) return false;
   return s == map::VoxelState::kFree || unknown == UnknownPolicy::kOptimistic;
+}
+
+}  // namespace
+
+bool isTraversable(const map::OccupancyGrid& grid, const Index3& i, UnknownPolicy unknown,
+                   bool confine_to_exploration_box) {
+  if (!grid.clearOfMapBorder(i)) return false;
+  if (confine_to_exploration_box && !grid.inExplorationBox(i)) return false;
+  return isTraversableInside(grid, grid.geometry().indexToAddress(i), unknown);
 }
 
 bool isSegmentTraversable(const map::OccupancyGrid& grid, const Vec3& from_W, const Vec3& to_W,
@@ -404,13 +413,25 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
     }
     ++result.expansions;
     const double g = n.g;
+    // When the whole neighbourhood lies inside the boxes, only the voxels themselves are read.
+    const Index3 reach = Index3::Constant(step);
+    const bool inside =
+        grid.clearOfMapBorder(i - reach) && grid.clearOfMapBorder(i + reach) &&
+        (!confine || (grid.inExplorationBox(i - reach) && grid.inExplorationBox(i + reach)));
+    const VoxelAddress here = n.address;
     for (const NeighbourMove& move : moves.moves) {
       // A step of `step` voxels is admissible when every voxel it passes is traversable (the
       // voxels on its diagonal; corners may be cut, as FUEL's tour-cost search samples a step).
       const Index3& d = moves.offset[move.cell];
       bool free = true;
-      for (int k = 1; k <= step && free; ++k)
-        free = isTraversable(grid, i + k * d, unknown, confine);
+      if (inside) {
+        const VoxelAddress stride = geom.indexToAddress(d);  // addresses are linear in the index
+        for (int k = 1; k <= step && free; ++k)
+          free = isTraversableInside(grid, here + k * stride, unknown);
+      } else {
+        for (int k = 1; k <= step && free; ++k)
+          free = isTraversable(grid, i + k * d, unknown, confine);
+      }
       if (!free) continue;
       const double g2 = g + step * move.cost;
       const Index3 j = i + step * d;

@@ -12,6 +12,7 @@
 
 #include "map/analytic_scene.h"
 #include "planner_test_util.h"
+#include "stem/core/error.h"
 #include "stem/planner/planner_config.h"
 #include "stem/planner/search_planner.h"
 
@@ -236,6 +237,52 @@ TEST(ReplanTriggers, ThePlanBudgetStopsTryingFurtherGoalsOnceSpent) {
     tried += r.goal_attempts;
   }
   EXPECT_GT(tried, 0);
+}
+
+TEST(ReplanTriggers, FrontiersOutOfReachEndTheSearchAfterMaxUnplannedIterations) {
+  // Executable searches of 100 expansions reach no goal behind the wall, so once the near side is
+  // known the frontiers left are out of reach: unreachable goals come back every
+  // unreachable_retry_s (1 s here, so never 10 iterations pass without a node) and the search
+  // goes on, unless max_unplanned_iterations ends it.
+  const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
+  const auto run = [&](int max_unplanned, SearchStatus& status) {
+    PlannerConfig config = testConfig();
+    config.path.max_expansions = 100;
+    config.path.pocket_check_expansions = 0;
+    config.loop.max_unplanned_iterations = max_unplanned;
+    config.loop.unreachable_retry_s = 1.0;  // the marks expire before 10 iterations without nodes
+    ScriptedLoop loop(hall, Vec3(0, 0, 0.75), config);
+    loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
+    for (int i = 0; i < 1500 && loop.planner().status() == SearchStatus::kSearching; ++i) {
+      loop.step();
+    }
+    status = loop.planner().status();
+    return loop.planner().planningRecords();
+  };
+  SearchStatus unlimited_status{};
+  const std::vector<PlanningRecord> unlimited = run(1000000, unlimited_status);
+  EXPECT_EQ(unlimited_status, SearchStatus::kSearching);  // 150 s without an end
+  SearchStatus status{};
+  const std::vector<PlanningRecord> records = run(30, status);
+  ASSERT_EQ(status, SearchStatus::kExplorationComplete);
+  ASSERT_GE(records.size(), 30u);
+  EXPECT_EQ(records.back().outcome, PlanOutcome::kNoFrontier);
+  // The 29 iterations before the last adopted no plan, and some of them had nodes.
+  int with_nodes = 0;
+  for (std::size_t i = records.size() - 30; i + 1 < records.size(); ++i) {
+    EXPECT_NE(records[i].outcome, PlanOutcome::kPlanned) << "record " << i;
+    with_nodes += records[i].nodes > 0;
+  }
+  EXPECT_GT(with_nodes, 0);
+  // A non-positive count is refused with the field's name.
+  PlannerConfig bad = testConfig();
+  bad.loop.max_unplanned_iterations = 0;
+  try {
+    bad.validate();
+    FAIL() << "accepted max_unplanned_iterations = 0";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("max_unplanned_iterations"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -41,6 +41,8 @@ void LoopConfig::validate() const {
              "target_pixel_fraction", target_pixel_fraction, "must be in (0, 1]");
   checkField(no_frontier_iterations >= 1, "LoopConfig", "no_frontier_iterations",
              no_frontier_iterations, "must be >= 1");
+  checkField(max_unplanned_iterations >= 1, "LoopConfig", "max_unplanned_iterations",
+             max_unplanned_iterations, "must be >= 1");
   checkField(replan_remaining_s >= 0 && std::isfinite(replan_remaining_s), "LoopConfig",
              "replan_remaining_s", replan_remaining_s, "must be >= 0 s");
   checkField(replan_period_s > 0 && std::isfinite(replan_period_s), "LoopConfig", "replan_period_s",
@@ -242,6 +244,7 @@ void readMotion(ConfigNode& node, motion::TrajectoryConfig& c) {
 void readLoop(ConfigNode& node, LoopConfig& c) {
   node.read("target_pixel_fraction", c.target_pixel_fraction);
   node.read("no_frontier_iterations", c.no_frontier_iterations);
+  node.read("max_unplanned_iterations", c.max_unplanned_iterations);
   node.read("stop_on_target", c.stop_on_target);
   node.read("replan_remaining_s", c.replan_remaining_s);
   node.read("replan_period_s", c.replan_period_s);

@@ -338,10 +338,9 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
 
   if (route_nodes.nodes.empty()) {
     ++iterations_without_nodes_;
-    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations) {
-      status_ = SearchStatus::kExplorationComplete;
-      holdPosition(start);
-      record.outcome = PlanOutcome::kNoFrontier;
+    ++iterations_without_plan_;
+    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations || outOfReach()) {
+      completeExploration(start, record);
     } else {
       observe(start, PlanOutcome::kObserve, timings, record);
     }
@@ -358,9 +357,15 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   watch.restart();
   if (followTour(t_s, start, route_nodes, result.order, record)) {
     timings.motion_ms = watch.elapsedMs();
+    iterations_without_plan_ = 0;
   } else {
     record.path_rule.clear();  // no plan adopted
-    observe(start, PlanOutcome::kUnreachable, timings, record);
+    ++iterations_without_plan_;
+    if (outOfReach()) {
+      completeExploration(start, record);
+    } else {
+      observe(start, PlanOutcome::kUnreachable, timings, record);
+    }
   }
   record.timings = timings;
   records_.push_back(record);
@@ -505,6 +510,12 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
     return true;
   }
   return false;
+}
+
+void SearchPlanner::completeExploration(const motion::MotionStart& start, PlanningRecord& record) {
+  status_ = SearchStatus::kExplorationComplete;
+  holdPosition(start);
+  record.outcome = PlanOutcome::kNoFrontier;
 }
 
 void SearchPlanner::observe(const motion::MotionStart& start, PlanOutcome outcome,

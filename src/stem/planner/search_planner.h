@@ -76,9 +76,11 @@ struct FrameResult {
 };
 
 enum class SearchStatus {
-  kSearching,            ///< still exploring (the target may already be found)
-  kExplorationComplete,  ///< no visible frontier for LoopConfig::no_frontier_iterations iterations
-  kTargetFoundStop,      ///< target found and LoopConfig::stop_on_target
+  kSearching,  ///< still exploring (the target may already be found)
+  /// no visible frontier for LoopConfig::no_frontier_iterations iterations, or no plan for
+  /// LoopConfig::max_unplanned_iterations
+  kExplorationComplete,
+  kTargetFoundStop,  ///< target found and LoopConfig::stop_on_target
 };
 const char* toString(SearchStatus status);
 
@@ -109,9 +111,11 @@ const char* toString(ReplanTrigger trigger);
 
 /// What a planning iteration did.
 enum class PlanOutcome {
-  kPlanned,      ///< a trajectory towards a node was adopted
-  kObserve,      ///< no node: turn in place to observe
-  kNoFrontier,   ///< no node for LoopConfig::no_frontier_iterations: exploration complete
+  kPlanned,  ///< a trajectory towards a node was adopted
+  kObserve,  ///< no node: turn in place to observe
+  /// exploration complete: no node for LoopConfig::no_frontier_iterations iterations, or no plan
+  /// for LoopConfig::max_unplanned_iterations
+  kNoFrontier,
   kUnreachable,  ///< no node could be reached: turn in place to observe
 };
 /// "planned", "observe", "no-frontier", "unreachable" (as in records and outputs).
@@ -241,6 +245,12 @@ class SearchPlanner {
   bool followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
                   const std::vector<int>& order, PlanningRecord& record);
   /// Turns in place to observe the surroundings and records `outcome`.
+  /// True when LoopConfig::max_unplanned_iterations iterations in a row adopted no plan.
+  bool outOfReach() const {
+    return iterations_without_plan_ >= config_.loop.max_unplanned_iterations;
+  }
+  /// Ends the search as exploration complete: holds position, records kNoFrontier.
+  void completeExploration(const motion::MotionStart& start, PlanningRecord& record);
   void observe(const motion::MotionStart& start, PlanOutcome outcome, StageTimings& timings,
                PlanningRecord& record);
   bool trajectoryCollides(double t_s) const;
@@ -289,6 +299,7 @@ class SearchPlanner {
   std::unordered_map<frontier::ClusterId, double> unreachable_;
   IndexBox pending_update_;  ///< map changes not yet given to the frontier map
   int iterations_without_nodes_ = 0;
+  int iterations_without_plan_ = 0;  ///< consecutive iterations that adopted no plan
   int planning_iteration_ = 0;
   SearchStatus status_ = SearchStatus::kSearching;
   std::optional<double> target_found_time_;

@@ -243,7 +243,7 @@ TEST(ReplanTriggers, FrontiersOutOfReachEndTheSearchAfterMaxUnplannedIterations)
   // Executable searches of 100 expansions reach no goal behind the wall, so once the near side is
   // known the frontiers left are out of reach: unreachable goals come back every
   // unreachable_retry_s (1 s here, so never 10 iterations pass without a node) and the search
-  // goes on, unless max_unplanned_iterations ends it.
+  // goes on, unless max_unplanned_iterations (over at least the retry time) ends it.
   const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
   const auto run = [&](int max_unplanned, SearchStatus& status) {
     PlannerConfig config = testConfig();
@@ -267,12 +267,14 @@ TEST(ReplanTriggers, FrontiersOutOfReachEndTheSearchAfterMaxUnplannedIterations)
   ASSERT_EQ(status, SearchStatus::kExplorationComplete);
   ASSERT_GE(records.size(), 30u);
   EXPECT_EQ(records.back().outcome, PlanOutcome::kNoFrontier);
-  // The 29 iterations before the last adopted no plan, and some of them had nodes.
+  // It ended a streak of at least 30 iterations without a plan, over at least the retry time
+  // (1 s), some of them with nodes (all of them unreachable).
+  std::size_t first = records.size() - 1;
+  while (first > 0 && records[first - 1].outcome != PlanOutcome::kPlanned) --first;
+  EXPECT_GE(records.size() - first, 30u);
+  EXPECT_GE(records.back().t_s - records[first].t_s, 1.0 - 1e-9);
   int with_nodes = 0;
-  for (std::size_t i = records.size() - 30; i + 1 < records.size(); ++i) {
-    EXPECT_NE(records[i].outcome, PlanOutcome::kPlanned) << "record " << i;
-    with_nodes += records[i].nodes > 0;
-  }
+  for (std::size_t i = first; i + 1 < records.size(); ++i) with_nodes += records[i].nodes > 0;
   EXPECT_GT(with_nodes, 0);
   // A non-positive count is refused with the field's name.
   PlannerConfig bad = testConfig();

@@ -93,9 +93,9 @@ struct LoopConfig {
   /// node (no cluster >= F_min with a viewpoint of gain >= I_min).
   int no_frontier_iterations = 10;
   /// Exploration is also complete after this many consecutive planning iterations that adopt no
-  /// plan (no node, or no node reachable): the frontiers left are out of reach. An unreachable
-  /// cluster comes back every unreachable_retry_s, which resets no_frontier_iterations' count but
-  /// not this one. >= 1.
+  /// plan (no node, or no node reachable), spanning at least unreachable_retry_s: the frontiers
+  /// left are out of reach. An unreachable cluster comes back every unreachable_retry_s, which
+  /// resets no_frontier_iterations' count but not this one. >= 1.
   int max_unplanned_iterations = 30;
   bool stop_on_target = false;
   /// False: the target is never declared found (an exploration-only mission: the planner explores

@@ -338,8 +338,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
 
   if (route_nodes.nodes.empty()) {
     ++iterations_without_nodes_;
-    ++iterations_without_plan_;
-    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations || outOfReach()) {
+    countUnplanned(t_s);
+    if (iterations_without_nodes_ >= config_.loop.no_frontier_iterations || outOfReach(t_s)) {
       completeExploration(start, record);
     } else {
       observe(start, PlanOutcome::kObserve, timings, record);
@@ -360,8 +360,8 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
     iterations_without_plan_ = 0;
   } else {
     record.path_rule.clear();  // no plan adopted
-    ++iterations_without_plan_;
-    if (outOfReach()) {
+    countUnplanned(t_s);
+    if (outOfReach(t_s)) {
       completeExploration(start, record);
     } else {
       observe(start, PlanOutcome::kUnreachable, timings, record);

@@ -245,9 +245,15 @@ class SearchPlanner {
   bool followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
                   const std::vector<int>& order, PlanningRecord& record);
   /// Turns in place to observe the surroundings and records `outcome`.
-  /// True when LoopConfig::max_unplanned_iterations iterations in a row adopted no plan.
-  bool outOfReach() const {
-    return iterations_without_plan_ >= config_.loop.max_unplanned_iterations;
+  /// True when LoopConfig::max_unplanned_iterations iterations in a row, over at least
+  /// LoopConfig::unreachable_retry_s (so every unreachable cluster was retried), adopted no plan.
+  bool outOfReach(double t_s) const {
+    return iterations_without_plan_ >= config_.loop.max_unplanned_iterations &&
+           t_s - first_unplanned_s_ >= config_.loop.unreachable_retry_s;
+  }
+  /// Counts an iteration that adopted no plan (from t_s).
+  void countUnplanned(double t_s) {
+    if (iterations_without_plan_++ == 0) first_unplanned_s_ = t_s;
   }
   /// Ends the search as exploration complete: holds position, records kNoFrontier.
   void completeExploration(const motion::MotionStart& start, PlanningRecord& record);
@@ -300,6 +306,7 @@ class SearchPlanner {
   IndexBox pending_update_;  ///< map changes not yet given to the frontier map
   int iterations_without_nodes_ = 0;
   int iterations_without_plan_ = 0;  ///< consecutive iterations that adopted no plan
+  double first_unplanned_s_ = 0.0;   ///< time of the first of them [s]
   int planning_iteration_ = 0;
   SearchStatus status_ = SearchStatus::kSearching;
   std::optional<double> target_found_time_;

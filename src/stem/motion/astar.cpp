@@ -304,22 +304,19 @@ PathResult GridAStar::tracePath(const GridGeometry& geom, std::int32_t reached, 
   return result;
 }
 
-PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
-                                    const Vec3& goal_W, UnknownPolicy unknown,
-                                    std::int64_t max_expansions) {
+template <class ReachesGoal, class Expand>
+PathResult GridAStar::searchWith(const GridGeometry& geom, const Vec3& start_W, const Vec3& goal_W,
+                                 std::int64_t max_expansions, const ReachesGoal& reaches_goal,
+                                 const Expand& expand) {
   PathResult result;
-  const GridGeometry& geom = grid.geometry();
-  const bool confine = config_.confine_to_exploration_box;
   const Index3 start = geom.positionToIndex(start_W);
   const Index3 goal = geom.positionToIndex(goal_W);
   resetSearch();
   const double w = config_.heuristic_weight;
-  const NeighbourMoves& moves = neighbourMoves();
   bool inserted = false;
   const std::int32_t s = findOrInsert(geom.indexToAddress(start), inserted);
   nodes_[static_cast<std::size_t>(s)].g = 0.0;
   open_.push_back(Open{w * octile(start, goal), s});
-  const VoxelAddress goal_address = geom.indexToAddress(goal);
   std::int32_t reached = -1;
   while (!open_.empty()) {
     std::pop_heap(open_.begin(), open_.end(),
@@ -329,7 +326,7 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
     Node& n = nodes_[static_cast<std::size_t>(top.node)];
     if (n.closed) continue;
     n.closed = true;
-    if (n.address == goal_address) {
+    if (reaches_goal(n.address)) {
       reached = top.node;
       break;
     }
@@ -339,7 +336,40 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
     }
     ++result.expansions;
     const double g = n.g;
-    const Index3 i = geom.addressToIndex(n.address);
+    const VoxelAddress here = n.address;
+    // Relaxes the edge to voxel j of length `cost` (in voxels).
+    const auto relax = [&](const Index3& j, double cost) {
+      const double g2 = g + cost;
+      const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
+      Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
+      if (!inserted && (nm.closed || nm.g <= g2)) return;
+      nm.g = g2;
+      nm.parent = top.node;
+      open_.push_back(Open{g2 + w * octile(j, goal), m});
+      std::push_heap(open_.begin(), open_.end(),
+                     [](const Open& a, const Open& b) { return heapLess(a, b); });
+    };
+    expand(here, relax);
+  }
+  if (reached < 0) {
+    result.status = PathStatus::kNoPath;
+    return result;
+  }
+  PathResult path = tracePath(geom, reached, start_W, goal_W);
+  path.expansions = result.expansions;
+  return path;
+}
+
+PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
+                                    const Vec3& goal_W, UnknownPolicy unknown,
+                                    std::int64_t max_expansions) {
+  const GridGeometry& geom = grid.geometry();
+  const bool confine = config_.confine_to_exploration_box;
+  const VoxelAddress goal_address = geom.indexToAddress(geom.positionToIndex(goal_W));
+  const NeighbourMoves& moves = neighbourMoves();
+  const auto reaches_goal = [&](VoxelAddress a) { return a == goal_address; };
+  const auto expand = [&](VoxelAddress here, const auto& relax) {
+    const Index3 i = geom.addressToIndex(here);
     // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion.
     std::uint32_t free_cells = 0;
     for (int c = 0; c < 27; ++c) {
@@ -351,74 +381,33 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
       // No corner cutting: a diagonal move needs every cell of the cube it spans, so the straight
       // segment between the two voxel centres stays in traversable voxels.
       if ((move.required_cells & ~free_cells) != 0) continue;
-      const double g2 = g + move.cost;
-      const Index3 j = i + moves.offset[move.cell];
-      const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
-      Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
-      if (!inserted && (nm.closed || nm.g <= g2)) continue;
-      nm.g = g2;
-      nm.parent = top.node;
-      open_.push_back(Open{g2 + w * octile(j, goal), m});
-      std::push_heap(open_.begin(), open_.end(),
-                     [](const Open& a, const Open& b) { return heapLess(a, b); });
+      relax(i + moves.offset[move.cell], move.cost);
     }
-  }
-  if (reached < 0) {
-    result.status = PathStatus::kNoPath;
-    return result;
-  }
-  PathResult path = tracePath(geom, reached, start_W, goal_W);
-  path.expansions = result.expansions;
-  return path;
+  };
+  return searchWith(geom, start_W, goal_W, max_expansions, reaches_goal, expand);
 }
 
 PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const Vec3& start_W,
                                           const Vec3& goal_W, UnknownPolicy unknown,
                                           std::int64_t max_expansions) {
-  PathResult result;
   const GridGeometry& geom = grid.geometry();
   const bool confine = config_.confine_to_exploration_box;
-  const Index3 start = geom.positionToIndex(start_W);
   const Index3 goal = geom.positionToIndex(goal_W);
   const int step = config_.lattice_step;
-  resetSearch();
-  const double w = config_.heuristic_weight;
   const NeighbourMoves& moves = neighbourMoves();
-  bool inserted = false;
-  const std::int32_t s = findOrInsert(geom.indexToAddress(start), inserted);
-  nodes_[static_cast<std::size_t>(s)].g = 0.0;
-  open_.push_back(Open{w * octile(start, goal), s});
-  const auto reaches_goal = [&](const Index3& i) {
+  const auto reaches_goal = [&](VoxelAddress a) {
+    const Index3 i = geom.addressToIndex(a);
     if (i == goal) return true;
     if ((i - goal).cwiseAbs().maxCoeff() >= step) return false;
     return isSegmentTraversable(grid, geom.indexToPosition(i), goal_W, unknown, confine);
   };
-  std::int32_t reached = -1;
-  while (!open_.empty()) {
-    std::pop_heap(open_.begin(), open_.end(),
-                  [](const Open& a, const Open& b) { return heapLess(a, b); });
-    const Open top = open_.back();
-    open_.pop_back();
-    Node& n = nodes_[static_cast<std::size_t>(top.node)];
-    if (n.closed) continue;
-    n.closed = true;
-    const Index3 i = geom.addressToIndex(n.address);
-    if (reaches_goal(i)) {
-      reached = top.node;
-      break;
-    }
-    if (result.expansions >= max_expansions) {
-      result.status = PathStatus::kBudgetExhausted;
-      return result;
-    }
-    ++result.expansions;
-    const double g = n.g;
+  const auto expand = [&](VoxelAddress here, const auto& relax) {
+    const Index3 i = geom.addressToIndex(here);
     // When the whole neighbourhood lies inside the boxes, only the voxels themselves are read.
     const Index3 reach = Index3::Constant(step);
     const bool inside =
         grid.clearOfMapBorder(i - reach) && grid.clearOfMapBorder(i + reach) &&
         (!confine || (grid.inExplorationBox(i - reach) && grid.inExplorationBox(i + reach)));
-    const VoxelAddress here = n.address;
     for (const NeighbourMove& move : moves.moves) {
       // A step of `step` voxels is admissible when every voxel it passes is traversable (the
       // voxels on its diagonal; corners may be cut, as FUEL's tour-cost search samples a step).
@@ -432,26 +421,10 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
         for (int k = 1; k <= step && free; ++k)
           free = isTraversable(grid, i + k * d, unknown, confine);
       }
-      if (!free) continue;
-      const double g2 = g + step * move.cost;
-      const Index3 j = i + step * d;
-      const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
-      Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
-      if (!inserted && (nm.closed || nm.g <= g2)) continue;
-      nm.g = g2;
-      nm.parent = top.node;
-      open_.push_back(Open{g2 + w * octile(j, goal), m});
-      std::push_heap(open_.begin(), open_.end(),
-                     [](const Open& a, const Open& b) { return heapLess(a, b); });
+      if (free) relax(i + step * d, step * move.cost);
     }
-  }
-  if (reached < 0) {
-    result.status = PathStatus::kNoPath;
-    return result;
-  }
-  PathResult path = tracePath(geom, reached, start_W, goal_W);
-  path.expansions = result.expansions;
-  return path;
+  };
+  return searchWith(geom, start_W, goal_W, max_expansions, reaches_goal, expand);
 }
 
 }  // namespace stem::motion

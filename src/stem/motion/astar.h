@@ -139,6 +139,13 @@ class GridAStar {
                                      const Vec3& goal_W, UnknownPolicy unknown,
                                      std::int64_t max_expansions,
                                      std::int64_t coarse_max_expansions);
+  /// The A* loop shared by both lattices: `reaches_goal(address)` ends it at a popped node,
+  /// `expand(address, relax)` calls relax(voxel index, step length in voxels) for each admissible
+  /// neighbour of an expanded node.
+  template <class ReachesGoal, class Expand>
+  PathResult searchWith(const GridGeometry& geom, const Vec3& start_W, const Vec3& goal_W,
+                        std::int64_t max_expansions, const ReachesGoal& reaches_goal,
+                        const Expand& expand);
   /// Clears the node table and the open list for a new search.
   void resetSearch();
   /// Start -> ... -> goal polyline of the search that reached node `reached` (length filled in).

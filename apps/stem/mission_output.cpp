@@ -74,6 +74,7 @@ nlohmann::json summaryJson(const mission::MissionResult& r) {
   for (const auto& [label, t] : r.first_seen_s) seen[label] = t;
   j["first_seen_s"] = seen;
   j["wall_time_s"] = r.wall_time_s;
+  j["voxel_memory_mb"] = static_cast<double>(r.voxel_memory_bytes) / 1e6;
   j["real_time_factor"] = r.wall_time_s > 0 ? r.exploration_time_s / r.wall_time_s : 0.0;
   j["start"] = {r.start.position_W.x(), r.start.position_W.y(), r.start.position_W.z(),
                 r.start.yaw_rad};

@@ -150,6 +150,27 @@ TEST(OccupancyGrid, NearUnknownCountsTheClearanceCube) {
   EXPECT_FALSE(off.isNearUnknownAt(g.indexToAddress(c)));
 }
 
+TEST(OccupancyGrid, VoxelMemoryGrowsWithTheWrittenVoxelsNotWithTheMap) {
+  // 100 x 100 x 10 m at 0.1 m: 1e8 voxels, 1.3 GB as dense arrays of 13 bytes per voxel.
+  map::OccupancyGrid grid(exactInflation(), box(Vec3(0, 0, 0), Vec3(100, 100, 10)),
+                          box(Vec3(0, 0, 0), Vec3(100, 100, 10)));
+  const GridGeometry& g = grid.geometry();
+  ASSERT_EQ(g.numVoxels(), 100'000'000);
+  EXPECT_LT(grid.voxelMemoryBytes(), std::size_t{8'000'000});  // page tables only
+  EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(Index3(0, 0, 0))));
+  // A known 1 m cube in the map's corner: its corner voxel's clearance cube is clipped by the map
+  // border, so it is no longer near unknown space (the counts of new pages are the clipped ones).
+  const int k = grid.config().unknownClearanceVoxels();
+  for (int x = 0; x < 10; ++x)
+    for (int y = 0; y < 10; ++y)
+      for (int z = 0; z < 10; ++z) grid.setState(Index3(x, y, z), map::VoxelState::kFree);
+  EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(Index3(0, 0, 0))));
+  EXPECT_FALSE(grid.isNearUnknownAt(g.indexToAddress(Index3(9 - k, 9 - k, 9 - k))));
+  EXPECT_TRUE(grid.isNearUnknownAt(g.indexToAddress(Index3(10 - k, 0, 0))));
+  EXPECT_TRUE(grid.isUnknown(Index3(50, 50, 50)));
+  EXPECT_LT(grid.voxelMemoryBytes(), std::size_t{10'000'000});
+}
+
 TEST(OccupancyGrid, CastRayRules) {
   map::OccupancyGrid grid = makeGrid();
   const GridGeometry& g = grid.geometry();

@@ -114,7 +114,7 @@ FrontierMap::FrontierMap(const FrontierConfig& config, const map::OccupancyGrid&
       static_cast<int>(std::ceil((config_.min_height_m - geometry_.origin().z()) / r - 0.5 - 1e-9));
   frontier_box_ = grid.explorationIndexBox();
   frontier_box_.min.z() = std::max(frontier_box_.min.z(), k_min);
-  owner_.assign(static_cast<std::size_t>(geometry_.numVoxels()), -1);
+  owner_.assign(geometry_.numVoxels(), -1);
 }
 
 bool FrontierMap::frontierAt(const map::OccupancyGrid& grid, VoxelAddress a,
@@ -148,7 +148,7 @@ void FrontierMap::dissolve(int slot) {
   Component& c = components_[static_cast<std::size_t>(slot)];
   STEM_ASSERT(c.alive, "dissolving a dead component");
   for (VoxelAddress v : c.voxels) {
-    owner_[static_cast<std::size_t>(v)] = -1;
+    owner_.ref(v) = -1;
     seeds_.push_back(v);
   }
   num_frontier_voxels_ -= static_cast<std::int64_t>(c.voxels.size());
@@ -204,13 +204,13 @@ void FrontierMap::update(const map::OccupancyGrid& grid, const IndexBox& update_
       for (int z = region.min.z(); z < region.max.z(); ++z, ++a) {
         i.z() = z;
         ++stats_.scanned_voxels;
-        if (owner_[static_cast<std::size_t>(a)] == -1 && frontierAt(grid, a, i)) grow(grid, a);
+        if (owner_.get(a) == -1 && frontierAt(grid, a, i)) grow(grid, a);
       }
     }
   }
   for (std::size_t k = 0; k < seeds_.size(); ++k) {
     const VoxelAddress a = seeds_[k];
-    if (owner_[static_cast<std::size_t>(a)] != -1) continue;
+    if (owner_.get(a) != -1) continue;
     if (frontierAt(grid, a, geometry_.addressToIndex(a))) grow(grid, a);
   }
   seeds_.clear();
@@ -237,7 +237,7 @@ void FrontierMap::grow(const map::OccupancyGrid& grid, VoxelAddress seed) {
   }
   ++stats_.new_components;
   queue_.clear();
-  owner_[static_cast<std::size_t>(seed)] = slot;
+  owner_.ref(seed) = slot;
   queue_.push_back(seed);
   IndexBox box;
   for (std::size_t head = 0; head < queue_.size(); ++head) {
@@ -250,13 +250,13 @@ void FrontierMap::grow(const map::OccupancyGrid& grid, VoxelAddress seed) {
           const Index3 n(i.x() + dx, i.y() + dy, i.z() + dz);
           if (!frontier_box_.contains(n)) continue;
           const VoxelAddress na = geometry_.indexToAddress(n);
-          const std::int32_t owner = owner_[static_cast<std::size_t>(na)];
+          const std::int32_t owner = owner_.get(na);
           if (owner == slot) continue;
           if (!frontierAt(grid, na, n)) continue;
           // A frontier voxel of another component touches this one: that component is no longer
           // maximal, dissolve it and absorb its voxels.
           if (owner >= 0) dissolve(owner);
-          owner_[static_cast<std::size_t>(na)] = slot;
+          owner_.ref(na) = slot;
           queue_.push_back(na);
         }
       }
@@ -417,7 +417,7 @@ const FrontierCluster* FrontierMap::find(ClusterId id) const {
 
 ClusterId FrontierMap::clusterOf(VoxelAddress voxel) const {
   if (voxel < 0 || voxel >= geometry_.numVoxels()) return kNoCluster;
-  const std::int32_t slot = owner_[static_cast<std::size_t>(voxel)];
+  const std::int32_t slot = owner_.get(voxel);
   if (slot < 0) return kNoCluster;
   for (ClusterId id : components_[static_cast<std::size_t>(slot)].clusters) {
     const FrontierCluster* k = find(id);
@@ -427,8 +427,7 @@ ClusterId FrontierMap::clusterOf(VoxelAddress voxel) const {
 }
 
 bool FrontierMap::isFrontier(VoxelAddress voxel) const {
-  return voxel >= 0 && voxel < geometry_.numVoxels() &&
-         owner_[static_cast<std::size_t>(voxel)] >= 0;
+  return voxel >= 0 && voxel < geometry_.numVoxels() && owner_.get(voxel) >= 0;
 }
 
 int FrontierMap::numActiveClusters() const {

@@ -32,6 +32,7 @@
 
 #include "stem/core/camera.h"
 #include "stem/core/grid.h"
+#include "stem/core/paged_array.h"
 #include "stem/core/types.h"
 #include "stem/map/occupancy_grid.h"
 
@@ -204,6 +205,8 @@ class FrontierMap {
   /// True when the voxel is a frontier voxel known to the structure (in a cluster or in a small
   /// component), as of the last update.
   bool isFrontier(VoxelAddress voxel) const;
+  /// Bytes held by the per-voxel component owners (pages written so far and the page table).
+  std::size_t voxelMemoryBytes() const { return owner_.memoryBytes(); }
   /// Number of frontier voxels (all components, including those below F_min).
   std::int64_t numFrontierVoxels() const { return num_frontier_voxels_; }
   /// Number of active (non-dormant) clusters.
@@ -239,8 +242,8 @@ class FrontierMap {
 
   FrontierConfig config_;
   GridGeometry geometry_;
-  IndexBox frontier_box_;            ///< exploration index box limited to z >= min height
-  std::vector<std::int32_t> owner_;  ///< per voxel: component slot, -1 = none
+  IndexBox frontier_box_;           ///< exploration index box limited to z >= min height
+  PagedArray<std::int32_t> owner_;  ///< per voxel: component slot, -1 = none
   std::vector<Component> components_;
   std::vector<int> free_slots_;
   std::vector<FrontierCluster> clusters_;  ///< ascending id

@@ -234,7 +234,7 @@ void FrontierMap::resampleViewpoints(const map::OccupancyGrid& grid,
     removed_.push_back(id);
     k.id = next_cluster_id_++;
     k.viewpoints = sampleViewpoints(grid, k.centroid_W, k.coverage_cells);
-    const std::int32_t slot = owner_[static_cast<std::size_t>(k.voxels.front())];
+    const std::int32_t slot = owner_.get(k.voxels.front());
     STEM_ASSERT(slot >= 0, "cluster voxel without component");
     for (ClusterId& cid : components_[static_cast<std::size_t>(slot)].clusters) {
       if (cid == id) cid = k.id;

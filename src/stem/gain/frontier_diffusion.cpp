@@ -43,7 +43,7 @@ void DiffusionConfig::validate() const {
 FrontierDiffusion::FrontierDiffusion(const DiffusionConfig& config, const GridGeometry& geometry)
     : config_(config), geometry_(geometry) {
   config_.validate();
-  values_.assign(static_cast<std::size_t>(geometry_.numVoxels()), 0.0f);
+  values_.assign(geometry_.numVoxels(), 0.0f);
   const int h = config_.halfWindow();
   const Index3& dims = geometry_.dims();
   for (int dx = -h; dx <= h; ++dx) {
@@ -133,13 +133,13 @@ void FrontierDiffusion::diffuse(const map::PriorityGrid& priorities,
     ++stats_.voxels_processed;
     if (d == kMinValue) ++stats_.voxels_without_input;
     const double old = value(a);
-    const bool unset = values_[static_cast<std::size_t>(a)] == 0.0f;
+    const bool unset = values_.get(a) == 0.0f;
     if (std::abs(d - old) > config_.change_tolerance || (unset && d != kMinValue)) {
-      values_[static_cast<std::size_t>(a)] = static_cast<float>(d);
+      values_.ref(a) = static_cast<float>(d);
       ++stats_.voxels_changed;
       if (changed != nullptr) changed->push_back(a);
     } else if (unset) {
-      values_[static_cast<std::size_t>(a)] = static_cast<float>(kMinValue);
+      values_.ref(a) = static_cast<float>(kMinValue);
     }
   }
 }
@@ -161,7 +161,7 @@ void FrontierDiffusion::diffuseOriginal(const map::PriorityGrid& priorities,
     const double old = rawAt(a);
     const double d = 0.9 * conv + 0.1 * old;
     if (std::abs(d - old) > config_.change_tolerance) {
-      values_[static_cast<std::size_t>(a)] = static_cast<float>(d);
+      values_.ref(a) = static_cast<float>(d);
       ++stats_.voxels_changed;
       if (changed != nullptr) changed->push_back(a);
     }
@@ -173,7 +173,7 @@ void FrontierDiffusion::reset(VoxelAddress a) {
     fail("FrontierDiffusion::reset: voxel address ", a, " outside the grid [0, ",
          geometry_.numVoxels(), ")");
   }
-  values_[static_cast<std::size_t>(a)] = 0.0f;
+  if (values_.get(a) != 0.0f) values_.ref(a) = 0.0f;  // no page for a voxel never processed
 }
 
 IndexBox FrontierDiffusion::localBox(const Vec3& center_W) const {

@@ -33,6 +33,7 @@
 
 #include "stem/core/error.h"
 #include "stem/core/grid.h"
+#include "stem/core/paged_array.h"
 #include "stem/core/types.h"
 #include "stem/map/priority_grid.h"
 
@@ -105,9 +106,11 @@ class FrontierDiffusion {
   /// grid.
   double value(VoxelAddress a) const {
     STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
-    const float v = values_[static_cast<std::size_t>(a)];
+    const float v = values_.get(a);
     return v == 0.0f ? kMinValue : static_cast<double>(v);
   }
+  /// Bytes held by the per-voxel D values (pages written so far and the page table).
+  std::size_t voxelMemoryBytes() const { return values_.memoryBytes(); }
   /// Forgets the stored D of a voxel (it reads 1 again), e.g. when it stops being a frontier.
   void reset(VoxelAddress a);
 
@@ -121,12 +124,10 @@ class FrontierDiffusion {
  private:
   DiffusionConfig config_;
   GridGeometry geometry_;
-  std::vector<float> values_;  ///< per voxel; 0 = never processed (reads 1)
+  PagedArray<float> values_;  ///< per voxel; 0 = never processed (reads 1)
   void diffuseOriginal(const map::PriorityGrid& priorities, std::span<const VoxelAddress> voxels,
                        std::vector<VoxelAddress>* changed);
-  double rawAt(VoxelAddress a) const {
-    return static_cast<double>(values_[static_cast<std::size_t>(a)]);
-  }
+  double rawAt(VoxelAddress a) const { return static_cast<double>(values_.get(a)); }
 
   /// Window offsets (index and address) with their weights, for the interior fast path.
   std::vector<Index3> offsets_;

@@ -133,6 +133,7 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
   inflation_count_.assign(n, 0);
   obstacle_flags_.assign(n, 0);
   stamp_.assign(n, 0);
+  unknown_near_count_.assign(0, 0);
   if (config_.track_unknown_clearance) {
     // Every voxel starts unknown: the count is the number of map voxels in the clipped cube.
     unknown_clearance_voxels_ = config_.unknownClearanceVoxels();
@@ -141,16 +142,17 @@ OccupancyGrid::OccupancyGrid(const OccupancyConfig& config, const AlignedBox& ma
       return std::min(i + unknown_clearance_voxels_, dims[axis] - 1) -
              std::max(i - unknown_clearance_voxels_, 0) + 1;
     };
-    unknown_near_count_.resize(n);
-    for (int x = 0; x < dims.x(); ++x) {
-      for (int y = 0; y < dims.y(); ++y) {
-        const std::size_t base = (static_cast<std::size_t>(x) * dims.y() + y) * dims.z();
-        for (int z = 0; z < dims.z(); ++z) {
-          unknown_near_count_[base + z] =
-              static_cast<std::uint16_t>(extent(x, 0) * extent(y, 1) * extent(z, 2));
-        }
-      }
-    }
+    // Unallocated pages read 1: no voxel within their cubes was ever known, and every cube holds
+    // its own (unknown) voxel, so their counts are positive, which is all isNearUnknownAt reads.
+    const GridGeometry geometry = geometry_;
+    unknown_near_count_.assign(
+        n, 1, [geometry, extent](std::int64_t first, std::int64_t count, std::uint16_t* out) {
+          for (std::int64_t k = 0; k < count; ++k) {
+            const Index3 i = geometry.addressToIndex(first + k);
+            out[k] =
+                static_cast<std::uint16_t>(extent(i.x(), 0) * extent(i.y(), 1) * extent(i.z(), 2));
+          }
+        });
   }
 }
 
@@ -159,7 +161,7 @@ double OccupancyGrid::knownVolumeM3() const {
   return static_cast<double>(counts_.known) * r * r * r;
 }
 
-void OccupancyGrid::addOverCube(std::vector<std::uint16_t>& counts, VoxelAddress a, int half_width,
+void OccupancyGrid::addOverCube(PagedArray<std::uint16_t>& counts, VoxelAddress a, int half_width,
                                 int delta) const {
   const Index3 c = geometry_.addressToIndex(a);
   const IndexBox box =
@@ -169,7 +171,7 @@ void OccupancyGrid::addOverCube(std::vector<std::uint16_t>& counts, VoxelAddress
     for (int y = box.min.y(); y < box.max.y(); ++y) {
       const std::size_t base = (static_cast<std::size_t>(x) * dims.y() + y) * dims.z();
       for (int z = box.min.z(); z < box.max.z(); ++z) {
-        std::uint16_t& count = counts[base + z];
+        std::uint16_t& count = counts.ref(static_cast<VoxelAddress>(base + z));
         count = static_cast<std::uint16_t>(count + delta);
       }
     }
@@ -181,7 +183,7 @@ void OccupancyGrid::changeInflation(VoxelAddress a, int delta) {
 }
 
 void OccupancyGrid::updateInflation(VoxelAddress a, bool is_occupied, bool remember) {
-  std::uint8_t& flags = obstacle_flags_[static_cast<std::size_t>(a)];
+  std::uint8_t& flags = obstacle_flags_.ref(a);
   if (is_occupied && !(flags & kInflating)) {
     flags |= kInflating;
     changeInflation(a, 1);
@@ -196,8 +198,8 @@ void OccupancyGrid::changeUnknownNear(VoxelAddress a, int delta) {
 }
 
 void OccupancyGrid::setLogOdds(VoxelAddress a, float value, bool from_sensor) {
-  float& current = log_odds_[static_cast<std::size_t>(a)];
-  std::uint8_t& flags = obstacle_flags_[static_cast<std::size_t>(a)];
+  float& current = log_odds_.ref(a);
+  std::uint8_t& flags = obstacle_flags_.ref(a);
   // Confirmed: hit until the upper clamp (with the first-touch rule, hits in two frames).
   if (!from_sensor) {
     flags &= static_cast<std::uint8_t>(~kConfirmed);
@@ -238,7 +240,7 @@ void OccupancyGrid::setLogOdds(VoxelAddress a, float value, bool from_sensor) {
 }
 
 void OccupancyGrid::applyUpdate(VoxelAddress a, bool hit) {
-  const float old = log_odds_[static_cast<std::size_t>(a)];
+  const float old = log_odds_.get(a);
   float base = old;
   if (old == kUnknownLogOdds) base = config_.first_update_from_occupancy_threshold ? l_occ_ : 0.0f;
   const float value = std::clamp(base + (hit ? l_hit_ : l_miss_), l_min_, l_max_);
@@ -284,7 +286,9 @@ void OccupancyGrid::checkDepthFrame(const DepthImage& depth, const CameraIntrins
 
 void OccupancyGrid::beginFrame() {
   if (frame_ >= kMaxFrame) {
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    stamp_.forEachPage([](std::int64_t, std::int64_t count, std::uint32_t* values) {
+      std::fill(values, values + count, 0u);
+    });
     frame_ = 0;
   }
   ++frame_;
@@ -292,7 +296,7 @@ void OccupancyGrid::beginFrame() {
 }
 
 void OccupancyGrid::touch(VoxelAddress a, bool hit) {
-  std::uint32_t& s = stamp_[static_cast<std::size_t>(a)];
+  std::uint32_t& s = stamp_.ref(a);
   if ((s >> 2) != frame_) {
     s = (frame_ << 2) | (hit ? kStampHit : 0u);
     touched_.push_back(a);
@@ -418,7 +422,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
       last_end_address = end_address;
       last_end_hit = hit;  // conservative: an earlier hit of this voxel may be missed here
       touch(end_address, hit);
-      std::uint32_t& end_stamp = stamp_[static_cast<std::size_t>(end_address)];
+      std::uint32_t& end_stamp = stamp_.ref(end_address);
       if (deduplicate && (end_stamp & kStampCast))
         continue;  // same frame (touch() just refreshed the stamp)
       end_stamp |= kStampCast;
@@ -432,7 +436,7 @@ IndexBox OccupancyGrid::integrateDepth(const DepthImage& depth, const CameraIntr
 
 void OccupancyGrid::applyTouchedVoxels() {
   for (const VoxelAddress a : touched_) {
-    const bool hit = (stamp_[static_cast<std::size_t>(a)] & kStampHit) != 0;
+    const bool hit = (stamp_.get(a) & kStampHit) != 0;
     stats_.hit_voxels += hit ? 1 : 0;
     applyUpdate(a, hit);
   }

@@ -14,6 +14,7 @@
 #include "stem/core/camera.h"
 #include "stem/core/grid.h"
 #include "stem/core/image.h"
+#include "stem/core/paged_array.h"
 #include "stem/core/types.h"
 
 namespace stem::map {
@@ -197,7 +198,7 @@ class OccupancyGrid {
   /// Address must be valid (asserted).
   VoxelState stateAt(VoxelAddress a) const {
     STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
-    const float v = log_odds_[static_cast<std::size_t>(a)];
+    const float v = log_odds_.get(a);
     if (v == kUnknownLogOdds) return VoxelState::kUnknown;
     return v > l_occ_ ? VoxelState::kOccupied : VoxelState::kFree;
   }
@@ -220,17 +221,17 @@ class OccupancyGrid {
   }
   bool isInflatedOccupiedAt(VoxelAddress a) const {
     STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
-    return inflation_count_[static_cast<std::size_t>(a)] > 0;
+    return inflation_count_.get(a) > 0;
   }
   /// True when an unknown voxel of the map lies within unknownClearanceVoxels() on every axis
   /// (a cube; voxels beyond the map do not count, clearOfMapBorder keeps paths off them). Always
   /// false when track_unknown_clearance is off.
   bool isNearUnknownAt(VoxelAddress a) const {
     STEM_ASSERT(a >= 0 && a < geometry_.numVoxels(), "voxel address outside the map");
-    return !unknown_near_count_.empty() && unknown_near_count_[static_cast<std::size_t>(a)] > 0;
+    return !unknown_near_count_.empty() && unknown_near_count_.get(a) > 0;
   }
   /// Log-odds of a voxel; kUnknownLogOdds (-inf) when unknown.
-  float logOddsAt(VoxelAddress a) const { return log_odds_[static_cast<std::size_t>(a)]; }
+  float logOddsAt(VoxelAddress a) const { return log_odds_.get(a); }
   static constexpr float kUnknownLogOdds = -std::numeric_limits<float>::infinity();
 
   /// Casts the segment from_W -> to_W through the grid and reports the first voxel that blocks it
@@ -250,6 +251,11 @@ class OccupancyGrid {
   const ExplorationCounts& explorationCounts() const { return counts_; }
   /// Known volume of the exploration box [m^3].
   double knownVolumeM3() const;
+  /// Bytes held by the per-voxel arrays (pages written so far and their page tables).
+  std::size_t voxelMemoryBytes() const {
+    return log_odds_.memoryBytes() + inflation_count_.memoryBytes() +
+           unknown_near_count_.memoryBytes() + obstacle_flags_.memoryBytes() + stamp_.memoryBytes();
+  }
 
   /// Forces a voxel to free (log-odds p_min) or occupied (p_max) or back to unknown, keeping counts
   /// and inflation consistent (an exact write: no obstacle memory, remember_obstacles is for the
@@ -282,7 +288,7 @@ class OccupancyGrid {
   /// (setState).
   void setLogOdds(VoxelAddress a, float value, bool from_sensor);
   /// Adds delta to counts[v] for every map voxel v within half_width voxels of a (a cube).
-  void addOverCube(std::vector<std::uint16_t>& counts, VoxelAddress a, int half_width,
+  void addOverCube(PagedArray<std::uint16_t>& counts, VoxelAddress a, int half_width,
                    int delta) const;
   void changeInflation(VoxelAddress a, int delta);
   /// Adds delta to the unknown-near count of every voxel within unknownClearanceVoxels() of a.
@@ -299,18 +305,19 @@ class OccupancyGrid {
   float l_hit_ = 0, l_miss_ = 0, l_min_ = 0, l_max_ = 0, l_occ_ = 0;
   int inflation_voxels_ = 0;
 
-  std::vector<float> log_odds_;                 ///< per voxel; kUnknownLogOdds when never updated
-  std::vector<std::uint16_t> inflation_count_;  ///< occupied voxels within the inflation cube
+  // Per-voxel state in pages allocated on the first write (memory grows with the explored volume).
+  PagedArray<float> log_odds_;                 ///< per voxel; kUnknownLogOdds when never updated
+  PagedArray<std::uint16_t> inflation_count_;  ///< occupied voxels within the inflation cube
   int unknown_clearance_voxels_ = 0;
   /// Unknown voxels within the unknown-clearance cube (empty when not tracked).
-  std::vector<std::uint16_t> unknown_near_count_;
+  PagedArray<std::uint16_t> unknown_near_count_;
   /// Per voxel: kInflating while it adds its inflation, kConfirmed once the rays took it to the
   /// upper clamp (OccupancyConfig::remember_obstacles).
   static constexpr std::uint8_t kInflating = 1, kConfirmed = 2;
-  std::vector<std::uint8_t> obstacle_flags_;
+  PagedArray<std::uint8_t> obstacle_flags_;
   /// Per-voxel frame stamp: (frame << 2) | kStampHit | kStampCast, so per-frame marks need no
   /// clearing.
-  std::vector<std::uint32_t> stamp_;
+  PagedArray<std::uint32_t> stamp_;
   std::uint32_t frame_ = 0;
   std::vector<VoxelAddress> touched_;  ///< voxels touched in the current frame (reused buffer)
   std::vector<double> column_x_;       ///< per-column ray slope (u - cx) / fx (reused buffer)

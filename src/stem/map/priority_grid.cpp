@@ -38,11 +38,11 @@ float PrioritySection::at(const Index3& i) const {
 PriorityGrid::PriorityGrid(const PriorityConfig& config, const GridGeometry& geometry)
     : config_(config), geometry_(geometry) {
   config_.validate();
-  values_.assign(static_cast<std::size_t>(geometry_.numVoxels()), kNoPriority);
+  values_.assign(geometry_.numVoxels(), kNoPriority);
 }
 
 void PriorityGrid::update(VoxelAddress a, float p_w) {
-  float& p = values_[static_cast<std::size_t>(a)];
+  float& p = values_.ref(a);
   const auto alpha = static_cast<float>(config_.alpha);
   if (p == kNoPriority) {
     ++num_observed_;
@@ -129,9 +129,8 @@ PrioritySection PriorityGrid::localSection(const Vec3& center_W, const Vec3& hal
   const IndexBox& b = section.box;
   for (int x = b.min.x(); x < b.max.x(); ++x) {
     for (int y = b.min.y(); y < b.max.y(); ++y) {
-      const auto base = static_cast<std::size_t>(geometry_.indexToAddress(Index3(x, y, 0)));
-      section.values.insert(section.values.end(), values_.begin() + base + b.min.z(),
-                            values_.begin() + base + b.max.z());
+      const VoxelAddress base = geometry_.indexToAddress(Index3(x, y, 0));
+      for (int z = b.min.z(); z < b.max.z(); ++z) section.values.push_back(values_.get(base + z));
     }
   }
   return section;
@@ -145,7 +144,7 @@ void PriorityGrid::setPriority(const Index3& i, float priority) {
     fail("PriorityGrid::setPriority: priority ", priority, " must be 0 (none) or in [1, ",
          config_.p_max, "]");
   }
-  float& p = values_[static_cast<std::size_t>(geometry_.indexToAddress(i))];
+  float& p = values_.ref(geometry_.indexToAddress(i));
   num_observed_ += (priority != kNoPriority ? 1 : 0) - (p != kNoPriority ? 1 : 0);
   p = priority;
 }

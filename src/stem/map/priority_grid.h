@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "stem/core/grid.h"
+#include "stem/core/paged_array.h"
 #include "stem/core/types.h"
 
 namespace stem::map {
@@ -99,11 +100,13 @@ class PriorityGrid {
   float priority(const Vec3& p_W) const {
     return geometry_.contains(p_W) ? priority(geometry_.positionToIndex(p_W)) : kNoPriority;
   }
-  float priorityAt(VoxelAddress a) const { return values_[static_cast<std::size_t>(a)]; }
+  float priorityAt(VoxelAddress a) const { return values_.get(a); }
   bool isObserved(const Index3& i) const { return priority(i) != kNoPriority; }
   bool isObservedAt(VoxelAddress a) const { return priorityAt(a) != kNoPriority; }
   /// Number of voxels ever observed (O(1)).
   std::int64_t numObserved() const { return num_observed_; }
+  /// Bytes held by the per-voxel priorities (pages written so far and the page table).
+  std::size_t voxelMemoryBytes() const { return values_.memoryBytes(); }
 
   /// Index box of the voxels within `half_extent_m` (per axis) of `center_W`, clipped to the map.
   /// Throws stem::Error for a non-finite centre or a negative / non-finite half extent.
@@ -119,7 +122,7 @@ class PriorityGrid {
       for (int y = b.min.y(); y < b.max.y(); ++y) {
         const VoxelAddress base = geometry_.indexToAddress(Index3(x, y, 0));
         for (int z = b.min.z(); z < b.max.z(); ++z) {
-          const float p = values_[static_cast<std::size_t>(base + z)];
+          const float p = values_.get(base + z);
           if (p != kNoPriority) f(Index3(x, y, z), p);
         }
       }
@@ -136,7 +139,7 @@ class PriorityGrid {
 
   PriorityConfig config_;
   GridGeometry geometry_;
-  std::vector<float> values_;
+  PagedArray<float> values_;  ///< per voxel, pages allocated on the first write
   std::int64_t num_observed_ = 0;
   PriorityUpdateStats stats_;
   std::vector<std::pair<VoxelAddress, float>> scratch_;  ///< reused per call

@@ -76,7 +76,7 @@ EpisodeRecorder::observer() {
 void EpisodeRecorder::start(const sim::Observation& observation,
                             const planner::SearchPlanner& planner) {
   geometry_ = planner.occupancy().geometry();
-  occupied_.assign(static_cast<std::size_t>(geometry_.numVoxels()), 0);
+  occupied_.assign(geometry_.numVoxels(), 0);
   d_max_ = std::max(1.0 + 1e-6, planner.config().priority.p_max);
   // The camera mount (T_B_C = T_W_B^-1 T_W_C) and field of view, for the frustum.
   camera_offset_B_ = (observation.pose.toTransform().inverse() * observation.T_W_C).translation();
@@ -178,10 +178,9 @@ void EpisodeRecorder::recordIteration(const sim::Observation& observation,
         for (int z = dirty_.min.z(); z < dirty_.max.z(); ++z) {
           const VoxelAddress a = geometry_.indexToAddress(Index3(x, y, z));
           const std::uint8_t now = occupancy.isOccupiedAt(a) ? 1 : 0;
-          std::uint8_t& before = occupied_[static_cast<std::size_t>(a)];
-          if (now == before) continue;
+          if (now == occupied_.get(a)) continue;
           (now ? occupied_add : occupied_remove).push_back(static_cast<std::uint32_t>(a));
-          before = now;
+          occupied_.ref(a) = now;
         }
   }
   dirty_ = IndexBox{};

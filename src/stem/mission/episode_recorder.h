@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "stem/core/grid.h"
+#include "stem/core/paged_array.h"
 #include "stem/planner/search_planner.h"
 #include "stem/sim/episode.h"
 
@@ -74,8 +75,8 @@ class EpisodeRecorder {
   bool started_ = false;
   int iterations_ = 0;
   GridGeometry geometry_;
-  double d_max_ = 8.0;                  ///< D quantisation range [1, d_max]
-  std::vector<std::uint8_t> occupied_;  ///< per voxel: occupied as of the last recorded iteration
+  double d_max_ = 8.0;                 ///< D quantisation range [1, d_max]
+  PagedArray<std::uint8_t> occupied_;  ///< per voxel: occupied as of the last recorded iteration
   IndexBox dirty_;  ///< voxels the frames since the last iteration may have changed
   /// Frontier voxels with quantised D as of the last recorded iteration, ascending address.
   std::vector<std::pair<std::uint32_t, std::uint8_t>> frontier_;

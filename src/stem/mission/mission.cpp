@@ -320,6 +320,7 @@ const MissionResult& Mission::run() {
     semantics.push_back(timings.semantics_ms);
   }
   result_.planning_iterations = static_cast<int>(planning.size());
+  result_.voxel_memory_bytes = planner_->voxelMemoryBytes();
   result_.planning = summarise(planning);
   result_.iteration = summarise(iteration);
   result_.stages = {{"map", summarise(map)},           {"semantics", summarise(semantics)},

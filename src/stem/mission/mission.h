@@ -162,6 +162,8 @@ struct MissionResult {
   /// (PlanningRecord::path_rule "blocked"; PathSearchConfig::clear_of_unknown).
   int plans_near_unknown = 0;
   double wall_time_s = 0.0;
+  /// Bytes of the planner's per-voxel arrays at the end (SearchPlanner::voxelMemoryBytes).
+  std::size_t voxel_memory_bytes = 0;
   LatencySummary planning;   ///< per planning iteration (frontier update + gain + route + motion)
   LatencySummary iteration;  ///< per planning iteration including that frame's map/frontier update
   std::vector<std::pair<std::string, LatencySummary>>

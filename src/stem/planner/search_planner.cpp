@@ -299,6 +299,11 @@ void SearchPlanner::updateFrontiers(StageTimings& timings) {
   timings.frontier_ms = watch.elapsedMs();
 }
 
+std::size_t SearchPlanner::voxelMemoryBytes() const {
+  return occupancy_->voxelMemoryBytes() + priority_grid_->voxelMemoryBytes() +
+         frontiers_->voxelMemoryBytes() + gain_->diffusion().voxelMemoryBytes();
+}
+
 std::optional<ReplanTrigger> SearchPlanner::shouldReplan(double t_s) const {
   const LoopConfig& loop = config_.loop;
   if (trajectory_.empty()) return ReplanTrigger::kStart;

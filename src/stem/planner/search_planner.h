@@ -184,6 +184,9 @@ class SearchPlanner {
   const std::vector<gain::PlannerNode>& tour() const { return tour_; }
 
   const PlannerConfig& config() const { return config_; }
+  /// Bytes held by the planner's per-voxel arrays (occupancy, priorities, frontier owners,
+  /// diffusion): they grow with the voxels written, not with the map's bounding box.
+  std::size_t voxelMemoryBytes() const;
   const map::OccupancyGrid& occupancy() const { return *occupancy_; }
   const map::PriorityGrid& priorities() const { return *priority_grid_; }
   /// Frontier clusters as of the last planning iteration (map changes since then are pending).

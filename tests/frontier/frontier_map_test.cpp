@@ -202,32 +202,64 @@ TEST(FrontierClustering, TwentySixConnectivity) {
 }
 
 TEST(FrontierClustering, PcaSplitAlongTheMainHorizontalAxis) {
-  for (bool downsample : {false, true}) {
-    map::OccupancyGrid grid(map::OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(8, 2, 2)},
-                            {Vec3(0, 0, 0), Vec3(8, 2, 2)});
-    fillBox(grid, Index3(5, 8, 8), Index3(75, 11, 11),
-            map::VoxelState::kFree);  // a 7 m bar along x
+  for (const bool downsample : {false, true})
+    for (const FrontierUpdate update : {FrontierUpdate::kLocal, FrontierUpdate::kExact}) {
+      map::OccupancyGrid grid(map::OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(8, 2, 2)},
+                              {Vec3(0, 0, 0), Vec3(8, 2, 2)});
+      fillBox(grid, Index3(5, 8, 8), Index3(75, 11, 11),
+              map::VoxelState::kFree);  // a 7 m bar along x
+      FrontierConfig config = plainConfig();
+      config.split_threshold_m = 1.5;
+      config.downsample = downsample;
+      config.update = update;
+      FrontierMap map(config, grid);
+      map.updateAll(grid);
+      ASSERT_GE(map.clusters().size(), 4u);
+      std::set<std::int64_t> components;
+      const GridGeometry& g = grid.geometry();
+      std::set<VoxelAddress> all;
+      for (const FrontierCluster& k : map.clusters()) {
+        for (VoxelAddress v : k.coverage_cells) {
+          const Vec3 p = g.indexToPosition(g.addressToIndex(v));
+          EXPECT_LE((p - k.centroid_W).head<2>().norm(), 1.5 + 1e-9);
+        }
+        for (VoxelAddress v : k.voxels) EXPECT_TRUE(all.insert(v).second) << "pieces overlap";
+        // Pieces are slabs across the bar: each spans the full y and z extent of the bar.
+        EXPECT_EQ(k.index_box.min.y(), 8);
+        EXPECT_EQ(k.index_box.max.y(), 11);
+        components.insert(k.component);
+      }
+      // kExact: the pieces of one maximal component; kLocal: every piece is a component.
+      EXPECT_EQ(components.size(), update == FrontierUpdate::kExact ? 1u : map.clusters().size());
+      EXPECT_EQ(static_cast<std::int64_t>(all.size()), map.numFrontierVoxels());
+      EXPECT_EQ(all, referenceFrontier(grid, -10.0));
+    }
+}
+
+TEST(FrontierClustering, LocalUpdateWorkStaysNearTheUpdateRegion) {
+  // A 20 m free bar has one long frontier sheet. Freeing a voxel at one end changes the frontier
+  // there only: kExact re-grows the whole sheet, kLocal the pieces near the change.
+  for (const FrontierUpdate update : {FrontierUpdate::kLocal, FrontierUpdate::kExact}) {
+    map::OccupancyGrid grid(map::OccupancyConfig{}, {Vec3(0, 0, 0), Vec3(22, 2, 2)},
+                            {Vec3(0, 0, 0), Vec3(22, 2, 2)});
+    fillBox(grid, Index3(5, 8, 8), Index3(205, 11, 11), map::VoxelState::kFree);
     FrontierConfig config = plainConfig();
     config.split_threshold_m = 1.5;
-    config.downsample = downsample;
+    config.update = update;
     FrontierMap map(config, grid);
     map.updateAll(grid);
-    ASSERT_GE(map.clusters().size(), 4u);
-    const GridGeometry& g = grid.geometry();
-    std::set<VoxelAddress> all;
-    for (const FrontierCluster& k : map.clusters()) {
-      for (VoxelAddress v : k.coverage_cells) {
-        const Vec3 p = g.indexToPosition(g.addressToIndex(v));
-        EXPECT_LE((p - k.centroid_W).head<2>().norm(), 1.5 + 1e-9);
-      }
-      for (VoxelAddress v : k.voxels) EXPECT_TRUE(all.insert(v).second) << "pieces overlap";
-      // Pieces are slabs across the bar: each spans the full y and z extent of the bar.
-      EXPECT_EQ(k.index_box.min.y(), 8);
-      EXPECT_EQ(k.index_box.max.y(), 11);
-      EXPECT_EQ(k.component, map.clusters()[0].component);
+    const std::int64_t sheet = map.numFrontierVoxels();
+    const Index3 changed(204, 11, 9);  // next to the bar's far end, above it
+    grid.setState(changed, map::VoxelState::kFree);
+    map.update(grid, IndexBox{changed, Index3(changed.array() + 1)});
+    EXPECT_EQ(map.numFrontierVoxels(),
+              static_cast<std::int64_t>(referenceFrontier(grid, -10.0).size()));
+    if (update == FrontierUpdate::kExact) {
+      EXPECT_GE(map.lastStats().grown_voxels, sheet);
+    } else {
+      EXPECT_GT(map.lastStats().grown_voxels, 0);
+      EXPECT_LT(map.lastStats().grown_voxels, sheet / 4);
     }
-    EXPECT_EQ(static_cast<std::int64_t>(all.size()), map.numFrontierVoxels());
-    EXPECT_EQ(all, referenceFrontier(grid, -10.0));
   }
 }
 
@@ -319,6 +351,7 @@ class RubbleFlight : public ::testing::Test {
 TEST_F(RubbleFlight, IncrementalEqualsFullRecomputationAfterEveryFrame) {
   FrontierConfig config;  // defaults: down-sampling on, split 1.5 m, coverage yaw search
   config.camera = test::smallCamera(120);
+  config.update = FrontierUpdate::kExact;
   FrontierMap incremental(config, recorder_.grid());
   std::set<ClusterId> live;
   ClusterId max_id = -1;
@@ -375,6 +408,37 @@ TEST_F(RubbleFlight, IncrementalEqualsFullRecomputationAfterEveryFrame) {
   EXPECT_GT(dissolved, 5);  // the flight exercises invalidation and re-growth
   EXPECT_GT(kept, 10u);     // ... and clusters surviving unchanged across frames
   EXPECT_GT(revived, 0);    // ... including unchanged pieces of re-grown components
+}
+
+TEST_F(RubbleFlight, LocalUpdateKeepsTheFrontierVoxelsExactAndThePiecesSmall) {
+  FrontierConfig config;  // defaults: the local update
+  config.camera = test::smallCamera(120);
+  ASSERT_EQ(config.update, FrontierUpdate::kLocal);
+  FrontierMap map(config, recorder_.grid());
+  int dissolved = 0;
+  for (std::size_t f = 0; f < poses_.size(); ++f) {
+    const IndexBox box = recorder_.integrate(poses_[f]);
+    const map::OccupancyGrid& grid = recorder_.grid();
+    map.update(grid, box);
+    dissolved += map.lastStats().dissolved_components;
+    const std::set<VoxelAddress> ref = referenceFrontier(grid, config.min_height_m);
+    ASSERT_EQ(map.numFrontierVoxels(), static_cast<std::int64_t>(ref.size())) << "frame " << f;
+    for (VoxelAddress v : ref) ASSERT_TRUE(map.isFrontier(v)) << "frame " << f;
+    std::set<VoxelAddress> in_clusters;
+    const GridGeometry& g = grid.geometry();
+    for (const FrontierCluster& k : map.clusters()) {
+      for (VoxelAddress v : k.voxels) {
+        ASSERT_TRUE(ref.count(v) == 1) << "frame " << f;
+        ASSERT_TRUE(in_clusters.insert(v).second) << "clusters overlap, frame " << f;
+        ASSERT_EQ(map.clusterOf(v), k.id);
+      }
+      for (VoxelAddress v : k.coverage_cells) {
+        const Vec3 p = g.indexToPosition(g.addressToIndex(v));
+        EXPECT_LE((p - k.centroid_W).head<2>().norm(), config.split_threshold_m + 1e-9);
+      }
+    }
+  }
+  EXPECT_GT(dissolved, 5);  // the flight exercises invalidation and re-growth
 }
 
 TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {

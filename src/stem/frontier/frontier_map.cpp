@@ -32,6 +32,22 @@ YawRule parseYawRule(std::string_view name, std::string_view where) {
   fail(where, " = ", name, ": must be one of coverage_search, mean_bearing");
 }
 
+std::string_view toString(FrontierUpdate rule) {
+  switch (rule) {
+    case FrontierUpdate::kLocal:
+      return "local";
+    case FrontierUpdate::kExact:
+      return "exact";
+  }
+  return "unknown";
+}
+
+FrontierUpdate parseFrontierUpdate(std::string_view name, std::string_view where) {
+  if (name == "local") return FrontierUpdate::kLocal;
+  if (name == "exact") return FrontierUpdate::kExact;
+  fail(where, " = ", name, ": must be one of local, exact");
+}
+
 void FrontierConfig::validate() const {
   checkField(min_cluster_size >= 0, kOwner, "min_cluster_size", min_cluster_size, "must be >= 0");
   checkField(std::isfinite(min_height_m), kOwner, "min_height_m", min_height_m, "must be finite");
@@ -115,6 +131,7 @@ FrontierMap::FrontierMap(const FrontierConfig& config, const map::OccupancyGrid&
   frontier_box_ = grid.explorationIndexBox();
   frontier_box_.min.z() = std::max(frontier_box_.min.z(), k_min);
   owner_.assign(geometry_.numVoxels(), -1);
+  absorb_margin_voxels_ = static_cast<int>(std::ceil(config_.split_threshold_m / r - 1e-9));
 }
 
 bool FrontierMap::frontierAt(const map::OccupancyGrid& grid, VoxelAddress a,
@@ -180,6 +197,7 @@ void FrontierMap::update(const map::OccupancyGrid& grid, const IndexBox& update_
   if (update_box.empty()) return;
   const IndexBox region = update_box.inflated(1).intersected(frontier_box_);
   if (region.empty()) return;
+  absorb_box_ = region.inflated(absorb_margin_voxels_);
 
   // 1. Invalidate components with a voxel in the region that is no longer a frontier voxel (only
   // voxels in the region can have changed).
@@ -252,9 +270,13 @@ void FrontierMap::grow(const map::OccupancyGrid& grid, VoxelAddress seed) {
           const VoxelAddress na = geometry_.indexToAddress(n);
           const std::int32_t owner = owner_.get(na);
           if (owner == slot) continue;
+          // kLocal: components away from the update stay as they are.
+          if (owner >= 0 && config_.update == FrontierUpdate::kLocal &&
+              components_[static_cast<std::size_t>(owner)].box.intersected(absorb_box_).empty())
+            continue;
           if (!frontierAt(grid, na, n)) continue;
-          // A frontier voxel of another component touches this one: that component is no longer
-          // maximal, dissolve it and absorb its voxels.
+          // A frontier voxel of another component touches this one: dissolve that component and
+          // absorb its voxels (kExact: always, so components stay maximal).
           if (owner >= 0) dissolve(owner);
           owner_.ref(na) = slot;
           queue_.push_back(na);
@@ -277,7 +299,28 @@ void FrontierMap::buildClusters(const map::OccupancyGrid& grid, int slot) {
   std::vector<ClusterId> ids;
   const Component& c = components_[static_cast<std::size_t>(slot)];
   splitInto(grid, c.voxels, c.id, ids, 0);
-  components_[static_cast<std::size_t>(slot)].clusters = std::move(ids);
+  if (config_.update == FrontierUpdate::kExact || ids.size() == 1) {
+    components_[static_cast<std::size_t>(slot)].clusters = std::move(ids);
+    return;
+  }
+  // kLocal: every piece becomes a component of its own, so a change removes only that piece (the
+  // first piece keeps the slot). The pieces partition the component's voxels.
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    FrontierCluster* piece = findMutable(ids[k]);
+    STEM_ASSERT(piece != nullptr, "split piece missing");
+    const int piece_slot = k == 0 ? slot : allocateSlot();
+    Component& pc = components_[static_cast<std::size_t>(piece_slot)];
+    if (k > 0) {
+      pc.id = next_component_id_++;
+      pc.alive = true;
+      ++stats_.new_components;
+      for (VoxelAddress v : piece->voxels) owner_.ref(v) = piece_slot;
+    }
+    pc.voxels = piece->voxels;
+    pc.box = piece->index_box;
+    pc.clusters.assign(1, ids[k]);
+    piece->component = pc.id;
+  }
 }
 
 FrontierCluster FrontierMap::makeCluster(std::vector<VoxelAddress> voxels) const {

@@ -8,11 +8,17 @@
 //  * Frontier voxel: known FREE, at least one of its 6 face neighbours UNKNOWN (neighbours outside
 //  the
 //    map do not count), inside the exploration index box and with centre z >= min_height_m.
-//  * Component: a maximal 26-connected set of frontier voxels. Unlike FUEL (whose incremental
-//    update can leave two touching clusters unmerged and keeps the cells of rejected small clusters
-//    flagged forever), the incremental structure is always exactly the one a full recomputation
-//    on the same map gives: a component is dissolved and re-grown whenever one of its voxels stops
-//    being a frontier or a new frontier voxel touches it.
+//  * Component: a 26-connected set of frontier voxels, grown from a seed. Under the default
+//    FrontierUpdate::kLocal (FUEL's rule, fuel_spec.md 2.3, with one change) once split each piece
+//    is a component of its own: a piece with a voxel that stops being a frontier is removed alone
+//    and the voxels around it re-grown. FUEL grows only over voxels no piece holds, which leaves
+//    small fragments beside old pieces; here growth also absorbs the touching pieces that reach
+//    within split_threshold_m of the update region, and re-splits them with the new voxels. The
+//    work is bounded by the update region and the pieces next to it. Under kExact components are
+//    maximal and the structure is always the one a full recomputation on the same map gives: a
+//    component is dissolved and re-grown whenever one of its voxels stops being a frontier or a
+//    new frontier voxel touches it. Both rules keep the set of frontier voxels exact (unlike FUEL,
+//    cells of components below F_min are not flagged forever).
 //  * Cluster: a piece of a component with >= F_min voxels after recursive PCA splitting. Clusters
 //    are value types with stable ids (never reused); a cluster's voxels and viewpoints never change
 //    during its lifetime: it is removed and new clusters are added. When a component is re-grown,
@@ -28,6 +34,7 @@
 #include <limits>
 #include <span>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "stem/core/camera.h"
@@ -49,6 +56,23 @@ enum class YawRule : std::uint8_t {
 std::string_view toString(YawRule rule);
 /// "coverage_search" / "mean_bearing"; throws stem::Error naming `where` otherwise.
 YawRule parseYawRule(std::string_view name, std::string_view where = "FrontierConfig.yaw_rule");
+
+/// How an update rebuilds the clusters around the changed voxels. Both keep the set of frontier
+/// voxels exact; they differ in how it is partitioned.
+enum class FrontierUpdate : std::uint8_t {
+  /// FUEL's rule (fuel_spec.md 2.3): a cluster with a voxel that stopped being a frontier is
+  /// removed alone; new clusters grow only over frontier voxels no cluster holds. The work is
+  /// bounded by the update box and the clusters it touches, whatever the size of the frontier.
+  kLocal,
+  /// Components stay maximal 26-connected sets: a changed component is re-grown and re-split as a
+  /// whole, so the clusters equal a full recomputation's. The work grows with the component, which
+  /// on large open maps (one frontier sheet) is most of the frontier.
+  kExact,
+};
+std::string_view toString(FrontierUpdate rule);
+/// "local" / "exact"; throws stem::Error naming `where` otherwise.
+FrontierUpdate parseFrontierUpdate(std::string_view name,
+                                   std::string_view where = "FrontierConfig.update");
 
 /// Parameters. Defaults: the original STEM values (stem_original.md 3.1) where they exist, else
 /// FUEL.
@@ -85,6 +109,7 @@ struct FrontierConfig {
   /// Keep at most this many viewpoints per cluster, best first (FUEL's top_view_num 15).
   int max_viewpoints_per_cluster = 15;
   YawRule yaw_rule = YawRule::kCoverageSearch;
+  FrontierUpdate update = FrontierUpdate::kLocal;
   double yaw_search_step_rad = 5.0 * kPi / 180.0;  ///< in (0, pi]
   /// Camera of the coverage model: level, at the viewpoint position, looking along body +x. Its
   /// max_range_m (3 m) is the coverage range.
@@ -169,7 +194,7 @@ double meanBearingYaw(const Vec3& position_W, std::span<const Vec3> points_W);
 /// The incremental frontier structure over one map::OccupancyGrid.
 class FrontierMap {
  public:
-  /// Validates the config. Per-voxel arrays are sized to the grid's map (4 bytes per voxel).
+  /// Validates the config. The per-voxel owner array is paged (4 bytes per voxel written).
   FrontierMap(const FrontierConfig& config, const map::OccupancyGrid& grid);
 
   const FrontierConfig& config() const { return config_; }
@@ -179,8 +204,9 @@ class FrontierMap {
   /// Work is bounded by the update box, the re-grown components and their viewpoints, never by the
   /// map. Throws stem::Error if `grid` has a different geometry than the one at construction.
   void update(const map::OccupancyGrid& grid, const IndexBox& update_box);
-  /// Full recomputation (update over the whole exploration box); the result equals the
-  /// incremental structure of the same map.
+  /// Full recomputation (update over the whole exploration box). Under kExact the result equals
+  /// the incremental structure of the same map; under kLocal the frontier voxels are the same and
+  /// their partition may differ.
   void updateAll(const map::OccupancyGrid& grid) { update(grid, grid.explorationIndexBox()); }
   /// Re-samples the viewpoints of the given clusters on the current map (e.g. after their
   /// surroundings changed); each is replaced by a new cluster (new id, same voxels) and reported as
@@ -230,6 +256,9 @@ class FrontierMap {
     std::vector<ClusterId> clusters;
   };
 
+  FrontierCluster* findMutable(ClusterId id) {
+    return const_cast<FrontierCluster*>(std::as_const(*this).find(id));
+  }
   bool frontierAt(const map::OccupancyGrid& grid, VoxelAddress a, const Index3& i) const;
   void dissolve(int slot);
   void grow(const map::OccupancyGrid& grid, VoxelAddress seed);
@@ -244,6 +273,10 @@ class FrontierMap {
   GridGeometry geometry_;
   IndexBox frontier_box_;           ///< exploration index box limited to z >= min height
   PagedArray<std::int32_t> owner_;  ///< per voxel: component slot, -1 = none
+  /// kLocal: a growing component absorbs the components it touches whose boxes meet absorb_box_,
+  /// the update region grown by the split threshold (absorb_margin_voxels_).
+  IndexBox absorb_box_;
+  int absorb_margin_voxels_ = 0;
   std::vector<Component> components_;
   std::vector<int> free_slots_;
   std::vector<FrontierCluster> clusters_;  ///< ascending id

@@ -167,6 +167,9 @@ void readFrontier(ConfigNode& node, frontier::FrontierConfig& c) {
   std::string yaw_rule;
   if (node.read("yaw_rule", yaw_rule))
     c.yaw_rule = frontier::parseYawRule(yaw_rule, node.where("yaw_rule"));
+  std::string update;
+  if (node.read("update", update))
+    c.update = frontier::parseFrontierUpdate(update, node.where("update"));
   double yaw_step_deg = c.yaw_search_step_rad * 180.0 / kPi;
   if (node.read("yaw_search_step_deg", yaw_step_deg))
     c.yaw_search_step_rad = yaw_step_deg * kPi / 180.0;

@@ -4,8 +4,9 @@
 //    |yaw change| / 1 rad/s), the paper's cost without obstacles; weights = gains in [1, 100)).
 //    Wall time of one solve at the default budget (100 rounds); counters: objective, and gap_pct
 //    to the best objective found by LNS in 1 s.
-//  * BM_PlannerAnytime/<N>: time for LNS to come within 1% of the best value it finds in 1 s
-//    (median over 5 instances), counter t1pct_ms.
+//  * BM_PlannerAnytime/<N>: time for LNS to come within 1% and 0.5% of the best value it finds in
+//    1 s (median and max over 5 instances, seed 1), counters t1pct_ms, t05pct_ms (wall), r05pct
+//    (rounds to 0.5%) and rounds_per_ms.
 //  * BM_LiteratureMlp/<instance>, BM_LiteratureTsp/<instance>: closed MLP by LNS in 2 s and TSP by
 //    the TSP solver in 1 s on the 22 TSPLIB instances of ../shared/reference/mlp_tsp.md; counters
 //    gap_pct to the literature value and t_best_ms (time of the last improvement).
@@ -18,6 +19,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stem/core/random.h"
@@ -84,28 +86,46 @@ void BM_Planner(benchmark::State& state, SolverType type) {
   state.counters["gap_pct"] = 100.0 * (result.objective / referenceBest(n, 100) - 1.0);
 }
 
+/// Time (ms) and round of the first improvement within `fraction` of `reference`; the run's end
+/// when none is.
+std::pair<double, int> timeToWithin(const RouteResult& result, double reference, double fraction) {
+  for (const auto& improvement : result.history) {
+    if (improvement.objective <= (1.0 + fraction) * reference)
+      return {improvement.time_ms, improvement.round};
+  }
+  return {result.time_ms, result.rounds};
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 void BM_PlannerAnytime(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  std::vector<double> times;
+  std::vector<double> t1, t05, r05, rounds_per_ms;
   for (auto _ : state) {
-    times.clear();
+    t1.clear();
+    t05.clear();
+    r05.clear();
+    rounds_per_ms.clear();
     for (std::uint64_t instance = 0; instance < 5; ++instance) {
       const RouteProblem problem = plannerInstance(n, 200 + instance);
       const RouteResult result =
           makeRouteSolver(SolverType::kLns)->solve(problem, timeLimit(1000), 1);
-      double t = result.time_ms;
-      for (const auto& improvement : result.history) {
-        if (improvement.objective <= 1.01 * result.objective) {
-          t = improvement.time_ms;
-          break;
-        }
-      }
-      times.push_back(t);
+      t1.push_back(timeToWithin(result, result.objective, 0.01).first);
+      const auto [t, round] = timeToWithin(result, result.objective, 0.005);
+      t05.push_back(t);
+      r05.push_back(round);
+      rounds_per_ms.push_back(result.rounds / result.time_ms);
     }
   }
-  std::sort(times.begin(), times.end());
-  state.counters["t1pct_ms"] = times[times.size() / 2];
-  state.counters["t1pct_max_ms"] = times.back();
+  state.counters["t1pct_ms"] = median(t1);
+  state.counters["t1pct_max_ms"] = *std::max_element(t1.begin(), t1.end());
+  state.counters["t05pct_ms"] = median(t05);
+  state.counters["t05pct_max_ms"] = *std::max_element(t05.begin(), t05.end());
+  state.counters["r05pct"] = median(r05);
+  state.counters["rounds_per_ms"] = median(rounds_per_ms);
 }
 
 struct Literature {
@@ -157,6 +177,7 @@ const int kRegistered = [] {
       ->Arg(20)
       ->Arg(50)
       ->Arg(100)
+      ->Arg(200)
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
   for (const Literature& instance : kLiterature) {

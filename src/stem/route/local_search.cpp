@@ -48,8 +48,15 @@ class Descent {
     Move best;
     const int last = state_.lastMovable();
     if (options_.neighbours == nullptr || options_.full_two_opt) {
+      const int end = state_.size() - 1;
       for (int i = 1; i < last; ++i) {
-        for (int j = i + 1; j <= last; ++j) consider(best, state_.evalTwoOpt(i, j), i, j, 0, false);
+        // evalTwoOpt(i, j) with the invariant head hoisted (the same arithmetic).
+        const Piece head = state_.forward(0, i - 1);
+        for (int j = i + 1; j <= last; ++j) {
+          Piece p = state_.join(head, state_.reversed(i, j));
+          if (j < end) p = state_.join(p, state_.forward(j + 1, end));
+          consider(best, state_.objectiveOf(p), i, j, 0, false);
+        }
       }
       return best;
     }
@@ -72,11 +79,44 @@ class Descent {
     return best;
   }
 
-  void considerOrOpt(Move& best, int i, int len, int p, bool reverse) const {
-    const int e = i + len - 1;
-    if (p < 0 || p > state_.lastMovable() || (p >= i - 1 && p <= e)) return;
-    if (reverse && len == 1) return;
-    consider(best, state_.evalOrOpt(i, len, p, reverse), i, len, p, reverse);
+  /// The pieces of evalOrOpt that depend on the block only (hoisted out of the position loop).
+  struct Block {
+    int i = 0, len = 0, e = 0;
+    Piece forward, reversed, head, after;
+    bool has_after = false;
+  };
+
+  Block makeBlock(int i, int len) const {
+    Block b;
+    b.i = i;
+    b.len = len;
+    b.e = i + len - 1;
+    b.forward = state_.forward(i, b.e);
+    if (len > 1) b.reversed = state_.reversed(i, b.e);
+    b.head = state_.forward(0, i - 1);
+    b.has_after = b.e + 1 < state_.size();
+    if (b.has_after) b.after = state_.forward(b.e + 1, state_.size() - 1);
+    return b;
+  }
+
+  /// state_.evalOrOpt(b.i, b.len, p, reverse) with the same arithmetic.
+  double evalOrOpt(const Block& b, int p, bool reverse) const {
+    const Piece& block = reverse ? b.reversed : b.forward;
+    Piece r;
+    if (p < b.i) {
+      r = state_.join(state_.join(state_.forward(0, p), block), state_.forward(p + 1, b.i - 1));
+      if (b.has_after) r = state_.join(r, b.after);
+    } else {
+      r = state_.join(state_.join(b.head, state_.forward(b.e + 1, p)), block);
+      if (p + 1 < state_.size()) r = state_.join(r, state_.forward(p + 1, state_.size() - 1));
+    }
+    return state_.objectiveOf(r);
+  }
+
+  void considerOrOpt(Move& best, const Block& b, int p, bool reverse) const {
+    if (p < 0 || p > state_.lastMovable() || (p >= b.i - 1 && p <= b.e)) return;
+    if (reverse && b.len == 1) return;
+    consider(best, evalOrOpt(b, p, reverse), b.i, b.len, p, reverse);
   }
 
   Move bestOrOpt(int len) const {
@@ -84,10 +124,11 @@ class Descent {
     const int last = state_.lastMovable();
     const auto& route = state_.route();
     for (int i = 1; i + len - 1 <= last; ++i) {
+      const Block b = makeBlock(i, len);
       if (options_.neighbours == nullptr) {
         for (int p = 0; p <= last; ++p) {
-          considerOrOpt(best, i, len, p, false);
-          considerOrOpt(best, i, len, p, true);
+          considerOrOpt(best, b, p, false);
+          considerOrOpt(best, b, p, true);
         }
         continue;
       }
@@ -100,14 +141,14 @@ class Descent {
       for (int u : near_first) {
         const int q = positionOf(u);
         if (q < 0) continue;
-        considerOrOpt(best, i, len, q, false);     // u -> first ... last
-        considerOrOpt(best, i, len, q - 1, true);  // last ... first -> u
+        considerOrOpt(best, b, q, false);     // u -> first ... last
+        considerOrOpt(best, b, q - 1, true);  // last ... first -> u
       }
       for (int u : near_last) {
         const int q = positionOf(u);
         if (q < 0) continue;
-        considerOrOpt(best, i, len, q - 1, false);  // first ... last -> u
-        considerOrOpt(best, i, len, q, true);       // u -> last ... first
+        considerOrOpt(best, b, q - 1, false);  // first ... last -> u
+        considerOrOpt(best, b, q, true);       // u -> last ... first
       }
     }
     return best;
@@ -116,8 +157,19 @@ class Descent {
   Move bestSwap() const {
     Move best;
     const int last = state_.lastMovable();
+    const int end = state_.size() - 1;
+    const auto& route = state_.route();
     for (int i = 1; i < last; ++i) {
-      for (int j = i + 1; j <= last; ++j) consider(best, state_.evalSwap(i, j), i, j, 0, false);
+      // evalSwap(i, j) with the invariant pieces hoisted (the same arithmetic).
+      const Piece head = state_.forward(0, i - 1);
+      const Piece at_i = state_.single(route[static_cast<std::size_t>(i)]);
+      for (int j = i + 1; j <= last; ++j) {
+        Piece r = state_.join(head, state_.single(route[static_cast<std::size_t>(j)]));
+        if (j > i + 1) r = state_.join(r, state_.forward(i + 1, j - 1));
+        r = state_.join(r, at_i);
+        if (j < end) r = state_.join(r, state_.forward(j + 1, end));
+        consider(best, state_.objectiveOf(r), i, j, 0, false);
+      }
     }
     return best;
   }
@@ -193,15 +245,27 @@ double localSearch(RouteState& state, Random& rng, const LocalSearchOptions& opt
 
 void cheapestInsertion(RouteState& state, std::vector<int> nodes, Random* rng, double noise) {
   const bool noisy = rng != nullptr && noise > 0.0;
+  // evalInsert(node, p) = objective of head(p) + node + tail(p), the pieces hoisted per step.
+  std::vector<Piece> head, tail;
   while (!nodes.empty()) {
     double best = std::numeric_limits<double>::infinity();
     std::size_t best_node = 0;
     int best_position = 0;
     const int last = state.lastMovable();
+    const int end = state.size() - 1;
     const double base = state.objective();
+    head.resize(static_cast<std::size_t>(last) + 1);
+    tail.resize(static_cast<std::size_t>(last) + 1);
+    for (int p = 0; p <= last; ++p) {
+      head[static_cast<std::size_t>(p)] = state.forward(0, p);
+      if (p < end) tail[static_cast<std::size_t>(p)] = state.forward(p + 1, end);
+    }
     for (std::size_t k = 0; k < nodes.size(); ++k) {
+      const Piece node = state.single(nodes[k]);
       for (int p = 0; p <= last; ++p) {
-        double objective = state.evalInsert(nodes[k], p);
+        Piece r = state.join(head[static_cast<std::size_t>(p)], node);
+        if (p < end) r = state.join(r, tail[static_cast<std::size_t>(p)]);
+        double objective = state.objectiveOf(r);
         if (noisy) objective = base + (objective - base) * rng->uniform(1.0 - noise, 1.0 + noise);
         if (objective < best) {
           best = objective;

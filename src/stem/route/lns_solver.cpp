@@ -36,7 +36,24 @@ RouteResult WmlpLnsSolver::solve(const RouteProblem& problem, const StopConditio
   std::iota(all.begin(), all.end(), 1);
 
   RouteState current(instance);
-  cheapestInsertion(current, all);
+  if (problem.initial_order.empty()) {
+    cheapestInsertion(current, all);
+  } else {
+    // Warm start: the listed nodes in their order, the others by cheapest insertion.
+    std::vector<int> route{0};
+    std::vector<char> listed(static_cast<std::size_t>(problem.numNodes()), 0);
+    for (int v : problem.initial_order) {
+      if (v != 0) route.push_back(v);
+      listed[static_cast<std::size_t>(v)] = 1;
+    }
+    if (instance.closed()) route.push_back(problem.numNodes());
+    current.assign(std::move(route));
+    std::vector<int> missing;
+    for (int v : all) {
+      if (listed[static_cast<std::size_t>(v)] == 0) missing.push_back(v);
+    }
+    cheapestInsertion(current, missing);
+  }
   localSearch(current, rng, options);
   RouteState best = current;
   double best_objective = best.objective();

@@ -1,5 +1,6 @@
 #include "stem/route/problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -50,6 +51,43 @@ void RouteProblem::validate() const {
   if (!std::isfinite(end_weight) || end_weight < 0.0) {
     fail("RouteProblem.end_weight = ", end_weight, ": must be finite and >= 0");
   }
+  std::vector<char> listed(static_cast<std::size_t>(n), 0);
+  for (std::size_t k = 0; k < initial_order.size(); ++k) {
+    const int v = initial_order[k];
+    if (v < 0 || v >= n) {
+      fail("RouteProblem.initial_order[", k, "] = ", v, ": must be a node in [0, ", n - 1, "]");
+    }
+    if (v == 0 && k != 0) {
+      fail("RouteProblem.initial_order[", k, "] = 0: the start node 0 may only come first");
+    }
+    if (listed[static_cast<std::size_t>(v)] != 0) {
+      fail("RouteProblem.initial_order[", k, "] = ", v, ": node listed twice");
+    }
+    listed[static_cast<std::size_t>(v)] = 1;
+  }
+}
+
+std::vector<int> warmStartOrder(std::span<const int> previous_order,
+                                std::span<const int> current_of) {
+  std::vector<int> order{0};
+  int largest = 0;
+  for (int current : current_of) largest = std::max(largest, current);
+  std::vector<char> seen(static_cast<std::size_t>(largest) + 1, 0);
+  for (std::size_t k = 0; k < previous_order.size(); ++k) {
+    const int previous = previous_order[k];
+    if (previous < 0 || previous >= static_cast<int>(current_of.size())) {
+      fail("warmStartOrder: previous_order[", k, "] = ", previous, ": must be in [0, ",
+           static_cast<int>(current_of.size()) - 1, "] (the size of current_of)");
+    }
+    const int current = current_of[static_cast<std::size_t>(previous)];
+    if (current <= 0) continue;  // gone, or the start (always first)
+    if (seen[static_cast<std::size_t>(current)] != 0) {
+      fail("warmStartOrder: current node ", current, " is the image of two previous nodes");
+    }
+    seen[static_cast<std::size_t>(current)] = 1;
+    order.push_back(current);
+  }
+  return order;
 }
 
 double RouteProblem::pathLengthWeight() const {

@@ -39,10 +39,17 @@ struct RouteProblem {
   /// can be collected only after the whole path (the planner's expected-time objective: the
   /// target belief beyond the current frontier viewpoints). 0 gives the paper's WMLP.
   double end_weight = 0.0;
+  /// Optional warm start, a hint that does not change the objective: distinct nodes in [0, n)
+  /// (node 0, if listed, first), e.g. the previous planning iteration's tour mapped to the current
+  /// nodes by warmStartOrder(). The LNS starts from this order with the unlisted nodes added by
+  /// cheapest insertion, then local search; empty = cold start (cheapest insertion of all nodes).
+  /// The other solvers ignore it.
+  std::vector<int> initial_order = {};
 
   int numNodes() const { return costs.size(); }
   /// Throws stem::Error naming RouteProblem.<field> for: n == 0, bad costs, weights of the wrong
-  /// size (kWmlp) or negative / non-finite weights or end_weight.
+  /// size (kWmlp) or negative / non-finite weights or end_weight, an initial_order entry out of
+  /// [0, n), repeated, or 0 anywhere but first.
   void validate() const;
   /// Weight of the open path's length (arrival at the last node) in the objective: 1 for TSP,
   /// end_weight for kWmlp, 0 for MLP (a closed objective's return arc is handled separately).
@@ -55,6 +62,14 @@ struct RouteProblem {
 void checkTour(const RouteProblem& problem, std::span<const int> order);
 /// Objective value of `order` (checked with checkTour), computed the obvious way.
 double evaluateTour(const RouteProblem& problem, std::span<const int> order);
+/// Carries a previous tour over to the current nodes (for RouteProblem::initial_order):
+/// `previous_order` lists previous node ids (any order; node 0 = the start); `current_of` maps a
+/// previous id to its current id, or -1 when that node is gone (ids mapped to 0 are skipped too).
+/// Nodes still present keep their relative order; the start comes first. Throws stem::Error for a
+/// previous id outside current_of or two previous ids mapped to the same current node.
+std::vector<int> warmStartOrder(std::span<const int> previous_order,
+                                std::span<const int> current_of);
+
 /// Arrival time at every node (indexed by node, not by position), a(0) = 0.
 std::vector<double> arrivalTimes(const CostMatrix& costs, std::span<const int> order);
 

@@ -7,6 +7,9 @@
 //  * BM_PlannerAnytime/<N>: time for LNS to come within 1% and 0.5% of the best value it finds in
 //    1 s (median and max over 5 instances, seed 1), counters t1pct_ms, t05pct_ms (wall), r05pct
 //    (rounds to 0.5%) and rounds_per_ms.
+//  * BM_PlannerWarm/<N>: one planning iteration later (5 viewpoints gone, 5 new, poses and gains
+//    jittered), LNS warm started from the previous tour (RouteProblem::initial_order) versus cold:
+//    time to within 0.5% of the cold 1 s best, gap of the first tour, gap after 100 rounds.
 //  * BM_LiteratureMlp/<instance>, BM_LiteratureTsp/<instance>: closed MLP by LNS in 2 s and TSP by
 //    the TSP solver in 1 s on the 22 TSPLIB instances of ../shared/reference/mlp_tsp.md; counters
 //    gap_pct to the literature value and t_best_ms (time of the last improvement).
@@ -18,6 +21,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,13 +34,11 @@ namespace {
 
 using namespace stem::route;
 
-RouteProblem plannerInstance(int viewpoints, std::uint64_t seed) {
-  stem::Random rng(seed);
-  const int n = viewpoints + 1;
-  std::vector<std::array<double, 4>> pose(static_cast<std::size_t>(n));
-  for (auto& p : pose) {
-    p = {rng.uniform(0, 30), rng.uniform(0, 30), rng.uniform(0.5, 4.5), rng.uniform(-M_PI, M_PI)};
-  }
+/// A viewpoint: x, y, z in m and yaw in rad.
+using Pose = std::array<double, 4>;
+
+RouteProblem plannerProblem(const std::vector<Pose>& pose, std::vector<double> w) {
+  const int n = static_cast<int>(pose.size());
   CostMatrix c(n);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
@@ -50,9 +52,21 @@ RouteProblem plannerInstance(int viewpoints, std::uint64_t seed) {
       c(i, j) = std::max(distance / 1.0, yaw / 1.0);
     }
   }
+  return RouteProblem{c, std::move(w), Objective::kWmlp};
+}
+
+Pose randomPose(stem::Random& rng) {
+  return {rng.uniform(0, 30), rng.uniform(0, 30), rng.uniform(0.5, 4.5), rng.uniform(-M_PI, M_PI)};
+}
+
+RouteProblem plannerInstance(int viewpoints, std::uint64_t seed) {
+  stem::Random rng(seed);
+  const int n = viewpoints + 1;
+  std::vector<Pose> pose(static_cast<std::size_t>(n));
+  for (auto& p : pose) p = randomPose(rng);
   std::vector<double> w(static_cast<std::size_t>(n), 0.0);
   for (int i = 1; i < n; ++i) w[static_cast<std::size_t>(i)] = rng.uniform(1, 100);
-  return RouteProblem{c, w, Objective::kWmlp};
+  return plannerProblem(pose, std::move(w));
 }
 
 StopCondition timeLimit(double ms) {
@@ -128,6 +142,84 @@ void BM_PlannerAnytime(benchmark::State& state) {
   state.counters["rounds_per_ms"] = median(rounds_per_ms);
 }
 
+/// One planning iteration's change of the route problem: the previous instance, the next one
+/// (5 viewpoints gone, 5 new, the others and the start moved by ~0.3 m / 0.1 rad, gains +-10%)
+/// and the map previous node -> next node (-1 = gone).
+struct Iteration {
+  RouteProblem previous, next;
+  std::vector<int> next_of;
+};
+
+Iteration plannerIteration(int viewpoints, std::uint64_t seed) {
+  stem::Random rng(seed);
+  const RouteProblem previous = plannerInstance(viewpoints, seed);
+  Iteration it{previous, {}, std::vector<int>(static_cast<std::size_t>(viewpoints) + 1, 0)};
+  std::vector<int> gone(static_cast<std::size_t>(viewpoints));
+  std::iota(gone.begin(), gone.end(), 1);
+  std::shuffle(gone.begin(), gone.end(), rng.engine());
+  gone.resize(5);
+  // Re-draw the previous poses (plannerInstance's sequence) and perturb them.
+  stem::Random again(seed);
+  std::vector<Pose> pose(static_cast<std::size_t>(viewpoints) + 1);
+  for (auto& p : pose) p = randomPose(again);
+  std::vector<Pose> next_pose;
+  std::vector<double> next_w;
+  for (int v = 0; v <= viewpoints; ++v) {
+    if (std::find(gone.begin(), gone.end(), v) != gone.end()) {
+      it.next_of[static_cast<std::size_t>(v)] = -1;
+      continue;
+    }
+    Pose p = pose[static_cast<std::size_t>(v)];
+    for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(k)] += rng.normal(0.0, 0.3);
+    p[3] += rng.normal(0.0, 0.1);
+    it.next_of[static_cast<std::size_t>(v)] = static_cast<int>(next_pose.size());
+    next_pose.push_back(p);
+    next_w.push_back(
+        v == 0 ? 0.0 : previous.weights[static_cast<std::size_t>(v)] * rng.uniform(0.9, 1.1));
+  }
+  for (int k = 0; k < 5; ++k) {
+    next_pose.push_back(randomPose(rng));
+    next_w.push_back(rng.uniform(1, 100));
+  }
+  it.next = plannerProblem(next_pose, std::move(next_w));
+  return it;
+}
+
+/// Warm versus cold start on the next planning iteration: time to within 0.5% of the best of 1 s
+/// (cold, seed 1), gap of the first tour and gap after the default 100 rounds (5 instances).
+void BM_PlannerWarm(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto lns = makeRouteSolver(SolverType::kLns);
+  std::map<std::string, std::vector<double>> v;
+  for (auto _ : state) {
+    v.clear();
+    for (std::uint64_t instance = 0; instance < 5; ++instance) {
+      Iteration it = plannerIteration(n, 400 + instance);
+      const RouteResult previous = lns->solve(it.previous, StopCondition{}, 1);
+      const double reference = lns->solve(it.next, timeLimit(1000), 1).objective;
+      RouteProblem warm_problem = it.next;
+      warm_problem.initial_order = warmStartOrder(previous.order, it.next_of);
+      for (const auto& [name, problem] :
+           {std::pair<std::string, const RouteProblem*>{"cold", &it.next},
+            std::pair<std::string, const RouteProblem*>{"warm", &warm_problem}}) {
+        const RouteResult timed = lns->solve(*problem, timeLimit(1000), 2);
+        v[name + "_t05pct_ms"].push_back(timeToWithin(timed, reference, 0.005).first);
+        v[name + "_start_gap_pct"].push_back(100.0 *
+                                             (timed.history.front().objective / reference - 1.0));
+        const RouteResult rounds = lns->solve(*problem, StopCondition{}, 2);
+        v[name + "_100r_gap_pct"].push_back(100.0 * (rounds.objective / reference - 1.0));
+        v[name + "_100r_ms"].push_back(rounds.time_ms);
+      }
+    }
+  }
+  for (const auto& [name, values] : v) {
+    state.counters[name] = median(values);
+    if (name.find("t05pct") != std::string::npos)
+      state.counters[name.substr(0, 4) + "_t05pct_max_ms"] =
+          *std::max_element(values.begin(), values.end());
+  }
+}
+
 struct Literature {
   const char* name;
   double closed_mlp;
@@ -175,6 +267,12 @@ const int kRegistered = [] {
   benchmark::RegisterBenchmark("BM_PlannerAnytime", BM_PlannerAnytime)
       ->Arg(10)
       ->Arg(20)
+      ->Arg(50)
+      ->Arg(100)
+      ->Arg(200)
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_PlannerWarm", BM_PlannerWarm)
       ->Arg(50)
       ->Arg(100)
       ->Arg(200)

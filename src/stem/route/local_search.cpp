@@ -25,6 +25,22 @@ class Descent {
   Descent(RouteState& state, const LocalSearchOptions& options)
       : state_(state), options_(options) {}
 
+  /// Refreshes the cached pieces after the route changed: head_[p] = forward(0, p) and
+  /// tail_[p] = forward(p + 1, size - 1) (p < size - 1), exactly the values the scans would
+  /// compute again and again.
+  void updatePieces() {
+    const int size = state_.size();
+    head_.resize(static_cast<std::size_t>(size));
+    tail_.resize(static_cast<std::size_t>(size));
+    for (int p = 0; p < size; ++p) {
+      head_[static_cast<std::size_t>(p)] = state_.forward(0, p);
+      if (p + 1 < size) tail_[static_cast<std::size_t>(p)] = state_.forward(p + 1, size - 1);
+    }
+  }
+
+  const Piece& head(int p) const { return head_[static_cast<std::size_t>(p)]; }
+  const Piece& tail(int p) const { return tail_[static_cast<std::size_t>(p)]; }
+
   void updatePositions() {
     const auto& route = state_.route();
     // The route holds engine nodes 0..m-1; size the table by the largest node id.
@@ -51,10 +67,10 @@ class Descent {
       const int end = state_.size() - 1;
       for (int i = 1; i < last; ++i) {
         // evalTwoOpt(i, j) with the invariant head hoisted (the same arithmetic).
-        const Piece head = state_.forward(0, i - 1);
+        const Piece& before = head(i - 1);
         for (int j = i + 1; j <= last; ++j) {
-          Piece p = state_.join(head, state_.reversed(i, j));
-          if (j < end) p = state_.join(p, state_.forward(j + 1, end));
+          Piece p = state_.join(before, state_.reversed(i, j));
+          if (j < end) p = state_.join(p, tail(j));
           consider(best, state_.objectiveOf(p), i, j, 0, false);
         }
       }
@@ -81,8 +97,8 @@ class Descent {
 
   /// The pieces of evalOrOpt that depend on the block only (hoisted out of the position loop).
   struct Block {
-    int i = 0, len = 0, e = 0;
-    Piece forward, reversed, head, after;
+    int i = 0, len = 0, e = 0, last = 0;
+    Piece forward, reversed;
     bool has_after = false;
   };
 
@@ -91,11 +107,10 @@ class Descent {
     b.i = i;
     b.len = len;
     b.e = i + len - 1;
+    b.last = state_.lastMovable();
     b.forward = state_.forward(i, b.e);
     if (len > 1) b.reversed = state_.reversed(i, b.e);
-    b.head = state_.forward(0, i - 1);
     b.has_after = b.e + 1 < state_.size();
-    if (b.has_after) b.after = state_.forward(b.e + 1, state_.size() - 1);
     return b;
   }
 
@@ -104,17 +119,17 @@ class Descent {
     const Piece& block = reverse ? b.reversed : b.forward;
     Piece r;
     if (p < b.i) {
-      r = state_.join(state_.join(state_.forward(0, p), block), state_.forward(p + 1, b.i - 1));
-      if (b.has_after) r = state_.join(r, b.after);
+      r = state_.join(state_.join(head(p), block), state_.forward(p + 1, b.i - 1));
+      if (b.has_after) r = state_.join(r, tail(b.e));
     } else {
-      r = state_.join(state_.join(b.head, state_.forward(b.e + 1, p)), block);
-      if (p + 1 < state_.size()) r = state_.join(r, state_.forward(p + 1, state_.size() - 1));
+      r = state_.join(state_.join(head(b.i - 1), state_.forward(b.e + 1, p)), block);
+      if (p + 1 < state_.size()) r = state_.join(r, tail(p));
     }
     return state_.objectiveOf(r);
   }
 
   void considerOrOpt(Move& best, const Block& b, int p, bool reverse) const {
-    if (p < 0 || p > state_.lastMovable() || (p >= b.i - 1 && p <= b.e)) return;
+    if (p < 0 || p > b.last || (p >= b.i - 1 && p <= b.e)) return;
     if (reverse && b.len == 1) return;
     consider(best, evalOrOpt(b, p, reverse), b.i, b.len, p, reverse);
   }
@@ -161,13 +176,13 @@ class Descent {
     const auto& route = state_.route();
     for (int i = 1; i < last; ++i) {
       // evalSwap(i, j) with the invariant pieces hoisted (the same arithmetic).
-      const Piece head = state_.forward(0, i - 1);
+      const Piece& before = head(i - 1);
       const Piece at_i = state_.single(route[static_cast<std::size_t>(i)]);
       for (int j = i + 1; j <= last; ++j) {
-        Piece r = state_.join(head, state_.single(route[static_cast<std::size_t>(j)]));
+        Piece r = state_.join(before, state_.single(route[static_cast<std::size_t>(j)]));
         if (j > i + 1) r = state_.join(r, state_.forward(i + 1, j - 1));
         r = state_.join(r, at_i);
-        if (j < end) r = state_.join(r, state_.forward(j + 1, end));
+        if (j < end) r = state_.join(r, tail(j));
         consider(best, state_.objectiveOf(r), i, j, 0, false);
       }
     }
@@ -208,6 +223,7 @@ class Descent {
         break;
     }
     if (options_.neighbours != nullptr) updatePositions();
+    updatePieces();
     return true;
   }
 
@@ -215,6 +231,7 @@ class Descent {
   RouteState& state_;
   const LocalSearchOptions& options_;
   std::vector<int> position_;
+  std::vector<Piece> head_, tail_;
 };
 
 }  // namespace
@@ -230,6 +247,7 @@ double localSearch(RouteState& state, Random& rng, const LocalSearchOptions& opt
   if (options.swap) all.push_back(Neighbourhood::kSwap);
   Descent descent(state, options);
   if (options.neighbours != nullptr) descent.updatePositions();
+  descent.updatePieces();
   std::vector<Neighbourhood> remaining = all;
   while (!remaining.empty()) {
     const auto k = static_cast<std::size_t>(

@@ -93,12 +93,12 @@ def fmt_t(x):
     return "> 1000" if x >= 1000.0 else fmt(x)
 
 
-def table(context, m, repetitions, command, before=None):
+def table(context, m, repetitions, command, before=None, before_label="the previous bench_route binary"):
     lines = [SECTION, ""]
     lines.append(f"Command: `{command}` (Release build, `make bench` or the `bench` preset; "
                  f"{repetitions} repetitions, medians; literature repetitions use seeds 1..{repetitions}).")
     if before is not None:
-        lines.append("`before` columns: the previous bench_route binary (`--compare`), its planner benchmarks "
+        lines.append(f"`before` columns: {before_label} (`--compare`), its planner benchmarks "
                      "run interleaved with the new ones, repetition by repetition, on the same machine.")
     load = context.get("load_avg", [])
     load = " / ".join(f"{x:.1f}" for x in load) if load else "?"
@@ -123,7 +123,9 @@ def table(context, m, repetitions, command, before=None):
     lines.append("")
     lines.append("Anytime LNS: wall time until the best tour is within 1% / 0.5% of the value the same run "
                  "reaches in 1 s (5 instances, seed 1: median / max), rounds to 0.5% (median) and rounds "
-                 "per ms." + (" LNS 100 rounds = the `BM_Planner/lns` CPU time." if before is not None else ""))
+                 "per ms (wall). The target is each run's own 1 s best, so a faster binary may have to reach a "
+                 "better value (e.g. more rounds to 0.5% at N = 200)."
+                 + (" LNS 100 rounds = the `BM_Planner/lns` CPU time." if before is not None else ""))
     lines.append("")
     if before is not None:
         lines.append("| N | LNS 100 rounds ms before | after | within 1% ms before | after | "
@@ -209,7 +211,11 @@ def table(context, m, repetitions, command, before=None):
             lines.append("")
             lines.append(f"Issue 15 target: N = 100 within 0.5% of the 1 s best in 10 ms: median "
                          f"{fmt(a100['t05pct_ms'])} ms wall (max {fmt(a100['t05pct_max_ms'])}), "
-                         f"{ok(a100['t05pct_ms'] <= 10.0)}.")
+                         f"{ok(a100['t05pct_ms'] <= 10.0)}"
+                         + (f"; in CPU time (median rounds to 0.5% x the CPU time per round of "
+                            f"`BM_Planner/lns/100`, an estimate free of the machine's load): "
+                            f"{fmt(a100['r05pct'] * m['BM_Planner/lns/100']['cpu_time'] / 100.0, 1)} ms"
+                            if "BM_Planner/lns/100" in m and "r05pct" in a100 else "") + ".")
         lines.append("")
     return "\n".join(lines) + "\n"
 
@@ -232,6 +238,8 @@ def main():
     parser.add_argument("--bench", default=os.path.join(ROOT, "build/bench/bench/bench_route"))
     parser.add_argument("--repetitions", type=int, default=3)
     parser.add_argument("--compare", help="an older bench_route binary: planner tables side by side")
+    parser.add_argument("--compare-label", default="the previous bench_route binary",
+                        help="how the table names the --compare binary")
     parser.add_argument("--json", default="/tmp/bench_route.json")
     parser.add_argument("--from-json", help="skip running, use this bench_route JSON output")
     parser.add_argument("--doc", default=os.path.join(ROOT, "docs/benchmarks.md"))
@@ -244,7 +252,7 @@ def main():
         args.compare or args.from_json) else None
     command = f"scripts/bench_route_table.py --repetitions {args.repetitions}" + (
         " --compare OLD_BENCH" if before is not None else "")
-    write_section(args.doc, table(context, m, args.repetitions, command, before))
+    write_section(args.doc, table(context, m, args.repetitions, command, before, args.compare_label))
     print(f"wrote {args.doc}", file=sys.stderr)
 
 

@@ -157,14 +157,8 @@ TEST_P(SameChoices, InsertionAndDescentMatchTheObviousImplementation) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllObjectives, SameChoices,
-                         ::testing::Values(Objective::kWmlp, Objective::kMlp, Objective::kMlpClosed,
-                                           Objective::kTspOpen, Objective::kTspClosed),
-                         [](const auto& param_info) {
-                           std::string name(toString(param_info.param));
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllObjectives, SameChoices, ::testing::ValuesIn(test::kAllObjectives),
+                         test::objectiveName);
 
 }  // namespace
 }  // namespace stem::route

@@ -83,14 +83,8 @@ TEST_P(MoveDelta, PredictedObjectiveEqualsRecomputed) {
   EXPECT_GT(checked, 1000);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllObjectives, MoveDelta,
-                         ::testing::Values(Objective::kWmlp, Objective::kMlp, Objective::kMlpClosed,
-                                           Objective::kTspOpen, Objective::kTspClosed),
-                         [](const auto& param_info) {
-                           std::string name(toString(param_info.param));
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllObjectives, MoveDelta, ::testing::ValuesIn(test::kAllObjectives),
+                         test::objectiveName);
 
 TEST(LocalSearch, ReachesALocalOptimumThatNoSingleMoveImproves) {
   Random rng(5);

@@ -62,6 +62,19 @@ inline ::testing::AssertionResult isTourOf(const RouteProblem& problem,
   return ::testing::AssertionSuccess();
 }
 
+/// Every objective, for value-parameterised tests:
+/// INSTANTIATE_TEST_SUITE_P(All, Suite, ::testing::ValuesIn(kAllObjectives), objectiveName).
+inline constexpr Objective kAllObjectives[] = {Objective::kWmlp, Objective::kMlp,
+                                               Objective::kMlpClosed, Objective::kTspOpen,
+                                               Objective::kTspClosed};
+
+/// The test name of an objective parameter ("mlp_closed").
+inline std::string objectiveName(const ::testing::TestParamInfo<Objective>& info) {
+  std::string name(toString(info.param));
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
 inline std::string dataPath(const std::string& file) {
   return std::string(STEM_TEST_DATA_DIR) + "/tsplib/" + file;
 }

@@ -158,6 +158,37 @@ TEST(SearchSwitches, CoverageAfterTargetSwitchesTheRouteToTheShortestPath) {
   }
 }
 
+// route.warm_start: from the second solved tour on, the LNS starts from the previous tour's
+// viewpoints still present; off (the default) every tour starts cold.
+TEST(SearchSwitches, WarmStartCarriesThePreviousTourOver) {
+  for (bool warm : {false, true}) {
+    PlannerConfig config = smallConfig("stem");
+    config.route.warm_start = warm;
+    SearchPlanner planner(config, kMap, kBox, smallCamera(), mount(),
+                          semantics::PriorityTable::earthquake(), 1);
+    WallFrame open(smallCamera(), std::numeric_limits<float>::infinity(), 0, 0.0);
+    for (int k = 0; k < 60; ++k) {
+      open.frame.t_s = 0.1 * k;
+      planner.processFrame(open.frame);
+    }
+    int solved = 0, carried = 0;
+    for (const PlanningRecord& r : planner.planningRecords()) {
+      if (r.route_objective.empty()) continue;
+      if (solved++ == 0) {
+        EXPECT_EQ(r.route_warm_nodes, 0) << "nothing to carry over yet";
+      }
+      EXPECT_LE(r.route_warm_nodes, r.nodes);
+      if (r.route_warm_nodes > 0) ++carried;
+    }
+    ASSERT_GE(solved, 2) << "needs two solved tours";
+    if (warm) {
+      EXPECT_GT(carried, 0) << "no tour was warm started";
+    } else {
+      EXPECT_EQ(carried, 0);
+    }
+  }
+}
+
 // Without the target the expected-time objective gives the route's end a weight (much of the box
 // is unknown), stem-paper's WMLP none.
 TEST(SearchSwitches, ExpectedTimeWeighsTheRoutesEndWhileMuchIsUnknown) {

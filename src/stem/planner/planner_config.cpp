@@ -209,6 +209,7 @@ void readRoute(ConfigNode& node, RouteStageConfig& c) {
   node.read("lns_acceptance_threshold", c.solvers.lns.acceptance_threshold);
   node.read("lns_use_or_opt", c.solvers.lns.use_or_opt);
   node.read("lns_use_swap", c.solvers.lns.use_swap);
+  node.read("warm_start", c.warm_start);
   node.read("tsp_neighbours", c.solvers.tsp.neighbours);
   node.finish();
 }

@@ -43,6 +43,10 @@ struct RouteStageConfig {
   route::Objective objective = route::Objective::kWmlp;
   route::StopCondition stop;  ///< paper: 100 LNS rounds
   route::RouteSolverConfig solvers;
+  /// Warm start the LNS from the previous iteration's tour (route::RouteProblem::initial_order):
+  /// viewpoints still present keep their order, new ones are inserted by cheapest insertion.
+  /// Off by default (the published episodes start every iteration cold).
+  bool warm_start = false;
   void validate() const;
 };
 

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <span>
 #include <sstream>
+#include <unordered_map>
 
 #include "stem/core/error.h"
 #include "stem/core/timer.h"
@@ -427,12 +429,38 @@ route::RouteResult SearchPlanner::solveRoute(RouteNodes& route_nodes,
     for (std::size_t i = 0; i < search_nodes.size(); ++i) problem.weights[i + 1] = nodes[i].gain;
   }
   weighSightings(route_nodes.sightings, problem, nodes);
+  const bool warm = config_.route.warm_start && !coverage;
+  if (warm) {
+    // The previous tour's viewpoints still present, in their order (ids are unique per node).
+    std::unordered_map<std::int64_t, int> current;
+    for (std::size_t k = 0; k < nodes.size(); ++k)
+      current.emplace(nodes[k].viewpoint, static_cast<int>(k) + 1);
+    std::vector<int> current_of(previous_tour_viewpoints_.size() + 1, -1);
+    current_of[0] = 0;
+    std::vector<int> previous_order(current_of.size());
+    std::iota(previous_order.begin(), previous_order.end(), 0);
+    std::vector<char> used(nodes.size() + 1, 0);
+    for (std::size_t k = 0; k < previous_tour_viewpoints_.size(); ++k) {
+      const auto it = current.find(previous_tour_viewpoints_[k]);
+      if (it == current.end() || used[static_cast<std::size_t>(it->second)] != 0) continue;
+      used[static_cast<std::size_t>(it->second)] = 1;
+      current_of[k + 1] = it->second;
+    }
+    problem.initial_order = route::warmStartOrder(previous_order, current_of);
+    record.route_warm_nodes = static_cast<int>(problem.initial_order.size()) - 1;
+  }
   route::RouteResult result =
       (coverage ? *coverage_solver_ : *solver_)
           .solve(problem, config_.route.stop,
                  seed_ * 1000003ULL + static_cast<std::uint64_t>(planning_iteration_));
   record.route_objective = std::string(route::toString(problem.objective));
   record.route_end_weight = problem.end_weight;
+  if (warm) {
+    previous_tour_viewpoints_.clear();
+    for (std::size_t k = 1; k < result.order.size(); ++k)
+      previous_tour_viewpoints_.push_back(
+          nodes[static_cast<std::size_t>(result.order[k] - 1)].viewpoint);
+  }
   return result;
 }
 

@@ -133,6 +133,9 @@ struct PlanningRecord {
   /// Objective the tour was solved with (route::toString); empty when no tour was solved.
   std::string route_objective;
   double route_end_weight = 0.0;  ///< RouteProblem::end_weight of that tour
+  /// Nodes of that tour's warm start (RouteStageConfig::warm_start): viewpoints of the previous
+  /// tour still present; 0 = cold start.
+  int route_warm_nodes = 0;
   /// Unknown-space rule the executed path met (motion::toString: "clear" keeps the vehicle radius
   /// from unknown space, "clear-after-entry" relaxes only the braking distance from the current
   /// velocity, "blocked" only avoids it); empty unless planned.
@@ -300,6 +303,8 @@ class SearchPlanner {
   double trajectory_start_s_ = 0.0;  ///< when the current plan took over
   frontier::ClusterId goal_cluster_ = frontier::kNoCluster;
   std::vector<gain::PlannerNode> tour_;
+  /// Viewpoint ids of the last solved search tour in order (RouteStageConfig::warm_start only).
+  std::vector<std::int64_t> previous_tour_viewpoints_;
   /// Clusters whose viewpoint could not be reached, with the time of the failure [s]; retried
   /// after LoopConfig::unreachable_retry_s.
   std::unordered_map<frontier::ClusterId, double> unreachable_;

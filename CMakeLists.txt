@@ -39,7 +39,7 @@ add_subdirectory(apps)
 # ROS 1 interface (docs/ros.md): Debian's ROS 1 packages through pkg-config, no catkin.
 if(STEM_BUILD_ROS)
   set(STEM_ROS1_MODULES roscpp std_msgs sensor_msgs nav_msgs geometry_msgs trajectory_msgs
-      visualization_msgs diagnostic_msgs rosgraph_msgs)
+      visualization_msgs diagnostic_msgs rosgraph_msgs tf2 tf2_msgs)
   find_package(PkgConfig QUIET)
   if(PkgConfig_FOUND)
     pkg_check_modules(STEM_ROS1 QUIET IMPORTED_TARGET ${STEM_ROS1_MODULES})

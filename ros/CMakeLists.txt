@@ -1,5 +1,6 @@
 # ROS 1 adapter of stem (docs/ros.md). PkgConfig::STEM_ROS1 comes from the top-level CMakeLists.txt.
-# stem_ros1: message conversion, frame pairing and markers (no roscore needed, unit-tested);
+# stem_ros1: message conversion, frame pairing, TF poses and markers (no roscore needed,
+# unit-tested);
 # stem_node: the planner behind topics; stem_sim_node: the simulator on the same topics.
 
 # Two language levels (planner_adapter.h says why): ROS 1's message headers do not compile as
@@ -10,7 +11,8 @@ target_include_directories(stem_ros1_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_link_libraries(stem_ros1_core PUBLIC stem::core PRIVATE stem::planner stem::mission stem::sim)
 stem_apply_warnings(stem_ros1_core)
 
-add_library(stem_ros1 STATIC src/conversions.cpp src/frame_assembler.cpp src/markers.cpp)
+add_library(stem_ros1 STATIC src/conversions.cpp src/frame_assembler.cpp src/markers.cpp
+                             src/tf_pose_source.cpp)
 target_include_directories(stem_ros1 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(stem_ros1 PUBLIC stem_ros1_core PkgConfig::STEM_ROS1)
 set_target_properties(stem_ros1 PROPERTIES CXX_STANDARD 17)

@@ -14,9 +14,11 @@ PACKAGES=(
   clang libclang-rt-14-dev valgrind
   libcpp-httplib-dev chromium
   slurm-wlm munge
-  # ROS 1 interface (ros/, docs/ros.md): roscore, roscpp and the message headers, rosbag.
+  # ROS 1 interface (ros/, docs/ros.md): roscore, roscpp and the message headers, rosbag, and
+  # tf2 (BufferCore) with tf2_msgs for stem_node's ~pose_source tf.
   ros-core-dev libstd-msgs-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libtrajectory-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev python3-rosbag
+  libtf2-dev libtf2-msgs-dev
 )
 # Node.js and npm fetch the GloVe vectors; the machine image ships them (not from Debian,
 # whose nodejs conflicts with that npm), so they are installed only when absent.

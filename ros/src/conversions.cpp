@@ -74,6 +74,15 @@ bool finite(const geometry_msgs::Vector3& v) {
 
 }  // namespace
 
+ros::Time toStamp(double t_s) {
+  ros::Time stamp;
+  if (!(t_s >= 0) || !(t_s < 4294967295.0)) return stamp;
+  stamp.fromNSec(static_cast<std::uint64_t>(std::llround(t_s * 1e9)));
+  return stamp;
+}
+
+double stampSeconds(const ros::Time& stamp) { return static_cast<double>(stamp.toNSec()) / 1e9; }
+
 std::string decodeDepth(const sensor_msgs::Image& msg, DepthImage& out) {
   if (msg.encoding == enc::TYPE_16UC1 || msg.encoding == enc::MONO16) {
     if (auto why = checkLayout(msg, 2); !why.empty()) return "depth: " + why;
@@ -101,6 +110,41 @@ std::string decodeLabels(const sensor_msgs::Image& msg, LabelImage& out) {
     return {};
   }
   return "labels: encoding '" + msg.encoding + "' not supported (mono8, 8UC1, mono16 or 16UC1)";
+}
+
+std::string decodePriority(const sensor_msgs::Image& msg, int p_max, LabelImage& out) {
+  if (msg.encoding != enc::MONO8 && msg.encoding != enc::TYPE_8UC1) {
+    return "priority: encoding '" + msg.encoding +
+           "' not supported (mono8 or 8UC1: per-pixel priority 0 = none, 1 .. p_max)";
+  }
+  if (auto why = checkLayout(msg, 1); !why.empty()) return "priority: " + why;
+  std::size_t bad = 0;
+  std::uint32_t bad_u = 0, bad_v = 0;
+  int bad_value = 0;
+  for (std::uint32_t v = 0; v < msg.height; ++v) {
+    const std::uint8_t* row = msg.data.data() + static_cast<std::size_t>(v) * msg.step;
+    for (std::uint32_t u = 0; u < msg.width; ++u) {
+      if (row[u] <= p_max) continue;
+      if (bad++ == 0) {
+        bad_u = u;
+        bad_v = v;
+        bad_value = row[u];
+      }
+    }
+  }
+  if (bad > 0) {
+    std::ostringstream why;
+    why << "priority: " << bad << " pixel(s) outside [0, " << p_max << "] (first: " << bad_value
+        << " at u = " << bad_u << ", v = " << bad_v
+        << "); priorities are 0 (none) or 1 .. p_max = " << p_max;
+    return why.str();
+  }
+  copyPixels<std::uint8_t>(msg, out, [](std::uint8_t p) { return std::uint16_t{p}; });
+  return {};
+}
+
+sensor_msgs::Image encodePriority(const PriorityMask& priority, const std_msgs::Header& header) {
+  return encodeRaw(priority, header, enc::MONO8);
 }
 
 sensor_msgs::Image encodeDepth(const DepthImage& depth, const std_msgs::Header& header) {
@@ -189,29 +233,32 @@ Transform bodyTransform(const geometry_msgs::Pose& pose) {
   return T_W_B;
 }
 
-std::string decodeOdometry(const nav_msgs::Odometry& msg, BodyState& out) {
-  const auto& p = msg.pose.pose.position;
-  const auto& q = msg.pose.pose.orientation;
+std::string decodePose(const geometry_msgs::Pose& pose, const std::string& what, BodyState& out) {
+  const auto& p = pose.position;
+  const auto& q = pose.orientation;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-    return "odometry: non-finite position";
+    return what + ": non-finite position";
   }
   if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) {
-    return "odometry: non-finite orientation";
+    return what + ": non-finite orientation";
   }
   const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   if (std::abs(norm - 1.0) > 1e-3) {
     std::ostringstream why;
-    why << "odometry: orientation quaternion has norm " << norm << " (must be 1 within 1e-3)";
+    why << what << ": orientation quaternion has norm " << norm << " (must be 1 within 1e-3)";
     return why.str();
   }
-  if (!finite(msg.twist.twist.linear)) return "odometry: non-finite velocity";
-  const double t_s = msg.header.stamp.toSec();
-  if (!std::isfinite(t_s)) return "odometry: non-finite stamp";
+  out.T_W_B = bodyTransform(pose);
+  out.pose = Pose::fromTransform(out.T_W_B);
+  if (q.x == 0.0 && q.y == 0.0) out.pose.yaw_rad = quaternionToYaw(q);
+  return {};
+}
+
+std::string decodeOdometry(const nav_msgs::Odometry& msg, BodyState& out) {
   BodyState state;
-  state.t_s = t_s;
-  state.T_W_B = bodyTransform(msg.pose.pose);
-  state.pose = Pose::fromTransform(state.T_W_B);
-  if (q.x == 0.0 && q.y == 0.0) state.pose.yaw_rad = quaternionToYaw(q);
+  if (auto why = decodePose(msg.pose.pose, "odometry", state); !why.empty()) return why;
+  if (!finite(msg.twist.twist.linear)) return "odometry: non-finite velocity";
+  state.t_s = stampSeconds(msg.header.stamp);
   const auto& v = msg.twist.twist.linear;
   state.velocity_W = state.T_W_B.linear() * Vec3(v.x, v.y, v.z);
   out = state;
@@ -221,7 +268,7 @@ std::string decodeOdometry(const nav_msgs::Odometry& msg, BodyState& out) {
 nav_msgs::Odometry encodeOdometry(double t_s, const Pose& pose, const Vec3& velocity_W,
                                   const std::string& world_frame, const std::string& body_frame) {
   nav_msgs::Odometry msg;
-  msg.header.stamp.fromSec(t_s);
+  msg.header.stamp = toStamp(t_s);
   msg.header.frame_id = world_frame;
   msg.child_frame_id = body_frame;
   msg.pose.pose.position.x = pose.position_W.x();
@@ -241,8 +288,8 @@ trajectory_msgs::MultiDOFJointTrajectory encodeTrajectory(
   msg.header.frame_id = world_frame;
   msg.joint_names = {"base_link"};
   if (samples.empty()) return msg;
-  const double t0 = samples.front().t_s;
-  msg.header.stamp.fromSec(t0);
+  msg.header.stamp = toStamp(samples.front().t_s);
+  const auto t0_ns = static_cast<std::int64_t>(msg.header.stamp.toNSec());
   msg.points.reserve(samples.size());
   for (const auto& s : samples) {
     trajectory_msgs::MultiDOFJointTrajectoryPoint point;
@@ -258,7 +305,8 @@ trajectory_msgs::MultiDOFJointTrajectory encodeTrajectory(
     twist.angular.z = s.yaw_rate_rad_s;
     point.transforms.push_back(transform);
     point.velocities.push_back(twist);
-    point.time_from_start.fromSec(s.t_s - t0);
+    const auto t_ns = static_cast<std::int64_t>(toStamp(s.t_s).toNSec());
+    point.time_from_start.fromNSec(t_ns - t0_ns);
     msg.points.push_back(std::move(point));
   }
   return msg;
@@ -269,12 +317,14 @@ std::string decodeTrajectory(const trajectory_msgs::MultiDOFJointTrajectory& msg
   if (msg.points.empty()) return "trajectory: no points";
   std::vector<TrajectorySample> samples;
   samples.reserve(msg.points.size());
-  const double t0 = msg.header.stamp.toSec();
+  const auto t0_ns = static_cast<std::int64_t>(msg.header.stamp.toNSec());
   for (const auto& point : msg.points) {
     if (point.transforms.empty()) return "trajectory: a point without a transform";
     const auto& tr = point.transforms.front();
     TrajectorySample s;
-    s.t_s = t0 + point.time_from_start.toSec();
+    const std::int64_t t_ns = t0_ns + point.time_from_start.toNSec();
+    if (t_ns < 0) return "trajectory: a point before time 0 (stamp + time_from_start < 0)";
+    s.t_s = static_cast<double>(t_ns) / 1e9;
     s.position_W = Vec3(tr.translation.x, tr.translation.y, tr.translation.z);
     s.yaw_rad = quaternionToYaw(tr.rotation);
     if (!point.velocities.empty()) {
@@ -301,7 +351,7 @@ std::string decodeTrajectory(const trajectory_msgs::MultiDOFJointTrajectory& msg
 geometry_msgs::PoseStamped encodeSetpoint(const TrajectorySample& sample, double t_s,
                                           const std::string& world_frame) {
   geometry_msgs::PoseStamped msg;
-  msg.header.stamp.fromSec(t_s);
+  msg.header.stamp = toStamp(t_s);
   msg.header.frame_id = world_frame;
   msg.pose.position.x = sample.position_W.x();
   msg.pose.position.y = sample.position_W.y();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "conversions.h"
+
 namespace stem::ros1 {
 namespace {
 
@@ -10,7 +12,7 @@ using visualization_msgs::Marker;
 
 Marker makeMarker(const std::string& ns, int type, double t_s, const std::string& frame) {
   Marker m;
-  m.header.stamp.fromSec(t_s);
+  m.header.stamp = toStamp(t_s);
   m.header.frame_id = frame;
   m.ns = ns;
   m.id = 0;

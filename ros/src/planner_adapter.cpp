@@ -10,9 +10,23 @@
 
 namespace stem::ros1 {
 
+namespace {
+
+/// Priority p is label "priority_p" with priority p (segmentation value p); target p_max.
+semantics::PriorityTable identityTable(int p_max) {
+  std::vector<std::string> names;
+  for (int p = 1; p <= p_max; ++p) names.push_back("priority_" + std::to_string(p));
+  semantics::PriorityTable table(LabelSet(names), names.back(), p_max);
+  for (int p = 1; p < p_max; ++p) table.set(names[static_cast<std::size_t>(p - 1)], p);
+  return table;
+}
+
+}  // namespace
+
 struct PlannerAdapter::Impl {
   planner::PlannerConfig config;
-  std::unique_ptr<semantics::PriorityTable> table;
+  std::unique_ptr<semantics::PriorityTable> table;  ///< the configured table (labels -> priority)
+  bool priority_input = false;
   AlignedBox map_bounds, exploration_box;
   std::uint64_t seed = 0;
   Transform T_B_C = Transform::Identity();
@@ -42,6 +56,7 @@ PlannerAdapter::PlannerAdapter(const PlannerParams& p) : impl_(std::make_unique<
   impl_->config.loop.stop_on_target = impl_->config.loop.stop_on_target || p.stop_on_target;
   impl_->config.validate();
   impl_->seed = p.seed;
+  impl_->priority_input = p.priority_input;
   impl_->T_B_C = cameraMount(p.camera_offset_B);
 }
 
@@ -50,6 +65,11 @@ PlannerAdapter::~PlannerAdapter() = default;
 std::string PlannerAdapter::method() const { return impl_->config.method; }
 std::string PlannerAdapter::target() const { return impl_->table->target(); }
 std::size_t PlannerAdapter::labelCount() const { return impl_->table->labels().size(); }
+int PlannerAdapter::pMax() const { return impl_->table->pMax(); }
+bool PlannerAdapter::priorityInput() const { return impl_->priority_input; }
+PriorityMask PlannerAdapter::priorityImage(const LabelImage& labels) const {
+  return impl_->table->mask(labels);
+}
 const Transform& PlannerAdapter::T_B_C() const { return impl_->T_B_C; }
 bool PlannerAdapter::started() const { return impl_->planner != nullptr; }
 
@@ -59,7 +79,8 @@ void PlannerAdapter::start(const CameraIntrinsics& image_camera, int stride) {
   camera.max_range_m = impl_->config.map.max_ray_length_m;
   impl_->planner = std::make_unique<planner::SearchPlanner>(
       planner::configForImageStride(impl_->config, stride), impl_->map_bounds,
-      impl_->exploration_box, camera, impl_->T_B_C, *impl_->table, impl_->seed);
+      impl_->exploration_box, camera, impl_->T_B_C,
+      impl_->priority_input ? identityTable(impl_->table->pMax()) : *impl_->table, impl_->seed);
 }
 
 PlannerOutcome PlannerAdapter::process(const PlannerFrame& frame) {

@@ -35,13 +35,19 @@ struct PlannerParams {
   std::uint64_t seed = 0;
   bool stop_on_target = false;
   Vec3 camera_offset_B = Vec3(0.065, 0.0, 0.065);  ///< camera position on the body [m]
+  /// Priority mode: PlannerFrame::labels holds per-pixel priorities 0 .. pMax() (decodePriority)
+  /// instead of segmentation values. The planner then uses the identity table (priority p is
+  /// its own label "priority_p", the target is "priority_<p_max>"), so the priority mask equals the
+  /// input and the target is detected from the pixels at p_max; a label image L and its priority
+  /// image priorityImage(L) drive the planner alike when no other label of the table has p_max.
+  bool priority_input = false;
 };
 
 /// One frame for the planner: images as they arrived, body pose from odometry.
 struct PlannerFrame {
   double t_s = 0.0;
   const DepthImage* depth = nullptr;
-  const LabelImage* labels = nullptr;
+  const LabelImage* labels = nullptr;       ///< segmentation values, or priorities in priority mode
   Transform T_W_B = Transform::Identity();  ///< full body rotation (camera pose = T_W_B * T_B_C)
   Pose body;
   Vec3 velocity_W = Vec3::Zero();  ///< [m/s]
@@ -87,6 +93,11 @@ class PlannerAdapter {
   std::string method() const;
   std::string target() const;
   std::size_t labelCount() const;
+  /// Largest priority of the table (the method's priority.p_max); the target's priority.
+  int pMax() const;
+  bool priorityInput() const;
+  /// The priority image of a label image under the configured table (background 0).
+  PriorityMask priorityImage(const LabelImage& labels) const;
   const Transform& T_B_C() const;
 
   /// Creates the planner for images with these intrinsics, sampled at 1/stride of the sensor

@@ -3,8 +3,10 @@
 // trajectory, tour, markers and status are published. docs/ros.md lists topics and parameters.
 //
 // Subscribes: depth (sensor_msgs/Image 16UC1 mm or 32FC1 m), labels (mono8 / mono16 segmentation
-// values), camera_info (sensor_msgs/CameraInfo, binning = image stride), odometry
-// (nav_msgs/Odometry, pose of the body in the world frame).
+// values) or, with ~semantic_input priority, priority (mono8 per-pixel priority 0 .. p_max),
+// camera_info (sensor_msgs/CameraInfo, binning = image stride), and the body pose: odometry
+// (nav_msgs/Odometry, pose of the body in the world frame) or, with ~pose_source tf, /tf and
+// /tf_static (world_frame <- body_frame at the image stamp; velocity by finite difference).
 // Publishes: trajectory (trajectory_msgs/MultiDOFJointTrajectory, on every new plan), setpoint
 // (geometry_msgs/PoseStamped at ~setpoint_rate_hz), tour (nav_msgs/Path), markers
 // (visualization_msgs/MarkerArray), status (diagnostic_msgs/DiagnosticArray, one per image stamp:
@@ -16,6 +18,8 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
+#include <tf2/buffer_core.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 #include <memory>
@@ -28,6 +32,7 @@
 #include "markers.h"
 #include "planner_adapter.h"
 #include "stem/core/error.h"
+#include "tf_pose_source.h"
 
 namespace stem::ros1 {
 namespace {
@@ -49,7 +54,12 @@ const std::set<std::string> kParameters = {"method",
                                            "setpoint_rate_hz",
                                            "marker_period_s",
                                            "max_odometry_offset_s",
-                                           "max_odometry_age_s"};
+                                           "max_odometry_age_s",
+                                           "pose_source",
+                                           "body_frame",
+                                           "max_tf_age_s",
+                                           "tf_velocity_dt_s",
+                                           "semantic_input"};
 
 void checkParameterNames(const ros::NodeHandle& pnh) {
   std::vector<std::string> names;
@@ -91,15 +101,34 @@ class StemNode {
     params.seed = static_cast<std::uint64_t>(std::max(0, pnh.param<int>("seed", 0)));
     params.stop_on_target = pnh.param<bool>("stop_on_target", false);
     params.camera_offset_B = vec3Param(pnh, "camera_offset_B", params.camera_offset_B);
+    semantic_topic_ = pnh.param<std::string>("semantic_input", "labels");
+    if (semantic_topic_ != "labels" && semantic_topic_ != "priority") {
+      fail("parameter ~semantic_input must be labels or priority, got '", semantic_topic_, "'");
+    }
+    params.priority_input = semantic_topic_ == "priority";
     planner_ = std::make_unique<PlannerAdapter>(params);
     world_frame_ = pnh.param<std::string>("world_frame", "world");
+    const std::string pose_source = pnh.param<std::string>("pose_source", "odometry");
+    if (pose_source != "odometry" && pose_source != "tf") {
+      fail("parameter ~pose_source must be odometry or tf, got '", pose_source, "'");
+    }
+    if (pose_source == "tf") {
+      TfPoseConfig tf;
+      tf.world_frame = world_frame_;
+      tf.body_frame = pnh.param<std::string>("body_frame", tf.body_frame);
+      tf.max_age_s = pnh.param<double>("max_tf_age_s", tf.max_age_s);
+      tf.velocity_dt_s = pnh.param<double>("tf_velocity_dt_s", tf.velocity_dt_s);
+      tf_source_ = std::make_unique<TfPoseSource>(tf_buffer_, tf);
+      pose_text_ = "TF " + tf.world_frame + " <- " + tf.body_frame;
+    }
     marker_period_s_ = pnh.param<double>("marker_period_s", 1.0);
     AssemblerConfig assembler;
     assembler.max_odometry_offset_s =
         pnh.param<double>("max_odometry_offset_s", assembler.max_odometry_offset_s);
     assembler.max_odometry_age_s =
         pnh.param<double>("max_odometry_age_s", assembler.max_odometry_age_s);
-    assembler_ = std::make_unique<FrameAssembler>(assembler);
+    assembler.semantic_topic = semantic_topic_;
+    assembler_ = std::make_unique<FrameAssembler>(assembler, tf_source_.get());
     const double setpoint_rate_hz = pnh.param<double>("setpoint_rate_hz", 20.0);
     if (!(setpoint_rate_hz > 0 && setpoint_rate_hz <= 1000)) {
       fail("parameter ~setpoint_rate_hz must be in (0, 1000] Hz, got ", setpoint_rate_hz);
@@ -112,13 +141,21 @@ class StemNode {
     marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2, true);
     status_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 50);
     depth_sub_ = nh_.subscribe("depth", 5, &StemNode::onDepth, this);
-    labels_sub_ = nh_.subscribe("labels", 5, &StemNode::onLabels, this);
+    labels_sub_ = nh_.subscribe(semantic_topic_, 5, &StemNode::onSemantic, this);
     info_sub_ = nh_.subscribe("camera_info", 5, &StemNode::onCameraInfo, this);
-    odom_sub_ = nh_.subscribe("odometry", 50, &StemNode::onOdometry, this);
+    if (tf_source_) {
+      tf_sub_ = nh_.subscribe("/tf", 100, &StemNode::onTf, this);
+      tf_static_sub_ = nh_.subscribe("/tf_static", 100, &StemNode::onTfStatic, this);
+    } else {
+      odom_sub_ = nh_.subscribe("odometry", 50, &StemNode::onOdometry, this);
+    }
     setpoint_timer_ =
         nh_.createTimer(ros::Duration(1.0 / setpoint_rate_hz), &StemNode::onSetpointTimer, this);
-    ROS_INFO("stem_node: method %s, %zu labels, target '%s', waiting for camera info",
-             planner_->method().c_str(), planner_->labelCount(), planner_->target().c_str());
+    ROS_INFO(
+        "stem_node: method %s, %zu labels, target '%s', %s input, pose from %s, waiting for "
+        "camera info",
+        planner_->method().c_str(), planner_->labelCount(), planner_->target().c_str(),
+        params.priority_input ? "priority image (0 .. p_max)" : "label image", pose_text_.c_str());
   }
 
  private:
@@ -131,7 +168,7 @@ class StemNode {
 
   void onDepth(const sensor_msgs::ImageConstPtr& msg) {
     DepthImage depth;
-    const double t = msg->header.stamp.toSec();
+    const double t = stampSeconds(msg->header.stamp);
     if (auto why = decodeDepth(*msg, depth); !why.empty()) {
       assembler_->addBadImage(t, "bad-depth", why);
     } else {
@@ -140,11 +177,15 @@ class StemNode {
     process();
   }
 
-  void onLabels(const sensor_msgs::ImageConstPtr& msg) {
+  /// The label image, or in priority mode the priority image.
+  void onSemantic(const sensor_msgs::ImageConstPtr& msg) {
     LabelImage labels;
-    const double t = msg->header.stamp.toSec();
-    if (auto why = decodeLabels(*msg, labels); !why.empty()) {
-      assembler_->addBadImage(t, "bad-labels", why);
+    const double t = stampSeconds(msg->header.stamp);
+    const std::string why = planner_->priorityInput()
+                                ? decodePriority(*msg, planner_->pMax(), labels)
+                                : decodeLabels(*msg, labels);
+    if (!why.empty()) {
+      assembler_->addBadImage(t, "bad-" + semantic_topic_, why);
     } else {
       assembler_->addLabels(t, std::move(labels));
     }
@@ -172,7 +213,7 @@ class StemNode {
     assembler_->setCamera(model);
     ROS_INFO("stem_node: camera %d x %d (binning %d), planner started", image.width, image.height,
              model.stride);
-    publishStatus(msg->header.stamp.toSec(), "ready", "", nullptr, false);
+    publishStatus(stampSeconds(msg->header.stamp), "ready", "", nullptr, false);
     process();
   }
 
@@ -187,9 +228,26 @@ class StemNode {
     process();
   }
 
+  void onTf(const tf2_msgs::TFMessageConstPtr& msg) { addTransforms(*msg, false); }
+  void onTfStatic(const tf2_msgs::TFMessageConstPtr& msg) { addTransforms(*msg, true); }
+
+  /// Checked transforms into the TF buffer (bad ones are counted and logged once), then frames
+  /// waiting for TF are looked up again.
+  void addTransforms(const tf2_msgs::TFMessage& msg, bool is_static) {
+    for (const auto& transform : msg.transforms) {
+      if (auto why = checkTransform(transform); !why.empty()) {
+        ++bad_tf_;
+        warnOnce("bad-tf", why + " (transform ignored)");
+        continue;
+      }
+      tf_buffer_.setTransform(transform, "stem_node", is_static);
+    }
+    process();
+  }
+
   void onSetpointTimer(const ros::TimerEvent&) {
     if (planner_->trajectory().empty()) return;
-    const double t = ros::Time::now().toSec();
+    const double t = stampSeconds(ros::Time::now());
     setpoint_pub_.publish(encodeSetpoint(planner_->trajectoryAt(t), t, world_frame_));
   }
 
@@ -235,7 +293,7 @@ class StemNode {
 
   void publishTour(const AssembledFrame& frame, const PlannerView& view) {
     nav_msgs::Path path;
-    path.header.stamp.fromSec(frame.t_s);
+    path.header.stamp = toStamp(frame.t_s);
     path.header.frame_id = world_frame_;
     auto add = [&](const Vec3& p, double yaw) {
       geometry_msgs::PoseStamped pose;
@@ -254,7 +312,7 @@ class StemNode {
   void publishStatus(double t_s, const std::string& frame, const std::string& reason,
                      const StageTimes* timings, bool planned) {
     diagnostic_msgs::DiagnosticArray array;
-    array.header.stamp.fromSec(t_s);
+    array.header.stamp = toStamp(t_s);
     diagnostic_msgs::DiagnosticStatus status;
     status.name = "stem";
     status.hardware_id = "stem_node";
@@ -279,6 +337,7 @@ class StemNode {
     number("frames", frames_);
     number("dropped_frames", dropped_);
     number("bad_odometry", bad_odometry_);
+    number("bad_tf", bad_tf_);
     number("trajectory_seq", static_cast<double>(trajectory_seq_));
     value("planned", planned ? "1" : "0");
     value("finished", planner_->finished() ? "1" : "0");
@@ -296,6 +355,10 @@ class StemNode {
 
   ros::NodeHandle nh_;
   std::string world_frame_;
+  std::string semantic_topic_ = "labels";  ///< labels or priority
+  std::string pose_text_ = "odometry";
+  tf2::BufferCore tf_buffer_;                ///< filled from /tf and /tf_static (pose_source tf)
+  std::unique_ptr<TfPoseSource> tf_source_;  ///< null: poses from odometry
   double marker_period_s_ = 1.0;
   std::optional<double> last_markers_s_;
   CameraModel camera_;
@@ -303,9 +366,9 @@ class StemNode {
   std::unique_ptr<PlannerAdapter> planner_;
   OnceFilter once_;
   std::uint64_t trajectory_seq_ = 0;
-  int frames_ = 0, dropped_ = 0, bad_odometry_ = 0;
+  int frames_ = 0, dropped_ = 0, bad_odometry_ = 0, bad_tf_ = 0;
   ros::Publisher trajectory_pub_, setpoint_pub_, tour_pub_, marker_pub_, status_pub_;
-  ros::Subscriber depth_sub_, labels_sub_, info_sub_, odom_sub_;
+  ros::Subscriber depth_sub_, labels_sub_, info_sub_, odom_sub_, tf_sub_, tf_static_sub_;
   ros::Timer setpoint_timer_;
 };
 

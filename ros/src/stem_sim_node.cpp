@@ -1,7 +1,9 @@
 // stem_sim_node: the built-in simulator (stem::sim) on the topics of stem_node, so the whole search
 // loop runs over ROS. It runs one sim::Episode configured exactly as `stem run` does
 // (mission::episodeConfig) and, at every camera frame, publishes /clock, odometry, camera_info
-// (full-resolution K, binning = render stride), depth (32FC1 [m]) and labels (mono16); the vehicle
+// (full-resolution K, binning = render stride), depth (32FC1 [m]) and labels (mono16), and with
+// ~publish_tf the body pose on /tf (world_frame -> body_frame; ~publish_odometry false leaves the
+// odometry out, so a mission runs on TF alone); the vehicle
 // tracks the latest trajectory received on `trajectory` (the planner's complete reference; the
 // PoseStamped setpoints are for autopilots such as PX4 via mavros).
 //
@@ -15,6 +17,7 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 #include <cmath>
@@ -57,9 +60,12 @@ class SimNode {
     world_frame_ = pnh.param<std::string>("world_frame", "world");
     body_frame_ = pnh.param<std::string>("body_frame", "base_link");
     camera_frame_ = pnh.param<std::string>("camera_frame", "camera");
+    publish_tf_ = pnh.param<bool>("publish_tf", false);
+    publish_odometry_ = pnh.param<bool>("publish_odometry", true);
 
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
+    if (publish_odometry_) odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
+    if (publish_tf_) tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
     info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("camera_info", 10, true);
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("depth", 5);
     labels_pub_ = nh_.advertise<sensor_msgs::Image>("labels", 5);
@@ -121,8 +127,11 @@ class SimNode {
       if (ready_) return true;
       ros::WallDuration(0.005).sleep();
     }
-    ROS_ERROR("stem_sim_node: stem_node did not connect and accept the camera info within %.1f s",
-              start_timeout_s_);
+    ROS_ERROR(
+        "stem_sim_node: stem_node did not connect and accept the camera info within %.1f s "
+        "(it must subscribe to every sensor topic published here: camera_info, depth, "
+        "labels%s%s)",
+        start_timeout_s_, publish_odometry_ ? ", odometry" : "", publish_tf_ ? ", /tf" : "");
     return false;
   }
 
@@ -146,7 +155,10 @@ class SimNode {
       return nodes;
     };
     const std::vector<std::string> planners = nodesOf(0, status_sub_.getTopic());
-    for (const ros::Publisher* pub : {&odom_pub_, &info_pub_, &depth_pub_, &labels_pub_}) {
+    std::vector<const ros::Publisher*> sensors = {&info_pub_, &depth_pub_, &labels_pub_};
+    if (publish_odometry_) sensors.push_back(&odom_pub_);
+    if (publish_tf_) sensors.push_back(&tf_pub_);
+    for (const ros::Publisher* pub : sensors) {
       const std::vector<std::string> subscribers = nodesOf(1, pub->getTopic());
       const bool has_planner =
           std::any_of(subscribers.begin(), subscribers.end(), [&](const auto& n) {
@@ -167,12 +179,27 @@ class SimNode {
                       << frame.pose.yaw_rad << ',' << v.x() << ',' << v.y() << ',' << v.z() << '\n';
     }
     rosgraph_msgs::Clock clock;
-    clock.clock.fromSec(t);
+    clock.clock = toStamp(t);
     clock_pub_.publish(clock);
     std_msgs::Header header;
-    header.stamp.fromSec(t);
+    header.stamp = toStamp(t);
     header.frame_id = camera_frame_;
-    odom_pub_.publish(encodeOdometry(t, frame.pose, frame.velocity_W, world_frame_, body_frame_));
+    if (publish_odometry_) {
+      odom_pub_.publish(encodeOdometry(t, frame.pose, frame.velocity_W, world_frame_, body_frame_));
+    }
+    if (publish_tf_) {
+      geometry_msgs::TransformStamped T_W_B;
+      T_W_B.header.stamp = header.stamp;
+      T_W_B.header.frame_id = world_frame_;
+      T_W_B.child_frame_id = body_frame_;
+      T_W_B.transform.translation.x = frame.pose.position_W.x();
+      T_W_B.transform.translation.y = frame.pose.position_W.y();
+      T_W_B.transform.translation.z = frame.pose.position_W.z();
+      T_W_B.transform.rotation = yawToQuaternion(frame.pose.yaw_rad);
+      tf2_msgs::TFMessage tf;
+      tf.transforms.push_back(T_W_B);
+      tf_pub_.publish(tf);
+    }
     info_pub_.publish(encodeCameraInfo(sim_->fullCamera(), sim_->stride(), header));
     depth_pub_.publish(encodeDepth(*frame.depth, header));
     labels_pub_.publish(encodeLabels(*frame.labels, header));
@@ -208,8 +235,8 @@ class SimNode {
         return;
       if (ros::WallTime::now() > deadline) {
         ++ack_timeouts_;
-        ROS_WARN("stem_sim_node: no status for frame %.3f s within %.1f s; going on", stamp.toSec(),
-                 ack_timeout_s_);
+        ROS_WARN("stem_sim_node: no status for frame %.3f s within %.1f s; going on",
+                 stampSeconds(stamp), ack_timeout_s_);
         return;
       }
       ros::WallDuration(0.0002).sleep();
@@ -253,11 +280,11 @@ class SimNode {
 
   ros::NodeHandle nh_;
   std::unique_ptr<SimAdapter> sim_;
-  bool lockstep_ = true;
+  bool lockstep_ = true, publish_tf_ = false, publish_odometry_ = true;
   double ack_timeout_s_ = 10.0, start_timeout_s_ = 30.0, real_time_factor_ = 1.0;
   std::string result_file_, world_frame_, body_frame_, camera_frame_;
   std::uint64_t seed_ = 0;
-  ros::Publisher clock_pub_, odom_pub_, info_pub_, depth_pub_, labels_pub_;
+  ros::Publisher clock_pub_, odom_pub_, tf_pub_, info_pub_, depth_pub_, labels_pub_;
   ros::Subscriber trajectory_sub_, status_sub_;
   std::optional<std::vector<TrajectorySample>> latest_;  ///< received, not yet handed over
   std::uint64_t trajectories_received_ = 0;

@@ -9,6 +9,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <limits>
 #include <map>
@@ -28,11 +29,16 @@ struct Status {
 
 class Client {
  public:
-  Client() {
+  /// `tf_priority`: stem_node runs with ~pose_source tf and ~semantic_input priority.
+  explicit Client(bool tf_priority = false) : tf_priority_(tf_priority) {
     depth_ = nh_.advertise<sensor_msgs::Image>("depth", 5);
-    labels_ = nh_.advertise<sensor_msgs::Image>("labels", 5);
+    labels_ = nh_.advertise<sensor_msgs::Image>(tf_priority ? "priority" : "labels", 5);
     info_ = nh_.advertise<sensor_msgs::CameraInfo>("camera_info", 5);
-    odom_ = nh_.advertise<nav_msgs::Odometry>("odometry", 20);
+    if (tf_priority) {
+      tf_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 20);
+    } else {
+      odom_ = nh_.advertise<nav_msgs::Odometry>("odometry", 20);
+    }
     status_ = nh_.subscribe("status", 50, &Client::onStatus, this);
   }
 
@@ -40,8 +46,9 @@ class Client {
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s);
     while (ros::ok() && ros::WallTime::now() < deadline) {
       ros::spinOnce();
+      const ros::Publisher& pose = tf_priority_ ? tf_ : odom_;
       if (depth_.getNumSubscribers() && labels_.getNumSubscribers() && info_.getNumSubscribers() &&
-          odom_.getNumSubscribers() && status_.getNumPublishers())
+          pose.getNumSubscribers() && status_.getNumPublishers())
         return true;
       ros::WallDuration(0.01).sleep();
     }
@@ -86,6 +93,41 @@ class Client {
     odom_.publish(msg);
     settle();
   }
+  /// The body pose on /tf (world -> base_link); settle() as for odometry.
+  void tf(double t_s, double x = -2.2) {
+    geometry_msgs::TransformStamped T;
+    T.header.stamp = toStamp(t_s);
+    T.header.frame_id = "world";
+    T.child_frame_id = "base_link";
+    T.transform.translation.x = x;
+    T.transform.translation.y = -1.2;
+    T.transform.translation.z = 0.8;
+    T.transform.rotation = yawToQuaternion(0.0);
+    tf2_msgs::TFMessage msg;
+    msg.transforms.push_back(T);
+    tf_.publish(msg);
+    settle();
+  }
+  void nanTf(double t_s) {
+    geometry_msgs::TransformStamped T;
+    T.header.stamp = toStamp(t_s);
+    T.header.frame_id = "world";
+    T.child_frame_id = "base_link";
+    T.transform.translation.x = std::numeric_limits<double>::quiet_NaN();
+    T.transform.rotation = yawToQuaternion(0.0);
+    tf2_msgs::TFMessage msg;
+    msg.transforms.push_back(T);
+    tf_.publish(msg);
+    settle();
+  }
+  /// Depth and a priority image (mono8) of one value, or another encoding.
+  void priority(double t_s, int value, const std::string& encoding = "mono8") {
+    depth_.publish(encodeDepth(DepthImage(212, 120, 1.5f), header(t_s)));
+    sensor_msgs::Image msg = encodePriority(PriorityMask(212, 120, 0), header(t_s));
+    msg.data[212 * 60 + 100] = static_cast<std::uint8_t>(value);
+    if (encoding != "mono8") msg = encodeLabels(LabelImage(212, 120, 1), header(t_s));
+    labels_.publish(msg);
+  }
   void images(double t_s, int w = 212, int h = 120, int lw = 212, int lh = 120) {
     depth_.publish(encodeDepth(DepthImage(w, h, 1.5f), header(t_s)));
     labels_.publish(encodeLabels(LabelImage(lw, lh, 0), header(t_s)));
@@ -106,7 +148,7 @@ class Client {
  private:
   static std_msgs::Header header(double t_s) {
     std_msgs::Header h;
-    h.stamp.fromSec(t_s);
+    h.stamp = toStamp(t_s);
     h.frame_id = "camera";
     return h;
   }
@@ -117,11 +159,12 @@ class Client {
     for (const auto& kv : msg->status[0].values) s.values[kv.key] = kv.value;
     s.frame = s.values["frame"];
     s.reason = s.values["reason"];
-    received_.emplace_back(msg->header.stamp.toSec(), s);
+    received_.emplace_back(stampSeconds(msg->header.stamp), s);
   }
 
+  bool tf_priority_ = false;
   ros::NodeHandle nh_;
-  ros::Publisher depth_, labels_, info_, odom_;
+  ros::Publisher depth_, labels_, info_, odom_, tf_;
   ros::Subscriber status_;
   std::vector<std::pair<double, Status>> received_;
 };
@@ -192,6 +235,49 @@ TEST(StemNodeBadInput, DropsBadFramesWithTheReasonAndKeepsRunning) {
   ASSERT_TRUE(good.has_value());
   EXPECT_EQ(good->frame, "integrated") << good->reason;
   EXPECT_EQ(good->values.at("dropped_frames"), "8");
+  EXPECT_EQ(good->values.at("frames"), "2");
+}
+
+// stem_node with ~pose_source tf and ~semantic_input priority (bad_input_test.sh tf_priority).
+TEST(StemNodeBadInputTfPriority, DropsBadTfAndPriorityImagesAndKeepsRunning) {
+  Client c(true);
+  ASSERT_TRUE(c.connect(20.0)) << "stem_node did not connect";
+  ros::WallDuration(0.3).sleep();
+  c.camera(0.0);
+  const auto ready = c.await(0.0);
+  ASSERT_TRUE(ready.has_value());
+  EXPECT_EQ(ready->frame, "ready");
+
+  c.tf(2.0);
+  c.priority(2.0, 8);
+  auto good = c.await(2.0);
+  ASSERT_TRUE(good.has_value());
+  EXPECT_EQ(good->frame, "integrated") << good->reason;
+
+  c.tf(3.0);
+  c.priority(3.0, 9);  // above p_max = 8
+  EXPECT_TRUE(droppedFor(c.await(3.0), "priority: 1 pixel(s) outside [0, 8] (first: 9 at u = 100"));
+
+  c.tf(4.0);
+  c.priority(4.0, 1, "mono16");
+  EXPECT_TRUE(droppedFor(c.await(4.0), "priority: encoding 'mono16' not supported"));
+
+  c.nanTf(5.0);  // ignored: the newest transform stays at 4 s
+  c.priority(5.0, 1);
+  const auto stale = c.await(5.0);
+  EXPECT_TRUE(droppedFor(stale, "stale TF world <- base_link"));
+  ASSERT_TRUE(stale.has_value());
+  EXPECT_EQ(stale->values.at("bad_tf"), "1");
+
+  c.priority(1.0, 1);  // before the oldest transform (2 s): TF cannot look it up
+  EXPECT_TRUE(droppedFor(c.await(1.0), "TF world <- base_link at 1 s"));
+
+  c.tf(6.0);
+  c.priority(6.0, 3);
+  good = c.await(6.0);
+  ASSERT_TRUE(good.has_value());
+  EXPECT_EQ(good->frame, "integrated") << good->reason;
+  EXPECT_EQ(good->values.at("dropped_frames"), "4");
   EXPECT_EQ(good->values.at("frames"), "2");
 }
 

@@ -202,5 +202,81 @@ TEST(Trajectory, PointsWithinOneNanosecondCollapse) {
   EXPECT_NEAR(out[1].t_s, 2.05, 1e-9);
 }
 
+TEST(Stamps, NanosecondTimesRoundTripExactly) {
+  // A time that is the nearest double of a nanosecond value survives toStamp + stampSeconds bit
+  // for bit; ros::Time::toSec (sec + nsec * 1e-9) does not always give that double back.
+  int to_sec_differs = 0;
+  for (std::int64_t ms = 0; ms < 20000; ms += 7) {
+    const std::int64_t ns = ms * 1000000 + ms % 13;
+    const double t = static_cast<double>(ns) / 1e9;
+    const ros::Time stamp = toStamp(t);
+    ASSERT_EQ(static_cast<std::int64_t>(stamp.toNSec()), ns) << t;
+    ASSERT_EQ(stampSeconds(stamp), t) << ns;
+    to_sec_differs += stamp.toSec() != t;
+  }
+  EXPECT_GT(to_sec_differs, 0);  // the reason stampSeconds exists
+  EXPECT_EQ(toStamp(-1.0).toNSec(), 0u);
+  EXPECT_EQ(toStamp(std::numeric_limits<double>::quiet_NaN()).toNSec(), 0u);
+  EXPECT_EQ(toStamp(0.3).toNSec(), 300000000u);
+}
+
+TEST(Trajectory, NanosecondSampleTimesRoundTripExactly) {
+  std::vector<TrajectorySample> in;
+  for (int k = 0; k < 200; ++k) {
+    TrajectorySample s;
+    s.t_s =
+        static_cast<double>(std::int64_t{1400000000} + std::int64_t{10000000} * k + k % 3) / 1e9;
+    s.position_W = Vec3(0.1 * k, 0, 1);
+    in.push_back(s);
+  }
+  std::vector<TrajectorySample> out;
+  ASSERT_EQ(decodeTrajectory(encodeTrajectory(in, "world"), out), "");
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) EXPECT_EQ(out[i].t_s, in[i].t_s) << i;
+}
+
+TEST(Trajectory, RejectsPointsBeforeTimeZero) {
+  std::vector<TrajectorySample> in(2);
+  in[0].t_s = 0.5;
+  in[1].t_s = 0.6;
+  auto msg = encodeTrajectory(in, "world");
+  msg.points[0].time_from_start = ros::Duration(-1.0);
+  std::vector<TrajectorySample> out;
+  EXPECT_NE(decodeTrajectory(msg, out).find("before time 0"), std::string::npos);
+}
+
+TEST(DecodePriority, Mono8And8UC1InTheCoresScale) {
+  for (const char* encoding : {"mono8", "8UC1"}) {
+    const auto msg = rawImage<std::uint8_t>(3, 2, encoding, {0, 1, 8, 4, 0, 7}, 1);
+    LabelImage priority;
+    ASSERT_EQ(decodePriority(msg, 8, priority), "") << encoding;
+    ASSERT_TRUE(priority.sameShape(3, 2));
+    EXPECT_EQ(priority.at(0, 0), 0);
+    EXPECT_EQ(priority.at(2, 0), 8);
+    EXPECT_EQ(priority.at(0, 1), 4);
+    EXPECT_EQ(priority.at(2, 1), 7);
+  }
+  const PriorityMask mask(2, 2, 5);
+  LabelImage back;
+  ASSERT_EQ(decodePriority(encodePriority(mask, {}), 8, back), "");
+  EXPECT_EQ(back.at(1, 1), 5);
+}
+
+TEST(DecodePriority, RejectsValuesAbovePMaxAndOtherEncodings) {
+  LabelImage priority;
+  const auto msg = rawImage<std::uint8_t>(3, 2, "mono8", {0, 1, 8, 9, 0, 200});
+  const std::string why = decodePriority(msg, 8, priority);
+  EXPECT_NE(why.find("2 pixel(s) outside [0, 8]"), std::string::npos) << why;
+  EXPECT_NE(why.find("first: 9 at u = 0, v = 1"), std::string::npos) << why;
+  EXPECT_EQ(decodePriority(msg, 255, priority), "");  // the same image is valid for p_max 255
+  const auto wide = rawImage<std::uint16_t>(2, 1, "mono16", {1, 2});
+  EXPECT_NE(decodePriority(wide, 8, priority).find("encoding 'mono16' not supported"),
+            std::string::npos);
+  auto short_data = rawImage<std::uint8_t>(2, 2, "mono8", {1, 2, 3, 4});
+  short_data.data.resize(3);
+  EXPECT_NE(decodePriority(short_data, 8, priority).find("priority: image data has 3 B"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace stem::ros1

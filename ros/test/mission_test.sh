@@ -3,7 +3,8 @@
 # roscore, twice. Checks that the target is found, that both runs fly the same trajectory
 # (lock-step is deterministic) and that the flight equals `stem run`'s for at least the first second;
 # reports t* against `stem run`'s for the same scene, method and seed, and whether they agree within
-# one frame period (0.1 s at 10 Hz; not asserted, docs/ros.md says why).
+# one frame period (0.1 s at 10 Hz; not asserted: it needs an integer-nanosecond simulation clock
+# in the core, docs/ros.md "Measured: ROS mission against `stem run`").
 # Usage: mission_test.sh BUILD_DIR SOURCE_DIR [METHOD]
 set -euo pipefail
 BUILD="$(cd "$1" && pwd)"
@@ -71,6 +72,6 @@ if ok and t_run is not None and t_ros is not None:
     dt = abs(t_ros - t_run)
     verdict = "within" if dt <= period + 1e-9 else "NOT within"
     print(f"|t*(ROS) - t*(stem run)| = {dt:.3f} s: {verdict} one frame period ({period} s); "
-          "not asserted (docs/ros.md: ulp-level rounding of times and yaw in the ROS messages)")
+          "not asserted (docs/ros.md: stem run's frame times k * 0.01 s are not all nanosecond values)")
 sys.exit(0 if ok else 1)
 PY

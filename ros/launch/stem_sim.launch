@@ -12,6 +12,8 @@
   <arg name="lockstep" default="true"/>
   <arg name="rviz" default="false"/>
   <arg name="result_file" default=""/>
+  <!-- odometry or tf: how the body pose goes from the simulator to stem_node -->
+  <arg name="pose_source" default="odometry"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -21,6 +23,7 @@
     <param name="config" value="$(arg config)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="stop_on_target" value="$(arg stop_on_target)"/>
+    <param name="pose_source" value="$(arg pose_source)"/>
   </node>
 
   <node pkg="stem_ros" type="stem_sim_node" name="stem_sim_node" output="screen" required="true">
@@ -32,6 +35,8 @@
     <param name="time_limit" value="$(arg time_limit)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="result_file" value="$(arg result_file)"/>
+    <param name="publish_tf" value="$(eval arg('pose_source') == 'tf')"/>
+    <param name="publish_odometry" value="$(eval arg('pose_source') != 'tf')"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(dirname)/../rviz/stem.rviz"/>

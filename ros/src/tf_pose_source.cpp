@@ -103,25 +103,12 @@ PoseLookup TfPoseSource::at(double t_s, bool newer_frame_waiting) const {
 }
 
 std::string checkTransform(const geometry_msgs::TransformStamped& transform) {
-  const auto& p = transform.transform.translation;
-  const auto& q = transform.transform.rotation;
   if (transform.header.frame_id.empty() || transform.child_frame_id.empty()) {
     return "tf: empty frame_id or child_frame_id";
   }
-  const std::string link = "tf " + transform.header.frame_id + " -> " + transform.child_frame_id;
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-    return link + ": non-finite translation";
-  }
-  if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) {
-    return link + ": non-finite rotation";
-  }
-  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-  if (std::abs(norm - 1.0) > 1e-3) {
-    std::ostringstream why;
-    why << link << ": rotation quaternion has norm " << norm << " (must be 1 within 1e-3)";
-    return why.str();
-  }
-  return {};
+  BodyState unused;
+  return decodePose(toPose(transform.transform),
+                    "tf " + transform.header.frame_id + " -> " + transform.child_frame_id, unused);
 }
 
 }  // namespace stem::ros1

@@ -38,9 +38,9 @@ class TfPoseSource : public PoseSource {
   TfPoseConfig config_;
 };
 
-/// Checks a transform before it goes into the buffer (tf2 itself only logs bad ones): finite
-/// translation and rotation, rotation quaternion of norm 1 within 1e-3, non-empty frame ids.
-/// Returns the reason, empty when usable.
+/// Checks a transform before it goes into the buffer (tf2 itself only logs bad ones): non-empty
+/// frame ids, then decodePose's checks (finite translation and rotation, quaternion of norm 1
+/// within 1e-3). Returns the reason ("tf PARENT -> CHILD: ..."), empty when usable.
 std::string checkTransform(const geometry_msgs::TransformStamped& transform);
 
 }  // namespace stem::ros1

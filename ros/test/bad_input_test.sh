@@ -17,7 +17,7 @@ if [ "$MODE" = "tf_priority" ]; then
     _method:=stem _pose_source:=tf _semantic_input:=priority
   filter="StemNodeBadInputTfPriority.*"
   # (a priority image with another encoding is the same kind, bad-priority: not logged again)
-  reasons=("priority: 1 pixel(s) outside" "non-finite translation"
+  reasons=("priority: 1 pixel(s) outside" "tf world -> base_link: non-finite position"
            "stale TF" "TF world <- base_link at 1 s")
 else
   ros_start stem_node "$BUILD/ros/stem_node" _scene:="$SRC/tests/data/mission/room.yaml" _method:=stem

@@ -11,10 +11,28 @@ source "$SRC/ros/test/ros_env.sh"
 ros_start_master
 rosparam set /use_sim_time true
 D="$ROS_TEST_DIR"
+# Waits until a rosbag recorder is registered as a subscriber of /trajectory, then lets it connect:
+# stem_node's trajectories published before that would be missing from the bag (a fixed sleep was
+# not enough on a loaded machine).
+wait_recorder() {
+  /usr/bin/python3 - <<'PY'
+import os, sys, time, xmlrpc.client
+master = xmlrpc.client.ServerProxy(os.environ["ROS_MASTER_URI"])
+deadline = time.time() + 60
+while time.time() < deadline:
+    _, _, (_, subscribers, _) = master.getSystemState("/rosbag_test")
+    nodes = dict((topic, names) for topic, names in subscribers).get("/trajectory", [])
+    if any(n.startswith("/record") for n in nodes):
+        sys.exit(0)
+    time.sleep(0.1)
+print("FAIL: rosbag record did not subscribe to /trajectory"); sys.exit(1)
+PY
+  sleep 1
+}
 
 ros_start node_a "$BUILD/ros/stem_node" _scene:="$SCENE" _seed:=0 _stop_on_target:=true
 ros_start rec_a rosbag record -O "$D/run.bag" /depth /labels /camera_info /odometry /clock /trajectory
-sleep 2  # the recorder subscribes before the first message
+wait_recorder  # the recorder subscribes before the first message
 timeout 120 "$BUILD/ros/stem_sim_node" _scene:="$SCENE" _seed:=0 _stop_on_target:=true \
   _time_limit:=60 >"$D/sim.log" 2>&1 || { echo "stem_sim_node failed"; cat "$D/sim.log"; exit 1; }
 grep -q '"ack_timeouts": 0' "$D/sim.log" || { echo "FAIL: lock-step timeout while recording"; cat "$D/sim.log"; exit 1; }
@@ -24,7 +42,7 @@ for _ in $(seq 100); do [ -f "$D/run.bag" ] && ! kill -0 "$ROS_PID_rec_a" 2>/dev
 
 ros_start node_b "$BUILD/ros/stem_node" _scene:="$SCENE" _seed:=0 _stop_on_target:=true
 ros_start rec_b rosbag record -O "$D/replay.bag" /trajectory
-sleep 2
+wait_recorder
 # Frame by frame through the rosbag API, each frame after stem_node answered the previous one
 # (`rosbag play` paces by wall time, and a loaded machine would drop frames).
 /usr/bin/python3 "$SRC/ros/test/replay_lockstep.py" "$D/run.bag" >"$D/play.log" 2>&1 ||

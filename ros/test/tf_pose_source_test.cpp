@@ -110,10 +110,10 @@ TEST(CheckTransform, RejectsNaNNonUnitAndUnnamed) {
   auto T = transformAt(1.0, flight(1.0));
   EXPECT_EQ(checkTransform(T), "");
   T.transform.translation.y = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(checkTransform(T), "tf world -> base_link: non-finite translation");
+  EXPECT_EQ(checkTransform(T), "tf world -> base_link: non-finite position");
   T = transformAt(1.0, flight(1.0));
   T.transform.rotation.w = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(checkTransform(T), "tf world -> base_link: non-finite rotation");
+  EXPECT_EQ(checkTransform(T), "tf world -> base_link: non-finite orientation");
   T = transformAt(1.0, flight(1.0));
   T.transform.rotation.w = 0.0;
   T.transform.rotation.z = 0.0;

@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # A short search mission over ROS topics: stem_sim_node (lock-step) + stem_node on a private
 # roscore, twice. Checks that the target is found, that both runs fly the same trajectory
-# (lock-step is deterministic) and that the flight equals `stem run`'s for at least the first second;
-# reports t* against `stem run`'s for the same scene, method and seed, and whether they agree within
-# one frame period (0.1 s at 10 Hz; not asserted: it needs an integer-nanosecond simulation clock
-# in the core, docs/ros.md "Measured: ROS mission against `stem run`").
+# (lock-step is deterministic), that the flight equals `stem run`'s for at least the first second,
+# and that t* equals `stem run`'s for the same scene, method and seed within one frame period
+# (0.1 s at 10 Hz; docs/ros.md "Measured: ROS mission against `stem run`").
 # Usage: mission_test.sh BUILD_DIR SOURCE_DIR [METHOD]
 set -euo pipefail
 BUILD="$(cd "$1" && pwd)"
@@ -30,7 +29,7 @@ for k in 1 2; do
     echo "stem_node log:"; cat "$ROS_TEST_DIR/stem_node$k.log"; exit 1; }
   pid_var="ROS_PID_stem_node$k"
   kill -0 "${!pid_var}" || { echo "stem_node died:"; cat "$ROS_TEST_DIR/stem_node$k.log"; exit 1; }
-  kill -INT "${!pid_var}"
+  ros_stop "stem_node$k"
 done
 
 /usr/bin/python3 - "$ROS_TEST_DIR" <<'PY'
@@ -70,8 +69,8 @@ if first is not None and first < 1.0:
     print("FAIL: the flight over ROS differs from stem run's within the first second"); ok = False
 if ok and t_run is not None and t_ros is not None:
     dt = abs(t_ros - t_run)
-    verdict = "within" if dt <= period + 1e-9 else "NOT within"
-    print(f"|t*(ROS) - t*(stem run)| = {dt:.3f} s: {verdict} one frame period ({period} s); "
-          "not asserted (docs/ros.md: stem run's frame times k * 0.01 s are not all nanosecond values)")
+    print(f"|t*(ROS) - t*(stem run)| = {dt:.3f} s (at most one frame period, {period} s)")
+    if dt > period + 1e-9:
+        print("FAIL: t* over ROS differs from stem run's by more than one frame period"); ok = False
 sys.exit(0 if ok else 1)
 PY

@@ -57,3 +57,13 @@ ros_start() {
   ROS_TEST_PIDS+=($!)
   printf -v "ROS_PID_$name" '%s' "$!"
 }
+
+# ros_stop NAME : stops a node started by ros_start (SIGINT, then SIGKILL after 5 s) and waits
+# until it has exited, so a node started next under the same ROS name does not displace it.
+ros_stop() {
+  local pid_var="ROS_PID_$1"
+  local pid="${!pid_var}"
+  kill -INT "$pid" 2>/dev/null || true
+  for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
+  kill -KILL "$pid" 2>/dev/null || true
+}

@@ -29,11 +29,10 @@ run() {  # run NAME NODE_ARGS -- SIM_ARGS
     echo "stem_node log:"; cat "$ROS_TEST_DIR/stem_node_$name.log"; exit 1; }
   local pid_var="ROS_PID_stem_node_$name"
   kill -0 "${!pid_var}" || { echo "stem_node died:"; cat "$ROS_TEST_DIR/stem_node_$name.log"; exit 1; }
-  kill -INT "${!pid_var}"
+  ros_stop "stem_node_$name"
 }
 run tf _pose_source:=tf -- _publish_tf:=true _publish_odometry:=false
 run odometry --
-sleep 0.5  # stem_node_tf's log is complete once it has stopped
 
 /usr/bin/python3 - "$ROS_TEST_DIR" <<'PY'
 import json, sys

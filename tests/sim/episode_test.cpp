@@ -277,6 +277,28 @@ TEST(Episode, FaultFreeEpisodeIgnoresTheFaultStreams) {
   EXPECT_EQ(run(1), run(2));
 }
 
+TEST(Episode, FrameTimesAreWholeNanoseconds) {
+  // The clock counts integer nanoseconds: frame k of a 15 Hz camera on the 100 Hz step is at step
+  // round(k * 100 / 15), time (step * 10'000'000 ns) / 1e9. A ROS stamp (sec, nsec) carries each
+  // exactly, which step * 0.01 would not (1.4000000000000001 s is no whole nanosecond).
+  const Scene scene = squareScene();
+  EpisodeConfig config = testConfig();
+  config.time_limit_s = 3.0;
+  Episode episode(scene, config);
+  std::vector<double> times;
+  episode.run([&](const Observation& o) {
+    times.push_back(o.t_s);
+    return PlannerCommand{};
+  });
+  ASSERT_GE(times.size(), 40u);
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const auto step = std::llround(static_cast<double>(k) * 100.0 / config.camera_rate_hz);
+    const std::int64_t ns = step * 10'000'000;
+    EXPECT_EQ(times[k], static_cast<double>(ns) / 1e9) << "frame " << k;
+    EXPECT_EQ(std::llround(times[k] * 1e9), ns);
+  }
+}
+
 TEST(Episode, BadConfigIsAnError) {
   const Scene scene = squareScene();
   EpisodeConfig config = testConfig();
@@ -291,6 +313,14 @@ TEST(Episode, BadConfigIsAnError) {
   config = testConfig();
   config.pose_drift_position_m_per_sqrt_s = std::nan("");
   EXPECT_THROW(Episode(scene, config), Error);
+  config = testConfig();
+  config.sim_step_s = 1.0 / 3000.0;  // not a whole number of nanoseconds
+  try {
+    Episode bad(scene, config);
+    FAIL() << "accepted sim_step_s = 1/3000 s";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sim_step_s"), std::string::npos) << e.what();
+  }
   Scene empty;
   EXPECT_THROW(Episode(empty, testConfig()), Error);
   Episode ok(scene, testConfig());

@@ -45,8 +45,9 @@ struct RouteStageConfig {
   route::RouteSolverConfig solvers;
   /// Warm start the LNS from the previous iteration's tour (route::RouteProblem::initial_order):
   /// viewpoints still present keep their order, new ones are inserted by cheapest insertion.
-  /// Off by default (the published episodes start every iteration cold).
-  bool warm_start = false;
+  /// On by default for every method whose route is an LNS (issue 15: the same tours in fewer
+  /// rounds); false starts every iteration cold, from cheapest insertion (the paper).
+  bool warm_start = true;
   void validate() const;
 };
 

@@ -11,8 +11,11 @@ namespace stem::sim {
 
 void EpisodeConfig::validate() const {
   constexpr const char* kOwner = "EpisodeConfig";
-  checkField(std::isfinite(sim_step_s) && sim_step_s > 0 && sim_step_s <= 0.1, kOwner, "sim_step_s",
-             sim_step_s, "must be in (0, 0.1] s");
+  // The clock counts whole nanoseconds (Episode::run).
+  checkField(std::isfinite(sim_step_s) && sim_step_s >= 1e-9 && sim_step_s <= 0.1 &&
+                 std::abs(sim_step_s * 1e9 - std::round(sim_step_s * 1e9)) < 1e-6,
+             kOwner, "sim_step_s", sim_step_s,
+             "must be in [1e-9, 0.1] s and a whole number of nanoseconds");
   checkField(
       std::isfinite(camera_rate_hz) && camera_rate_hz > 0 && 1.0 / camera_rate_hz >= sim_step_s,
       kOwner, "camera_rate_hz", camera_rate_hz, "must be > 0 and at most 1 / sim_step_s");
@@ -96,8 +99,11 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
   double drift_yaw = 0.0, last_frame_t = 0.0;
   const SegmentationValue target_value = scene_.targetValue();
   const double radius = config_.vehicle.radius_m;
-  // Integer step counters avoid drift: frame k at step round(k * period / dt).
+  // Integer step counters avoid drift: frame k at step round(k * period / dt). The clock counts
+  // integer nanoseconds, t = (step * dt_ns) / 1e9 (correctly rounded), so every time is the double
+  // of a whole number of nanoseconds: what a ROS stamp carries exactly (docs/ros.md).
   const double dt = config_.sim_step_s;
+  const std::int64_t dt_ns = std::llround(dt * 1e9);
   const auto steps_total = static_cast<std::int64_t>(std::floor(config_.time_limit_s / dt + 1e-9));
   const double frame_period = 1.0 / config_.camera_rate_hz;
   const double volume_period = 1.0 / config_.explored_volume_rate_hz;
@@ -113,7 +119,7 @@ EpisodeMetrics Episode::run(const PlannerCallback& planner,
   };
 
   for (std::int64_t step = 0;; ++step) {
-    const double t = static_cast<double>(step) * dt;
+    const double t = static_cast<double>(step * dt_ns) / 1e9;
     if (step > 0) {
       const Vec3 before = vehicle.state().position_W;
       vehicle.step(dt);

@@ -19,7 +19,7 @@
 namespace stem::sim {
 
 struct EpisodeConfig {
-  double sim_step_s = 0.01;      ///< vehicle and collision step (100 Hz)
+  double sim_step_s = 0.01;      ///< vehicle and collision step (100 Hz); a whole number of ns
   double camera_rate_hz = 15.0;  ///< sensor frames (the Gazebo D455 model: 15 Hz)
   double time_limit_s = 600.0;   ///< episode ends here at the latest (status kTimeLimit)
   double lambda_min = 0.01;      ///< target found when its pixel fraction >= this (paper 0.01)

@@ -93,5 +93,40 @@ TEST(ExecutablePath, FallsBackToBlockingUnknownWhenNoClearPathExists) {
   EXPECT_TRUE(isExecutableSegment(grid, goal, goal, UnknownPolicy::kBlocked));
 }
 
+TEST(ExecutablePath, ACoarseLatticeReachesAGoalBeyondTheBudgetOfTheMapLattice) {
+  // A known-free 20 x 4 m hall: with 500 expansions the map's lattice does not reach the far end
+  // (more than 200 voxels away, around a wall); the fallback lattice (step 4, every voxel of a step
+  // traversable) does, and its path is executable under the same rule.
+  map::OccupancyGrid grid(map::OccupancyConfig{}, {Vec3(0, 0, -0.2), Vec3(20, 4, 1.8)},
+                          {Vec3(0, 0, 0), Vec3(20, 4, 1.6)});
+  const GridGeometry& g = grid.geometry();
+  for (int x = 0; x < g.dims().x(); ++x)
+    for (int y = 0; y < g.dims().y(); ++y)
+      for (int z = 0; z < g.dims().z(); ++z) grid.setState(Index3(x, y, z), map::VoxelState::kFree);
+  // A wall across the middle (x = 10 m) with a 2 m gap at y > 2 m: no straight segment.
+  for (int y = 0; y < 20; ++y)
+    for (int z = 0; z < g.dims().z(); ++z)
+      grid.setState(Index3(100, y, z), map::VoxelState::kOccupied);
+  motion::AStarConfig small;
+  small.unknown = UnknownPolicy::kBlocked;
+  small.max_expansions = 500;
+  motion::GridAStar astar(small);
+  small.lattice_step = 4;
+  motion::GridAStar coarse(small);
+  const Vec3 start(0.55, 1.05, 0.85), goal(19.45, 0.95, 0.75);
+  PathSearchConfig config;
+  config.max_plan_length_m = 100.0;  // the whole path, to check it reaches the goal
+  EXPECT_FALSE(executablePath(grid, astar, start, goal, config));
+  const std::optional<ExecutablePath> path =
+      executablePath(grid, astar, start, goal, config, &coarse);
+  ASSERT_TRUE(path);
+  EXPECT_NEAR((path->waypoints_W.back() - goal).norm(), 0.0, 1e-12);
+  Vec3 previous = start;
+  for (const Vec3& p : path->waypoints_W) {
+    EXPECT_TRUE(isExecutableSegment(grid, previous, p, path->unknown));
+    previous = p;
+  }
+}
+
 }  // namespace
 }  // namespace stem::planner

@@ -52,7 +52,8 @@ std::optional<Vec3> nearestTraversable(const map::OccupancyGrid& grid, const Vec
 std::optional<std::vector<Vec3>> pathUnder(const map::OccupancyGrid& grid, motion::GridAStar& astar,
                                            const Vec3& from_W, const Vec3& to_W,
                                            const PathSearchConfig& config,
-                                           motion::UnknownPolicy unknown) {
+                                           motion::UnknownPolicy unknown,
+                                           motion::GridAStar* coarse) {
   motion::PathResult result = astar.search(grid, from_W, to_W, unknown);
   Vec3 start = from_W;
   std::vector<Vec3> prefix;
@@ -62,6 +63,9 @@ std::optional<std::vector<Vec3>> pathUnder(const map::OccupancyGrid& grid, motio
     prefix.push_back(*exit);
     start = *exit;
     result = astar.search(grid, start, to_W, unknown);
+  }
+  if (result.status == motion::PathStatus::kBudgetExhausted && coarse != nullptr) {
+    result = coarse->search(grid, start, to_W, unknown);
   }
   if (!result.ok()) return std::nullopt;
   motion::ShorteningConfig shortening;
@@ -84,14 +88,16 @@ bool isExecutableSegment(const map::OccupancyGrid& grid, const Vec3& a_W, const 
 
 std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
                                              motion::GridAStar& astar, const Vec3& from_W,
-                                             const Vec3& to_W, const PathSearchConfig& config) {
+                                             const Vec3& to_W, const PathSearchConfig& config,
+                                             motion::GridAStar* coarse) {
   using motion::UnknownPolicy;
   if (config.clear_of_unknown) {
-    if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear)) {
+    if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear, coarse)) {
       return ExecutablePath{std::move(*clear), UnknownPolicy::kClear};
     }
   }
-  if (auto blocked = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kBlocked)) {
+  if (auto blocked =
+          pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kBlocked, coarse)) {
     return ExecutablePath{std::move(*blocked), UnknownPolicy::kBlocked};
   }
   return std::nullopt;

@@ -26,10 +26,13 @@ struct ExecutablePath {
 /// lies near unknown, a corridor is partly unseen) is unknown space merely blocked.
 /// A start voxel that is not traversable (the vehicle's own voxel can still be unknown, or it
 /// drifted into the inflation margin) is left towards the nearest traversable voxel within
-/// two voxels. nullopt when there is no path within the search budget.
+/// two voxels. nullopt when there is no path within the search budget. When `coarse` is given
+/// (a GridAStar on a coarser lattice, PathSearchConfig::coarse_fallback_lattice_step), a search
+/// that ran out of its budget on the map's lattice is repeated on it.
 std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
                                              motion::GridAStar& astar, const Vec3& from_W,
-                                             const Vec3& to_W, const PathSearchConfig& config);
+                                             const Vec3& to_W, const PathSearchConfig& config,
+                                             motion::GridAStar* coarse = nullptr);
 
 /// True when the segment crosses only traversable voxels under `unknown` (known free, not
 /// inflated, in the box; kClear: also not near unknown).

@@ -26,6 +26,10 @@ void PathSearchConfig::validate() const {
              travel_time_max_expansions, "must be >= 100");
   checkField(travel_time_lattice_step >= 1 && travel_time_lattice_step <= 8, "PathSearchConfig",
              "travel_time_lattice_step", travel_time_lattice_step, "must be in [1, 8] voxels");
+  checkField(coarse_fallback_lattice_step == 0 ||
+                 (coarse_fallback_lattice_step >= 2 && coarse_fallback_lattice_step <= 8),
+             "PathSearchConfig", "coarse_fallback_lattice_step", coarse_fallback_lattice_step,
+             "must be 0 (off) or in [2, 8] voxels");
   checkField(travel_time_update_expansions >= 0, "PathSearchConfig",
              "travel_time_update_expansions", travel_time_update_expansions,
              "must be >= 0 node expansions (0 = no limit)");
@@ -223,6 +227,7 @@ void readPath(ConfigNode& node, PathSearchConfig& c) {
   node.read("plan_max_expansions", c.plan_max_expansions);
   node.read("travel_time_max_expansions", c.travel_time_max_expansions);
   node.read("travel_time_lattice_step", c.travel_time_lattice_step);
+  node.read("coarse_fallback_lattice_step", c.coarse_fallback_lattice_step);
   node.read("travel_time_update_expansions", c.travel_time_update_expansions);
   node.read("pocket_check_expansions", c.pocket_check_expansions);
   node.read("travel_time_retry_after_m", c.travel_time_retry_after_m);

@@ -62,6 +62,14 @@ struct PathSearchConfig {
   /// failed are marked unreachable as usual). Bounds an iteration whose first goals all fail.
   /// 0 = no limit (up to 4 goals).
   int plan_max_expansions = 100000;
+  /// When an executable-path search on the map's lattice runs out of max_expansions, it is
+  /// repeated with the same budget on a lattice of this step (voxels; every voxel a step passes is
+  /// traversable under the same unknown-space rule, so the path stays executable), which reaches
+  /// about step^3 times the volume. Without it a goal farther than the budget reaches counts as
+  /// unreachable, and on a large map a vehicle far from every remaining frontier ends the mission
+  /// "complete" (docs/benchmarks.md, office-gen). 0 = off (the default until every protocol is
+  /// re-run with it); else 2..8.
+  int coarse_fallback_lattice_step = 0;
   /// Expansion budget of one travel-time A* search; a pair beyond it counts as unreachable
   /// (1000 m), as FUEL's 1 ms budget does. Bounds the route stage in large maps.
   int travel_time_max_expansions = 10000;

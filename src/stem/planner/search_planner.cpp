@@ -116,6 +116,10 @@ SearchPlanner::SearchPlanner(const PlannerConfig& config, const AlignedBox& map_
   astar.max_expansions = config_.path.max_expansions;
   astar.goal_pocket_expansions = config_.path.pocket_check_expansions;
   astar_ = std::make_unique<motion::GridAStar>(astar);
+  if (config_.path.coarse_fallback_lattice_step > 0) {
+    astar.lattice_step = config_.path.coarse_fallback_lattice_step;
+    coarse_astar_ = std::make_unique<motion::GridAStar>(astar);
+  }
   if (config_.search.object_viewpoints) {
     objects_ = std::make_unique<gain::ObjectFinder>();
     object_viewpoints_ = std::make_unique<gain::ObjectViewpointPlanner>(
@@ -482,20 +486,23 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
   const bool refine =
       config_.search.local_refinement && !route_nodes.object_mode && order.size() > 1;
   const gain::PlannerNode refined = refine ? refinedGoal(nodes, order, start) : gain::PlannerNode{};
-  const std::int64_t expansions_before = astar_->totalExpansions();
+  const auto path_expansions = [&] {
+    return astar_->totalExpansions() + (coarse_astar_ ? coarse_astar_->totalExpansions() : 0);
+  };
+  const std::int64_t expansions_before = path_expansions();
   const auto budget_left = [&] {
     return config_.path.plan_max_expansions == 0 ||
-           astar_->totalExpansions() - expansions_before < config_.path.plan_max_expansions;
+           path_expansions() - expansions_before < config_.path.plan_max_expansions;
   };
   for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts && budget_left();
        ++k, ++attempts) {
     const gain::PlannerNode& goal = refine && k == 1 ? refined : node_at(k);
-    const std::int64_t attempt_start = astar_->totalExpansions();
-    const std::optional<ExecutablePath> path =
-        executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path);
+    const std::int64_t attempt_start = path_expansions();
+    const std::optional<ExecutablePath> path = executablePath(
+        *occupancy_, *astar_, start.position_W, goal.position_W, config_.path, coarse_astar_.get());
     record.goal_attempts = attempts + 1;
-    if (astar_->totalExpansions() > attempt_start) ++record.expanded_goal_attempts;
-    record.path_expansions = astar_->totalExpansions() - expansions_before;
+    if (path_expansions() > attempt_start) ++record.expanded_goal_attempts;
+    record.path_expansions = path_expansions() - expansions_before;
     const std::size_t goal_index = static_cast<std::size_t>(order[k] - 1);
     const auto mark_unreachable = [&] {
       if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
@@ -518,7 +525,7 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
       // second leg is optional (the plan simply ends at the goal when it has no path).
       const gain::PlannerNode& after = node_at(k + 1);
       if (auto onward = executablePath(*occupancy_, *astar_, goal.position_W, after.position_W,
-                                       config_.path)) {
+                                       config_.path, coarse_astar_.get())) {
         if (onward->unknown != motion::UnknownPolicy::kClear) blend_rule = onward->unknown;
         legs.push_back({std::move(onward->waypoints_W), after.yaw_rad});
       }

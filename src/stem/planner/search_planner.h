@@ -294,6 +294,8 @@ class SearchPlanner {
   std::unique_ptr<route::RouteSolver> coverage_solver_;
   std::unique_ptr<TravelTimeMatrix> travel_;
   std::unique_ptr<motion::GridAStar> astar_;
+  /// The executable searches' fallback lattice (path.coarse_fallback_lattice_step); null when off.
+  std::unique_ptr<motion::GridAStar> coarse_astar_;
   /// SearchConfig::object_viewpoints (else null): objects and their viewpoints.
   std::unique_ptr<gain::ObjectFinder> objects_;
   std::unique_ptr<gain::ObjectViewpointPlanner> object_viewpoints_;

@@ -105,12 +105,16 @@ TEST(PriorityInput, IdentityTableUsesTheMethodsScale) {
 
 TEST(PriorityInput, WithAClueAtPMaxTheTargetIsAmbiguous) {
   // The built-in tables give the blood clue p_max as well: in a priority image it looks like the
-  // target, so the planner "finds" it earlier than with labels (docs/ros.md states this limit).
+  // target, so the planner declares the target found where the human is not in view (the
+  // simulator's ground truth), and stops there (docs/ros.md states this limit). Fed the labels,
+  // the planner's detection is the ground truth's.
   const Flight labels = fly("", false);
   const Flight priority = fly("", true);
   ASSERT_TRUE(labels.planner_found.has_value());
+  ASSERT_TRUE(labels.t_star.has_value());
+  EXPECT_EQ(*labels.planner_found, *labels.t_star);
   ASSERT_TRUE(priority.planner_found.has_value());
-  EXPECT_LT(*priority.planner_found, *labels.planner_found);
+  EXPECT_TRUE(!priority.t_star.has_value() || *priority.t_star > *priority.planner_found);
 }
 
 }  // namespace

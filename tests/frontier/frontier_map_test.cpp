@@ -452,6 +452,9 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
   const map::OccupancyGrid& grid = recorder_.grid();
   const GridGeometry& g = grid.geometry();
   const int n = static_cast<int>(std::floor(config.viewpoint_clearance_m / g.resolution() + 1e-9));
+  const int nz =
+      static_cast<int>(std::floor(config.viewpoint_clearance_z_m / g.resolution() + 1e-9));
+  ASSERT_EQ(nz, 2);  // the vehicle radius (0.2 m), not FUEL's single voxel
   int viewpoints = 0;
   std::set<ViewpointId> ids;
   for (const FrontierCluster& k : fresh.clusters()) {
@@ -466,7 +469,7 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
       const Index3 c = g.positionToIndex(vp.position_W);
       for (int dx = -n; dx <= n; ++dx)
         for (int dy = -n; dy <= n; ++dy)
-          for (int dz = -1; dz <= 1; ++dz)
+          for (int dz = -nz; dz <= nz; ++dz)
             EXPECT_EQ(grid.state(Index3(c.x() + dx, c.y() + dy, c.z() + dz)),
                       map::VoxelState::kFree);
       const double r = (vp.position_W - k.centroid_W).head<2>().norm();
@@ -590,6 +593,9 @@ TEST(FrontierBadInput, ConfigValidationNamesTheField) {
   c = {};
   c.viewpoint_max_radius_m = 0.1;
   expectField(c, "FrontierConfig.viewpoint_max_radius_m");
+  c = {};
+  c.viewpoint_clearance_z_m = -0.1;
+  expectField(c, "FrontierConfig.viewpoint_clearance_z_m");
   c = {};
   c.min_coverage = 0;
   expectField(c, "FrontierConfig.min_coverage");

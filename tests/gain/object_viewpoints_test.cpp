@@ -115,6 +115,7 @@ TEST(ObjectViewpointConfig, RejectsBadValuesNamingTheField) {
   bad([](auto& c) { c.num_azimuths = 0; }, "num_azimuths");
   bad([&](auto& c) { c.height_offset_m = nan; }, "height_offset_m");
   bad([](auto& c) { c.clearance_m = -0.1; }, "clearance_m");
+  bad([](auto& c) { c.clearance_z_m = -0.1; }, "clearance_z_m");
   bad([&](auto& c) { c.min_height_m = nan; }, "min_height_m");
   bad([](auto& c) { c.dedup_distance_m = -1.0; }, "dedup_distance_m");
   bad([](auto& c) { c.dedup_yaw_rad = 4.0; }, "dedup_yaw_rad");
@@ -190,7 +191,7 @@ TEST(ObjectViewpointPlanner, AdmissibilityChecksHeightClearanceObstaclesAndFrami
   // Looking away from the object: the corners are behind the camera.
   EXPECT_FALSE(p.isAdmissible(w.occupancy, o, q, kPi));
 
-  // Unknown within 3 voxels in x / y or 1 in z rejects, farther does not.
+  // Unknown within 3 voxels in x / y or 2 in z (clearance_z_m 0.21) rejects, farther does not.
   const auto withState = [&](const Index3& i, map::VoxelState s) {
     w.occupancy.setState(i, s);
     const bool ok = p.isAdmissible(w.occupancy, o, q, c[12].yaw_rad);
@@ -202,7 +203,9 @@ TEST(ObjectViewpointPlanner, AdmissibilityChecksHeightClearanceObstaclesAndFrami
   EXPECT_FALSE(withState(Index3(13, 23, 8), map::VoxelState::kUnknown));
   EXPECT_TRUE(withState(Index3(13, 24, 7), map::VoxelState::kUnknown));
   EXPECT_FALSE(withState(Index3(13, 20, 8), map::VoxelState::kUnknown));
-  EXPECT_TRUE(withState(Index3(13, 20, 9), map::VoxelState::kUnknown));
+  EXPECT_FALSE(withState(Index3(13, 20, 5), map::VoxelState::kUnknown));
+  EXPECT_TRUE(withState(Index3(13, 20, 10), map::VoxelState::kUnknown));
+  EXPECT_TRUE(withState(Index3(13, 20, 4), map::VoxelState::kUnknown));
   // Inflated-occupied (within 2 voxels of an obstacle) rejects; a known obstacle at 3 does not.
   EXPECT_FALSE(withState(Index3(11, 20, 7), map::VoxelState::kOccupied));
   EXPECT_TRUE(withState(Index3(10, 20, 7), map::VoxelState::kOccupied));

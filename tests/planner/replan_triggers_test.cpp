@@ -239,20 +239,31 @@ TEST(ReplanTriggers, ThePlanBudgetStopsTryingFurtherGoalsOnceSpent) {
   EXPECT_GT(tried, 0);
 }
 
+/// The hall of the out-of-reach tests: a wall across it at x = 1.5..1.7 whose side gap
+/// (y 2.2..3) is either open or closed by a grille of 5 cm bars 15 cm apart, which the camera sees
+/// through and the inflated vehicle cannot pass.
+void addWall(ScriptedLoop& loop, bool grille) {
+  loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
+  if (!grille) return;
+  for (double y = 2.35; y < 3.0; y += 0.2)
+    loop.world().solids.push_back(AlignedBox{Vec3(1.5, y, 0), Vec3(1.7, y + 0.05, 1.8)});
+}
+
 TEST(ReplanTriggers, FrontiersOutOfReachEndTheSearchAfterMaxUnplannedIterations) {
-  // Executable searches of 100 expansions reach no goal behind the wall, so once the near side is
-  // known the frontiers left are out of reach: unreachable goals come back every
-  // unreachable_retry_s (1 s here, so never 10 iterations pass without a node) and the search
-  // goes on, unless max_unplanned_iterations (over at least the retry time) ends it.
+  // Behind the grille the frontiers are seen but out of reach: the searches exhaust the near
+  // side. Unreachable goals come back every unreachable_retry_s (1 s here, so never 10
+  // iterations pass without a node) and the search goes on, unless max_unplanned_iterations (over
+  // at least the retry time) ends it.
   const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
   const auto run = [&](int max_unplanned, SearchStatus& status) {
     PlannerConfig config = testConfig();
-    config.path.max_expansions = 100;
+    config.path.max_expansions = 1000000;  // each search exhausts the near side
+    config.path.plan_max_expansions = 0;
     config.path.pocket_check_expansions = 0;
     config.loop.max_unplanned_iterations = max_unplanned;
     config.loop.unreachable_retry_s = 1.0;  // the marks expire before 10 iterations without nodes
     ScriptedLoop loop(hall, Vec3(0, 0, 0.75), config);
-    loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
+    addWall(loop, true);
     for (int i = 0; i < 1500 && loop.planner().status() == SearchStatus::kSearching; ++i) {
       loop.step();
     }
@@ -285,6 +296,43 @@ TEST(ReplanTriggers, FrontiersOutOfReachEndTheSearchAfterMaxUnplannedIterations)
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("max_unplanned_iterations"), std::string::npos);
   }
+}
+
+TEST(ReplanTriggers, AGoalBeyondThePathBudgetNeverEndsTheSearchAsComplete) {
+  // Behind the open gap the frontiers are reachable, but from the near side searches of 100
+  // expansions (and no coarse fallback) run out of budget before reaching them. Such failures do
+  // not count towards max_unplanned_iterations: the search goes on instead of ending "complete"
+  // while those frontiers remain (the grille test above ends it: there the searches exhaust the
+  // reachable space).
+  const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
+  const auto fly = [&] {
+    PlannerConfig config = testConfig();
+    config.path.max_expansions = 100;
+    config.path.pocket_check_expansions = 0;
+    config.path.coarse_fallback_lattice_step = 0;
+    config.loop.unreachable_retry_s = 1.0;
+    auto loop = std::make_unique<ScriptedLoop>(hall, Vec3(-1.5, -2.5, 0.75), config);
+    addWall(*loop, false);
+    for (int i = 0; i < 1500 && loop->planner().status() == SearchStatus::kSearching; ++i)
+      loop->step();
+    return loop;
+  };
+  const auto trailing_unplanned = [](const std::vector<PlanningRecord>& records) {
+    std::size_t first = records.size();
+    while (first > 0 && records[first - 1].outcome == PlanOutcome::kUnreachable) --first;
+    return first;
+  };
+  const auto without_fallback = fly();
+  EXPECT_EQ(without_fallback->planner().status(), SearchStatus::kSearching);  // 150 s, no end
+  const std::vector<PlanningRecord>& records = without_fallback->planner().planningRecords();
+  // It ends in far more than 30 iterations without a plan, over far more than the retry time
+  // (the old rule's end), every one of them out of budget.
+  const std::size_t first = trailing_unplanned(records);
+  ASSERT_LT(first, records.size());
+  EXPECT_GT(records.size() - first, 30u);
+  EXPECT_GT(records.back().t_s - records[first].t_s, 10.0);
+  for (std::size_t i = first; i < records.size(); ++i)
+    EXPECT_TRUE(records[i].out_of_budget) << records[i].t_s;
 }
 
 }  // namespace

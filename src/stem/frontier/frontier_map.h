@@ -102,8 +102,13 @@ struct FrontierConfig {
   /// Angular step of the candidates on a ring (-pi, -pi + step, ... < pi) [rad]; FUEL 15 deg.
   double viewpoint_angle_step_rad = 15.0 * kPi / 180.0;
   /// Candidates need no UNKNOWN (or out-of-map) voxel within floor(clearance / resolution) voxels
-  /// in x and y and 1 voxel in z (FUEL's 5 x 5 x 3 probe for 0.21 m) [m].
+  /// in x and y (FUEL's 5 x 5 probe for 0.21 m) [m].
   double viewpoint_clearance_m = 0.21;
+  /// ... and within max(1, floor(clearance_z / resolution)) voxels in z [m]. FUEL probes 1 voxel
+  /// (0.1 m), less than the vehicle radius: a viewpoint above an unseen floor could then put the
+  /// vehicle into it (a cave-gen contact, issue 13). 0.21 m keeps the 0.2 m vehicle's body clear
+  /// of unknown space at the viewpoint in every direction; the default of every method.
+  double viewpoint_clearance_z_m = 0.21;
   /// I_min: keep viewpoints covering >= this many coverage cells (FUEL keeps > min_visib_num).
   int min_coverage = 10;
   /// Keep at most this many viewpoints per cluster, best first (FUEL's top_view_num 15).

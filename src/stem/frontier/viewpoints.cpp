@@ -79,9 +79,11 @@ bool FrontierMap::isAdmissibleViewpoint(const map::OccupancyGrid& grid,
   if (!grid.clearOfMapBorder(c)) return false;
   const int n =
       static_cast<int>(std::floor(config_.viewpoint_clearance_m / geometry_.resolution() + 1e-9));
+  const int nz = std::max(1, static_cast<int>(std::floor(
+                                 config_.viewpoint_clearance_z_m / geometry_.resolution() + 1e-9)));
   for (int dx = -n; dx <= n; ++dx) {
     for (int dy = -n; dy <= n; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
+      for (int dz = -nz; dz <= nz; ++dz) {
         const map::VoxelState s = grid.state(Index3(c.x() + dx, c.y() + dy, c.z() + dz));
         if (s == map::VoxelState::kUnknown || s == map::VoxelState::kOutside) return false;
       }

@@ -48,6 +48,8 @@ void ObjectViewpointConfig::validate() const {
              "must be finite");
   checkField(std::isfinite(clearance_m) && clearance_m >= 0.0 && clearance_m <= 5.0, kOwner,
              "clearance_m", clearance_m, "must be in [0, 5] m");
+  checkField(std::isfinite(clearance_z_m) && clearance_z_m >= 0.0 && clearance_z_m <= 5.0, kOwner,
+             "clearance_z_m", clearance_z_m, "must be in [0, 5] m");
   checkField(std::isfinite(min_height_m), kOwner, "min_height_m", min_height_m, "must be finite");
   checkField(std::isfinite(dedup_distance_m) && dedup_distance_m >= 0.0, kOwner, "dedup_distance_m",
              dedup_distance_m, "must be finite and >= 0 m");
@@ -127,10 +129,12 @@ bool ObjectViewpointPlanner::admissibleUnchecked(const map::OccupancyGrid& occup
   const GridGeometry& g = occupancy.geometry();
   if (!g.contains(position_W) || occupancy.isInflatedOccupied(position_W)) return false;
   const int n = static_cast<int>(std::floor(config_.clearance_m / g.resolution() + 1e-9));
+  const int nz =
+      std::max(1, static_cast<int>(std::floor(config_.clearance_z_m / g.resolution() + 1e-9)));
   const Index3 ci = g.positionToIndex(position_W);
   for (int dx = -n; dx <= n; ++dx) {
     for (int dy = -n; dy <= n; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
+      for (int dz = -nz; dz <= nz; ++dz) {
         const map::VoxelState s = occupancy.state(Index3(ci + Index3(dx, dy, dz)));
         if (s == map::VoxelState::kUnknown || s == map::VoxelState::kOutside) return false;
       }

@@ -13,8 +13,8 @@
 //     num_azimuths; body position = centroid + r (cos phi, sin phi, 0) + (0, 0, height_offset_m);
 //     yaw = phi + pi (facing the object). Order: ring, then azimuth.
 //  3. Admissible: inside the occupancy grid's exploration box; not inflated-occupied; no UNKNOWN
-//     (or out-of-map) voxel within floor(clearance_m / resolution) voxels in x and y and 1 voxel
-//     in z; z >= min_height_m; all 8 box corners project into the image of the camera at that pose
+//     (or out-of-map) voxel within floor(clearance_m / resolution) voxels in x and y and
+//     max(1, floor(clearance_z_m / resolution)) in z (the original: 1); z >= min_height_m; all 8 box corners project into the image of the camera at that pose
 //     (CameraIntrinsics::project: in front of the camera and inside the pixel rectangle).
 //  4. De-duplication across objects (list order): a candidate of a later object is dropped when it
 //     is closer than dedup_distance_m and dedup_yaw_rad to a remaining candidate of an earlier
@@ -59,7 +59,10 @@ struct ObjectViewpointConfig {
   double ring_step_m = 0.4;       ///< [m], > 0
   int num_azimuths = 12;          ///< samples per ring, in [1, 360]
   double height_offset_m = 0.1;   ///< viewpoint z above the object centroid [m], finite
-  double clearance_m = 0.3;       ///< no unknown within this (x, y; 1 voxel in z) [m], >= 0
+  double clearance_m = 0.3;       ///< no unknown within this in x and y [m], >= 0
+  /// ... and within max(1, floor(clearance_z_m / resolution)) voxels in z [m], >= 0 (the
+  /// original probes 1 voxel; see frontier::FrontierConfig::viewpoint_clearance_z_m).
+  double clearance_z_m = 0.21;
   double min_height_m = 0.3;      ///< viewpoints need z >= this [m, world], finite
   double dedup_distance_m = 0.4;  ///< cross-object duplicate distance [m], >= 0
   double dedup_yaw_rad = 0.7;     ///< ... and yaw difference [rad], in [0, pi]

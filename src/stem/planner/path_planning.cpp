@@ -53,7 +53,8 @@ std::optional<std::vector<Vec3>> pathUnder(const map::OccupancyGrid& grid, motio
                                            const Vec3& from_W, const Vec3& to_W,
                                            const PathSearchConfig& config,
                                            motion::UnknownPolicy unknown,
-                                           motion::GridAStar* coarse) {
+                                           motion::GridAStar* coarse, bool& out_of_budget) {
+  out_of_budget = false;
   motion::PathResult result = astar.search(grid, from_W, to_W, unknown);
   Vec3 start = from_W;
   std::vector<Vec3> prefix;
@@ -67,6 +68,7 @@ std::optional<std::vector<Vec3>> pathUnder(const map::OccupancyGrid& grid, motio
   if (result.status == motion::PathStatus::kBudgetExhausted && coarse != nullptr) {
     result = coarse->search(grid, start, to_W, unknown);
   }
+  out_of_budget = result.status == motion::PathStatus::kBudgetExhausted;
   if (!result.ok()) return std::nullopt;
   motion::ShorteningConfig shortening;
   shortening.unknown = unknown;
@@ -89,17 +91,20 @@ bool isExecutableSegment(const map::OccupancyGrid& grid, const Vec3& a_W, const 
 std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
                                              motion::GridAStar& astar, const Vec3& from_W,
                                              const Vec3& to_W, const PathSearchConfig& config,
-                                             motion::GridAStar* coarse) {
+                                             motion::GridAStar* coarse, bool* out_of_budget) {
   using motion::UnknownPolicy;
+  bool budget = false;
   if (config.clear_of_unknown) {
-    if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear, coarse)) {
+    if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear, coarse,
+                               budget)) {
       return ExecutablePath{std::move(*clear), UnknownPolicy::kClear};
     }
   }
-  if (auto blocked =
-          pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kBlocked, coarse)) {
-    return ExecutablePath{std::move(*blocked), UnknownPolicy::kBlocked};
-  }
+  // kBlocked traverses a superset of kClear's voxels: its verdict is the one reported.
+  auto blocked =
+      pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kBlocked, coarse, budget);
+  if (out_of_budget != nullptr) *out_of_budget = !blocked && budget;
+  if (blocked) return ExecutablePath{std::move(*blocked), UnknownPolicy::kBlocked};
   return std::nullopt;
 }
 

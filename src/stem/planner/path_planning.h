@@ -28,11 +28,14 @@ struct ExecutablePath {
 /// drifted into the inflation margin) is left towards the nearest traversable voxel within
 /// two voxels. nullopt when there is no path within the search budget. When `coarse` is given
 /// (a GridAStar on a coarser lattice, PathSearchConfig::coarse_fallback_lattice_step), a search
-/// that ran out of its budget on the map's lattice is repeated on it.
+/// that ran out of its budget on the map's lattice is repeated on it. When no path is returned
+/// and `out_of_budget` is given, it tells whether the last search ran out of its budget (the goal
+/// may still be reachable) rather than exhausting the reachable space.
 std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
                                              motion::GridAStar& astar, const Vec3& from_W,
                                              const Vec3& to_W, const PathSearchConfig& config,
-                                             motion::GridAStar* coarse = nullptr);
+                                             motion::GridAStar* coarse = nullptr,
+                                             bool* out_of_budget = nullptr);
 
 /// True when the segment crosses only traversable voxels under `unknown` (known free, not
 /// inflated, in the box; kClear: also not near unknown).

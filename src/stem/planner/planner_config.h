@@ -67,9 +67,8 @@ struct PathSearchConfig {
   /// traversable under the same unknown-space rule, so the path stays executable), which reaches
   /// about step^3 times the volume. Without it a goal farther than the budget reaches counts as
   /// unreachable, and on a large map a vehicle far from every remaining frontier ends the mission
-  /// "complete" (docs/benchmarks.md, office-gen). 0 = off (the default until every protocol is
-  /// re-run with it); else 2..8.
-  int coarse_fallback_lattice_step = 0;
+  /// "complete" (docs/benchmarks.md, office-gen). 0 = off; else 2..8.
+  int coarse_fallback_lattice_step = 4;
   /// Expansion budget of one travel-time A* search; a pair beyond it counts as unreachable
   /// (1000 m), as FUEL's 1 ms budget does. Bounds the route stage in large maps.
   int travel_time_max_expansions = 10000;
@@ -107,7 +106,8 @@ struct LoopConfig {
   int no_frontier_iterations = 10;
   /// Exploration is also complete after this many consecutive planning iterations that adopt no
   /// plan (no node, or no node reachable), spanning at least unreachable_retry_s: the frontiers
-  /// left are out of reach. An unreachable cluster comes back every unreachable_retry_s, which
+  /// left are out of reach. Iterations whose failed path searches ran out of their budget (the
+  /// goal may be reachable) are not counted, and do not interrupt the count. An unreachable cluster comes back every unreachable_retry_s, which
   /// resets no_frontier_iterations' count but not this one. >= 1.
   int max_unplanned_iterations = 30;
   bool stop_on_target = false;

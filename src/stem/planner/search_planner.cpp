@@ -347,6 +347,14 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   record.clusters = static_cast<int>(frontiers_->clusters().size());
   record.nodes = static_cast<int>(route_nodes.nodes.size());
 
+  if (route_nodes.nodes.empty() && route_nodes.hides_out_of_budget) {
+    // Nodes remain but lie beyond a path search's budget: not complete, retried later.
+    record.out_of_budget = true;
+    observe(start, PlanOutcome::kUnreachable, timings, record);
+    record.timings = timings;
+    records_.push_back(record);
+    return;
+  }
   if (route_nodes.nodes.empty()) {
     ++iterations_without_nodes_;
     countUnplanned(t_s);
@@ -366,12 +374,15 @@ void SearchPlanner::plan(double t_s, const Pose& body, const Vec3& velocity_W,
   timings.route_ms = watch.elapsedMs();
 
   watch.restart();
-  if (followTour(t_s, start, route_nodes, result.order, record)) {
+  const TourOutcome tour = followTour(t_s, start, route_nodes, result.order, record);
+  if (tour == TourOutcome::kPlanned) {
     timings.motion_ms = watch.elapsedMs();
     iterations_without_plan_ = 0;
   } else {
     record.path_rule.clear();  // no plan adopted
-    countUnplanned(t_s);
+    // Only searches that exhausted the reachable space count towards "out of reach".
+    record.out_of_budget = tour == TourOutcome::kOutOfBudget;
+    if (!record.out_of_budget) countUnplanned(t_s);
     if (outOfReach(t_s)) {
       completeExploration(start, record);
     } else {
@@ -386,13 +397,20 @@ SearchPlanner::RouteNodes SearchPlanner::routeNodes(double t_s, const motion::Mo
   // Forget unreachable marks of clusters that no longer exist or whose retry time has come.
   std::erase_if(unreachable_, [&](const auto& mark) {
     return frontiers_->find(mark.first) == nullptr ||
-           t_s - mark.second >= config_.loop.unreachable_retry_s;
+           t_s - mark.second.t_s >= config_.loop.unreachable_retry_s;
   });
   RouteNodes out;
+  // Whether a node is kept, noting the ones left out for a search that ran out of budget.
+  const auto keep = [&](const gain::PlannerNode& node) {
+    const auto mark = unreachable_.find(node.cluster);
+    if (mark == unreachable_.end()) return true;
+    out.hides_out_of_budget = out.hides_out_of_budget || mark->second.out_of_budget;
+    return false;
+  };
   std::vector<gain::PlannerNode>& nodes = out.nodes;
   for (const auto& node :
        gain_->update(*priority_grid_, *occupancy_, *frontiers_, start.position_W)) {
-    if (!unreachable_.count(node.cluster)) nodes.push_back(node);
+    if (keep(node)) nodes.push_back(node);
   }
   if (objects_) {
     // Object mode replaces the frontier nodes while any object viewpoint exists; it never counts
@@ -407,7 +425,7 @@ SearchPlanner::RouteNodes SearchPlanner::routeNodes(double t_s, const motion::Mo
     // Search-aware termination: while the target is missing, every remaining frontier is worth
     // a visit before giving up.
     for (const auto& node : gain_->nodesWithoutMinGain(*frontiers_)) {
-      if (!unreachable_.count(node.cluster)) nodes.push_back(node);
+      if (keep(node)) nodes.push_back(node);
     }
   }
   out.sightings = addSightingNodes(t_s, start.position_W, nodes);
@@ -473,7 +491,8 @@ route::RouteResult SearchPlanner::solveRoute(RouteNodes& route_nodes,
   return result;
 }
 
-bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
+SearchPlanner::TourOutcome SearchPlanner::followTour(double t_s,
+                                                     const motion::MotionStart& start,
                                const RouteNodes& route_nodes, const std::vector<int>& order,
                                PlanningRecord& record) {
   const std::vector<gain::PlannerNode>& nodes = route_nodes.nodes;
@@ -494,18 +513,23 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
     return config_.path.plan_max_expansions == 0 ||
            path_expansions() - expansions_before < config_.path.plan_max_expansions;
   };
+  bool out_of_budget = false;  // a failed attempt's search ran out of its budget
   for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts && budget_left();
        ++k, ++attempts) {
     const gain::PlannerNode& goal = refine && k == 1 ? refined : node_at(k);
     const std::int64_t attempt_start = path_expansions();
-    const std::optional<ExecutablePath> path = executablePath(
-        *occupancy_, *astar_, start.position_W, goal.position_W, config_.path, coarse_astar_.get());
+    bool path_out_of_budget = false;
+    const std::optional<ExecutablePath> path =
+        executablePath(*occupancy_, *astar_, start.position_W, goal.position_W, config_.path,
+                       coarse_astar_.get(), &path_out_of_budget);
     record.goal_attempts = attempts + 1;
     if (path_expansions() > attempt_start) ++record.expanded_goal_attempts;
     record.path_expansions = path_expansions() - expansions_before;
     const std::size_t goal_index = static_cast<std::size_t>(order[k] - 1);
     const auto mark_unreachable = [&] {
-      if (goal.cluster != frontier::kNoCluster) unreachable_.emplace(goal.cluster, t_s);
+      out_of_budget = out_of_budget || path_out_of_budget;
+      if (goal.cluster != frontier::kNoCluster)
+        unreachable_.emplace(goal.cluster, UnreachableMark{t_s, path_out_of_budget});
       if (goal_index >= first_sighting_node) {
         sightings_->postpone(route_nodes.sightings.sighting[goal_index - first_sighting_node],
                              t_s + config_.loop.unreachable_retry_s);
@@ -547,9 +571,9 @@ bool SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
     for (std::size_t j = k; j < order.size(); ++j) tour_.push_back(node_at(j));
     record.goal_cluster = goal.cluster;
     record.outcome = PlanOutcome::kPlanned;
-    return true;
+    return TourOutcome::kPlanned;
   }
-  return false;
+  return out_of_budget ? TourOutcome::kOutOfBudget : TourOutcome::kUnreachable;
 }
 
 void SearchPlanner::completeExploration(const motion::MotionStart& start, PlanningRecord& record) {

@@ -145,6 +145,10 @@ struct PlanningRecord {
   /// Executable-path A* expansions of those attempts, the onward legs of fly-throughs before the
   /// last one included (what PathSearchConfig::plan_max_expansions bounds).
   std::int64_t path_expansions = 0;
+  /// No plan was adopted and the goals lay beyond a path search's budget (a failed search ran out
+  /// of it, or every node left was such a goal's): the iteration does not count towards
+  /// LoopConfig::max_unplanned_iterations.
+  bool out_of_budget = false;
 };
 
 class SearchPlanner {
@@ -238,6 +242,9 @@ class SearchPlanner {
     std::vector<gain::PlannerNode> nodes;  ///< search nodes, then the sighting nodes
     bool object_mode = false;              ///< the nodes are object viewpoints
     SightingNodes sightings;               ///< where the sighting nodes begin, and whose they are
+    /// A node was left out because its cluster's last path search ran out of budget (it may be
+    /// reachable): such an iteration never counts towards exploration complete.
+    bool hides_out_of_budget = false;
   };
   /// The route nodes from `start`: frontier viewpoints with gains (without clusters marked
   /// unreachable), or the object viewpoints in object mode, then the sightings' viewpoints.
@@ -245,10 +252,15 @@ class SearchPlanner {
   /// The travel-time matrix, the route weights and the tour over {start} + nodes.
   route::RouteResult solveRoute(RouteNodes& route_nodes, const motion::MotionStart& start,
                                 bool coverage, PlanningRecord& record);
+  /// What followTour did.
+  enum class TourOutcome {
+    kPlanned,      ///< a motion towards a node was commanded
+    kUnreachable,  ///< no node tried could be reached (their reachable space was exhausted)
+    kOutOfBudget,  ///< none could be reached, and a path search ran out of its budget
+  };
   /// Commands the motion to the first reachable node of `order` (at most 4 tried, within
-  /// PathSearchConfig::plan_max_expansions; unreachable ones are marked); false when none was
-  /// reachable.
-  bool followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
+  /// PathSearchConfig::plan_max_expansions; unreachable ones are marked).
+  TourOutcome followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
                   const std::vector<int>& order, PlanningRecord& record);
   /// Turns in place to observe the surroundings and records `outcome`.
   /// True when LoopConfig::max_unplanned_iterations iterations in a row, over at least
@@ -310,9 +322,14 @@ class SearchPlanner {
   std::vector<gain::PlannerNode> tour_;
   /// Viewpoint ids of the last solved search tour in order (RouteStageConfig::warm_start only).
   std::vector<std::int64_t> previous_tour_viewpoints_;
-  /// Clusters whose viewpoint could not be reached, with the time of the failure [s]; retried
-  /// after LoopConfig::unreachable_retry_s.
-  std::unordered_map<frontier::ClusterId, double> unreachable_;
+  /// A cluster whose viewpoint could not be reached.
+  struct UnreachableMark {
+    double t_s = 0.0;            ///< time of the failure [s]
+    bool out_of_budget = false;  ///< the path search ran out of its budget
+  };
+  /// Clusters whose viewpoint could not be reached; retried after
+  /// LoopConfig::unreachable_retry_s.
+  std::unordered_map<frontier::ClusterId, UnreachableMark> unreachable_;
   IndexBox pending_update_;  ///< map changes not yet given to the frontier map
   int iterations_without_nodes_ = 0;
   int iterations_without_plan_ = 0;  ///< consecutive iterations that adopted no plan

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "frontier/frontier_scenes.h"
@@ -475,7 +476,10 @@ TEST_F(RubbleFlight, ViewpointsSatisfyTheConstraints) {
       const double r = (vp.position_W - k.centroid_W).head<2>().norm();
       EXPECT_GE(r, config.viewpoint_min_radius_m - 1e-9);
       EXPECT_LE(r, config.viewpoint_max_radius_m + 1e-9);
-      EXPECT_NEAR(vp.position_W.z(), k.centroid_W.z(), 1e-12);
+      // At the centroid's height, or moved by whole voxels within the height search.
+      const double dz = (vp.position_W.z() - k.centroid_W.z()) / g.resolution();
+      EXPECT_NEAR(dz, std::round(dz), 1e-9);
+      EXPECT_LE(std::abs(dz), config.viewpoint_height_search_m / g.resolution() + 1e-9);
       EXPECT_GE(vp.coverage(), config.min_coverage);
       if (v > 0) {
         EXPECT_LE(vp.coverage(), k.viewpoints[v - 1].coverage());
@@ -567,6 +571,34 @@ TEST(FrontierBadInput, EmptyMapAndEmptyBoxes) {
   EXPECT_FALSE(map.isFrontier(-3));
 }
 
+TEST(FrontierViewpoints, TheBodyIsClearOfUnknownVerticallyAndLowCandidatesAreLifted) {
+  // A free map with an unknown floor layer at z index 3 (0.3-0.4 m): a candidate at voxel
+  // height 5 has unknown 2 voxels below, which FUEL's 1-voxel probe accepts and the vehicle
+  // radius (0.21 m, 2 voxels) does not; the height search lifts it by one voxel.
+  map::OccupancyGrid grid = smallGrid();
+  fillBox(grid, Index3(0, 0, 0), grid.geometry().dims(), map::VoxelState::kFree);
+  fillBox(grid, Index3(0, 0, 3), Index3(30, 30, 4), map::VoxelState::kUnknown);
+  const Vec3 low = grid.geometry().indexToPosition(Index3(15, 15, 5));
+  FrontierConfig fuel = plainConfig();
+  fuel.viewpoint_clearance_z_m = 0.1;
+  fuel.viewpoint_height_search_m = 0.0;
+  EXPECT_TRUE(FrontierMap(fuel, grid).isAdmissibleViewpoint(grid, low));
+  FrontierConfig strict = plainConfig();
+  strict.viewpoint_height_search_m = 0.0;
+  const FrontierMap strict_map(strict, grid);
+  EXPECT_FALSE(strict_map.isAdmissibleViewpoint(grid, low));
+  EXPECT_FALSE(strict_map.admissibleNear(grid, low).has_value());
+  const FrontierMap lifting(plainConfig(), grid);  // the defaults: clearance and search 0.2 m
+  const std::optional<Vec3> lifted = lifting.admissibleNear(grid, low);
+  ASSERT_TRUE(lifted.has_value());
+  EXPECT_EQ(grid.geometry().positionToIndex(*lifted), Index3(15, 15, 6));
+  // A candidate that passes stays where it is; one beyond the search range has no position.
+  const Vec3 clear = grid.geometry().indexToPosition(Index3(15, 15, 8));
+  EXPECT_EQ(lifting.admissibleNear(grid, clear), std::optional<Vec3>(clear));
+  fillBox(grid, Index3(0, 0, 4), Index3(30, 30, 9), map::VoxelState::kUnknown);
+  EXPECT_FALSE(lifting.admissibleNear(grid, grid.geometry().indexToPosition(Index3(15, 15, 6))));
+}
+
 TEST(FrontierBadInput, GridOfAnotherGeometryThrows) {
   map::OccupancyGrid grid = smallGrid();
   FrontierMap map(FrontierConfig{}, grid);
@@ -596,6 +628,9 @@ TEST(FrontierBadInput, ConfigValidationNamesTheField) {
   c = {};
   c.viewpoint_clearance_z_m = -0.1;
   expectField(c, "FrontierConfig.viewpoint_clearance_z_m");
+  c = {};
+  c.viewpoint_height_search_m = -0.1;
+  expectField(c, "FrontierConfig.viewpoint_height_search_m");
   c = {};
   c.min_coverage = 0;
   expectField(c, "FrontierConfig.min_coverage");

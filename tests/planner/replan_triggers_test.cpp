@@ -209,8 +209,20 @@ TEST(ReplanTriggers, ASmallClosedRoomEndsInNoFrontierAndExplorationComplete) {
             0.8 * loop.planner().occupancy().explorationCounts().total);
 }
 
+/// The hall of the out-of-reach tests, divided at x = 1.5..1.7 either by a wall with an open side
+/// gap (y 2.2..3) or by a grille of 5 cm bars 15 cm apart across the whole hall, which the camera
+/// sees through and the inflated vehicle cannot pass.
+void addWall(ScriptedLoop& loop, bool grille) {
+  if (!grille) {
+    loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
+    return;
+  }
+  for (double y = -2.95; y < 3.0; y += 0.2)
+    loop.world().solids.push_back(AlignedBox{Vec3(1.5, y, 0), Vec3(1.7, y + 0.05, 1.8)});
+}
+
 TEST(ReplanTriggers, ThePlanBudgetStopsTryingFurtherGoalsOnceSpent) {
-  // Executable searches of at most 100 expansions fail for goals behind the wall, so without a
+  // Executable searches of at most 100 expansions fail for goals behind the grille, so without a
   // plan budget an iteration may try up to 4 goals whose searches expand nodes; with a budget of
   // one expansion no goal is tried after a search that expanded a node.
   const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
@@ -220,7 +232,7 @@ TEST(ReplanTriggers, ThePlanBudgetStopsTryingFurtherGoalsOnceSpent) {
     config.path.pocket_check_expansions = 0;
     config.path.plan_max_expansions = plan_budget;
     ScriptedLoop loop(hall, Vec3(0, 0, 0.75), config);
-    loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
+    addWall(loop, true);
     loop.run(40.0);
     return loop.planner().planningRecords();
   };
@@ -239,21 +251,11 @@ TEST(ReplanTriggers, ThePlanBudgetStopsTryingFurtherGoalsOnceSpent) {
   EXPECT_GT(tried, 0);
 }
 
-/// The hall of the out-of-reach tests: a wall across it at x = 1.5..1.7 whose side gap
-/// (y 2.2..3) is either open or closed by a grille of 5 cm bars 15 cm apart, which the camera sees
-/// through and the inflated vehicle cannot pass.
-void addWall(ScriptedLoop& loop, bool grille) {
-  loop.world().solids.push_back(AlignedBox{Vec3(1.5, -3, 0), Vec3(1.7, 2.2, 1.8)});
-  if (!grille) return;
-  for (double y = 2.35; y < 3.0; y += 0.2)
-    loop.world().solids.push_back(AlignedBox{Vec3(1.5, y, 0), Vec3(1.7, y + 0.05, 1.8)});
-}
-
 TEST(ReplanTriggers, FrontiersOutOfReachEndTheSearchAfterMaxUnplannedIterations) {
   // Behind the grille the frontiers are seen but out of reach: the searches exhaust the near
-  // side. Unreachable goals come back every unreachable_retry_s (1 s here, so never 10
-  // iterations pass without a node) and the search goes on, unless max_unplanned_iterations (over
-  // at least the retry time) ends it.
+  // side (about 3.5 x 6 x 1.8 m). Unreachable goals come back every unreachable_retry_s (1 s here,
+  // so never 10 iterations pass without a node) and the search goes on, unless
+  // max_unplanned_iterations (over at least the retry time) ends it.
   const AlignedBox hall{Vec3(-2, -3, 0), Vec3(8, 3, 1.8)};
   const auto run = [&](int max_unplanned, SearchStatus& status) {
     PlannerConfig config = testConfig();

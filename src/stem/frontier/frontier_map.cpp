@@ -71,6 +71,9 @@ void FrontierConfig::validate() const {
              "viewpoint_clearance_m", viewpoint_clearance_m, "must be finite and >= 0 m");
   checkField(std::isfinite(viewpoint_clearance_z_m) && viewpoint_clearance_z_m >= 0, kOwner,
              "viewpoint_clearance_z_m", viewpoint_clearance_z_m, "must be finite and >= 0 m");
+  checkField(std::isfinite(viewpoint_height_search_m) && viewpoint_height_search_m >= 0 &&
+                 viewpoint_height_search_m <= 2.0,
+             kOwner, "viewpoint_height_search_m", viewpoint_height_search_m, "must be in [0, 2] m");
   checkField(min_coverage >= 1, kOwner, "min_coverage", min_coverage, "must be >= 1 cell");
   checkField(max_viewpoints_per_cluster >= 1, kOwner, "max_viewpoints_per_cluster",
              max_viewpoints_per_cluster, "must be >= 1");

@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <utility>
@@ -109,6 +110,11 @@ struct FrontierConfig {
   /// vehicle into it (a cave-gen contact, issue 13). 0.21 m keeps the 0.2 m vehicle's body clear
   /// of unknown space at the viewpoint in every direction; the default of every method.
   double viewpoint_clearance_z_m = 0.21;
+  /// A ring candidate that fails the tests is moved up, then down, by 1, 2, ... voxels up to this
+  /// [m], and the first position that passes is taken (0 = FUEL: candidates stay at the
+  /// centroid's height). Keeps a low cluster (a pocket near the floor) coverable under the
+  /// stricter vertical clearance.
+  double viewpoint_height_search_m = 0.2;
   /// I_min: keep viewpoints covering >= this many coverage cells (FUEL keeps > min_visib_num).
   int min_coverage = 10;
   /// Keep at most this many viewpoints per cluster, best first (FUEL's top_view_num 15).
@@ -251,6 +257,9 @@ class FrontierMap {
                                           std::span<const VoxelAddress> coverage_cells);
   /// True when a candidate position passes the box, obstacle and unknown-clearance tests.
   bool isAdmissibleViewpoint(const map::OccupancyGrid& grid, const Vec3& position_W) const;
+  /// `position_W` when admissible, else the first admissible position moved up, then down, by 1,
+  /// 2, ... voxels within FrontierConfig::viewpoint_height_search_m; nullopt when none is.
+  std::optional<Vec3> admissibleNear(const map::OccupancyGrid& grid, const Vec3& position_W) const;
 
  private:
   struct Component {

@@ -92,6 +92,20 @@ bool FrontierMap::isAdmissibleViewpoint(const map::OccupancyGrid& grid,
   return true;
 }
 
+std::optional<Vec3> FrontierMap::admissibleNear(const map::OccupancyGrid& grid,
+                                                const Vec3& position_W) const {
+  if (isAdmissibleViewpoint(grid, position_W)) return position_W;
+  const double step = geometry_.resolution();
+  const int n = static_cast<int>(std::floor(config_.viewpoint_height_search_m / step + 1e-9));
+  for (int k = 1; k <= n; ++k) {
+    for (const int sign : {1, -1}) {
+      const Vec3 q = position_W + Vec3(0.0, 0.0, sign * k * step);
+      if (isAdmissibleViewpoint(grid, q)) return q;
+    }
+  }
+  return std::nullopt;
+}
+
 std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& grid,
                                                      const Vec3& centroid_W,
                                                      std::span<const VoxelAddress> coverage_cells) {
@@ -137,9 +151,11 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& g
     const double radius = config_.viewpoint_min_radius_m + s * dr;
     for (int a = 0; a < num_angles; ++a) {
       const double phi = -kPi + a * config_.viewpoint_angle_step_rad;
-      const Vec3 q = centroid_W + radius * Vec3(std::cos(phi), std::sin(phi), 0.0);
+      const std::optional<Vec3> admissible =
+          admissibleNear(grid, centroid_W + radius * Vec3(std::cos(phi), std::sin(phi), 0.0));
       ++stats_.candidates_tested;
-      if (!isAdmissibleViewpoint(grid, q)) continue;
+      if (!admissible) continue;
+      const Vec3 q = *admissible;
       ++stats_.candidates_admissible;
 
       near.clear();

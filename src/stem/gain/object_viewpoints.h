@@ -14,8 +14,9 @@
 //     yaw = phi + pi (facing the object). Order: ring, then azimuth.
 //  3. Admissible: inside the occupancy grid's exploration box; not inflated-occupied; no UNKNOWN
 //     (or out-of-map) voxel within floor(clearance_m / resolution) voxels in x and y and
-//     max(1, floor(clearance_z_m / resolution)) in z (the original: 1); z >= min_height_m; all 8 box corners project into the image of the camera at that pose
-//     (CameraIntrinsics::project: in front of the camera and inside the pixel rectangle).
+//     max(1, floor(clearance_z_m / resolution)) in z (the original: 1); z >= min_height_m; all 8
+//     box corners project into the image of the camera at that pose (CameraIntrinsics::project: in
+//     front of the camera and inside the pixel rectangle).
 //  4. De-duplication across objects (list order): a candidate of a later object is dropped when it
 //     is closer than dedup_distance_m and dedup_yaw_rad to a remaining candidate of an earlier
 //     object processed in the same update().
@@ -55,11 +56,11 @@ namespace stem::gain {
 
 /// Parameters. Defaults: the original STEM values (stem_original.md 3.5).
 struct ObjectViewpointConfig {
-  int num_rings = 2;              ///< rings r0, r0 + step, ..., in [1, 10]
-  double ring_step_m = 0.4;       ///< [m], > 0
-  int num_azimuths = 12;          ///< samples per ring, in [1, 360]
-  double height_offset_m = 0.1;   ///< viewpoint z above the object centroid [m], finite
-  double clearance_m = 0.3;       ///< no unknown within this in x and y [m], >= 0
+  int num_rings = 2;             ///< rings r0, r0 + step, ..., in [1, 10]
+  double ring_step_m = 0.4;      ///< [m], > 0
+  int num_azimuths = 12;         ///< samples per ring, in [1, 360]
+  double height_offset_m = 0.1;  ///< viewpoint z above the object centroid [m], finite
+  double clearance_m = 0.3;      ///< no unknown within this in x and y [m], >= 0
   /// ... and within max(1, floor(clearance_z_m / resolution)) voxels in z [m], >= 0 (the
   /// original probes 1 voxel; see frontier::FrontierConfig::viewpoint_clearance_z_m).
   double clearance_z_m = 0.21;

@@ -52,8 +52,8 @@ std::optional<Vec3> nearestTraversable(const map::OccupancyGrid& grid, const Vec
 std::optional<std::vector<Vec3>> pathUnder(const map::OccupancyGrid& grid, motion::GridAStar& astar,
                                            const Vec3& from_W, const Vec3& to_W,
                                            const PathSearchConfig& config,
-                                           motion::UnknownPolicy unknown,
-                                           motion::GridAStar* coarse, bool& out_of_budget) {
+                                           motion::UnknownPolicy unknown, motion::GridAStar* coarse,
+                                           bool& out_of_budget) {
   out_of_budget = false;
   motion::PathResult result = astar.search(grid, from_W, to_W, unknown);
   Vec3 start = from_W;
@@ -95,8 +95,8 @@ std::optional<ExecutablePath> executablePath(const map::OccupancyGrid& grid,
   using motion::UnknownPolicy;
   bool budget = false;
   if (config.clear_of_unknown) {
-    if (auto clear = pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear, coarse,
-                               budget)) {
+    if (auto clear =
+            pathUnder(grid, astar, from_W, to_W, config, UnknownPolicy::kClear, coarse, budget)) {
       return ExecutablePath{std::move(*clear), UnknownPolicy::kClear};
     }
   }

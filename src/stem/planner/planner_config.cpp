@@ -167,6 +167,7 @@ void readFrontier(ConfigNode& node, frontier::FrontierConfig& c) {
     c.viewpoint_angle_step_rad = step_deg * kPi / 180.0;
   node.read("viewpoint_clearance_m", c.viewpoint_clearance_m);
   node.read("viewpoint_clearance_z_m", c.viewpoint_clearance_z_m);
+  node.read("viewpoint_height_search_m", c.viewpoint_height_search_m);
   node.read("min_coverage", c.min_coverage);
   node.read("max_viewpoints_per_cluster", c.max_viewpoints_per_cluster);
   std::string yaw_rule;

@@ -107,8 +107,9 @@ struct LoopConfig {
   /// Exploration is also complete after this many consecutive planning iterations that adopt no
   /// plan (no node, or no node reachable), spanning at least unreachable_retry_s: the frontiers
   /// left are out of reach. Iterations whose failed path searches ran out of their budget (the
-  /// goal may be reachable) are not counted, and do not interrupt the count. An unreachable cluster comes back every unreachable_retry_s, which
-  /// resets no_frontier_iterations' count but not this one. >= 1.
+  /// goal may be reachable) are not counted, and do not interrupt the count. An unreachable cluster
+  /// comes back every unreachable_retry_s, which resets no_frontier_iterations' count but not this
+  /// one. >= 1.
   int max_unplanned_iterations = 30;
   bool stop_on_target = false;
   /// False: the target is never declared found (an exploration-only mission: the planner explores

@@ -491,10 +491,10 @@ route::RouteResult SearchPlanner::solveRoute(RouteNodes& route_nodes,
   return result;
 }
 
-SearchPlanner::TourOutcome SearchPlanner::followTour(double t_s,
-                                                     const motion::MotionStart& start,
-                               const RouteNodes& route_nodes, const std::vector<int>& order,
-                               PlanningRecord& record) {
+SearchPlanner::TourOutcome SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
+                                                     const RouteNodes& route_nodes,
+                                                     const std::vector<int>& order,
+                                                     PlanningRecord& record) {
   const std::vector<gain::PlannerNode>& nodes = route_nodes.nodes;
   const std::size_t first_sighting_node = route_nodes.sightings.first;
   const auto node_at = [&](std::size_t k) -> const gain::PlannerNode& {

@@ -260,8 +260,9 @@ class SearchPlanner {
   };
   /// Commands the motion to the first reachable node of `order` (at most 4 tried, within
   /// PathSearchConfig::plan_max_expansions; unreachable ones are marked).
-  TourOutcome followTour(double t_s, const motion::MotionStart& start, const RouteNodes& route_nodes,
-                  const std::vector<int>& order, PlanningRecord& record);
+  TourOutcome followTour(double t_s, const motion::MotionStart& start,
+                         const RouteNodes& route_nodes, const std::vector<int>& order,
+                         PlanningRecord& record);
   /// Turns in place to observe the surroundings and records `outcome`.
   /// True when LoopConfig::max_unplanned_iterations iterations in a row, over at least
   /// LoopConfig::unreachable_retry_s (so every unreachable cluster was retried), adopted no plan.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -525,6 +526,41 @@ TEST_F(RubbleFlight, YawSearchNeverCoversFewerCellsThanMeanBearing) {
   }
   EXPECT_GT(compared, 20);
   EXPECT_GT(strictly_better, 0);
+}
+
+TEST_F(RubbleFlight, YawSearchCountEqualsTheBestOfEveryYawTestedOnEveryCell) {
+  // Differential: the sampler tests each cell against a window of yaws around its bearing, skips
+  // cells no yaw can see and stops at a blocked ray; the slow reference tests every cell at every
+  // candidate yaw with the public visibility function. Their best counts must agree.
+  for (std::size_t f = 0; f < 6; ++f) recorder_.integrate(poses_[f]);
+  const map::OccupancyGrid& grid = recorder_.grid();
+  const GridGeometry& g = grid.geometry();
+  FrontierConfig config;
+  config.camera = test::smallCamera(120);
+  config.downsample = false;  // every voxel is a coverage cell (fuel-complete's definition)
+  config.min_coverage = 1;
+  config.max_viewpoints_per_cluster = 1000;
+  FrontierMap map(config, grid);
+  map.updateAll(grid);
+  const int n_yaw = static_cast<int>(std::ceil(2.0 * kPi / config.yaw_search_step_rad - 1e-9));
+  int compared = 0;
+  std::vector<std::uint8_t> flags;
+  for (const FrontierCluster& k : map.clusters()) {
+    std::vector<Vec3> points;
+    for (VoxelAddress v : k.coverage_cells) points.push_back(g.indexToPosition(g.addressToIndex(v)));
+    for (const Viewpoint& vp : k.viewpoints) {
+      int best = visibleVoxels(grid, config.camera, vp.position_W,
+                               meanBearingYaw(vp.position_W, points), k.coverage_cells, flags);
+      for (int y = 0; y < n_yaw; ++y) {
+        const double yaw = -kPi + y * config.yaw_search_step_rad;
+        best = std::max(best, visibleVoxels(grid, config.camera, vp.position_W, yaw,
+                                            k.coverage_cells, flags));
+      }
+      EXPECT_EQ(vp.coverage(), best);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50);
 }
 
 TEST_F(RubbleFlight, DormantClustersAndResampling) {

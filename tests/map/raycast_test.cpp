@@ -64,6 +64,22 @@ TEST(VoxelRayIterator, VisitsEachVoxelOnceAsFaceNeighboursEndingInEndVoxel) {
   }
 }
 
+TEST(VoxelRayIterator, StartsAndEndsInTheFloorVoxelOfIntegerAndNegativeCoordinates) {
+  // The traversal's own floor (no libm call) must agree with std::floor on integers, -0.0 and
+  // values just off them, on both sides of zero.
+  const double values[] = {-3.0, -2.5, -1.0, -1e-12, -0.0, 0.0, 1e-12, 0.999999999, 1.0, 2.5, 7.0};
+  for (double a : values) {
+    for (double b : values) {
+      const Vec3 start(a, b, -a);
+      const Vec3 end(b + 0.25, a, b);
+      const std::vector<Index3> visited = traverse(start, end);
+      ASSERT_FALSE(visited.empty());
+      EXPECT_EQ(visited.front(), Index3(start.array().floor().cast<int>())) << a << " " << b;
+      EXPECT_EQ(visited.back(), Index3(end.array().floor().cast<int>())) << a << " " << b;
+    }
+  }
+}
+
 TEST(VoxelRayIterator, SingleVoxelAndStop) {
   EXPECT_EQ(traverse(Vec3(0.2, 0.2, 0.2), Vec3(0.7, 0.9, 0.1)).size(), 1u);
   int count = 0;

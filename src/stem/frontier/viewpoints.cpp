@@ -108,6 +108,8 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& g
   const double reach = half_x < kPi / 2 - 1e-6 ? cam.max_range_m / std::cos(half_x)
                                                : std::numeric_limits<double>::infinity();
   const double reach2 = reach * reach;
+  // The vertical pre-filter below needs the principal point inside the image.
+  const bool v_filter = cam.fy > 0 && cam.cy > 0 && cam.height - cam.cy > 0;
 
   std::vector<int> near;         // indices of points within reach of the candidate
   std::vector<std::int8_t> ray;  // per near point: -1 not cast, 0 blocked, 1 clear
@@ -144,7 +146,20 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& g
 
       near.clear();
       for (std::size_t k = 0; k < points.size(); ++k) {
-        if ((points[k] - q).head<2>().squaredNorm() <= reach2) near.push_back(static_cast<int>(k));
+        const Vec3 d = points[k] - q;
+        const double rho2 = d.head<2>().squaredNorm();
+        if (rho2 > reach2) continue;
+        // Points no yaw can see are left out (they would never be cast nor counted): the depth
+        // along the optical axis is at most the horizontal distance, so a point too close, or
+        // too high or too low for the vertical field of view at the largest possible depth,
+        // fails the frustum test at every yaw. f_max has a relative margin far above rounding.
+        const double f_max = std::min(cam.max_range_m, std::sqrt(rho2)) * (1.0 + 1e-6);
+        if (f_max < cam.min_range_m) continue;
+        if (v_filter && (cam.fy * d.z() > cam.cy * f_max ||
+                         -cam.fy * d.z() > (cam.height - cam.cy) * f_max)) {
+          continue;
+        }
+        near.push_back(static_cast<int>(k));
       }
       ray.assign(near.size(), -1);
       const double mean_yaw = meanBearingYaw(q, points);
@@ -167,18 +182,23 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& g
           }
           counts[y] += ray[k];
         };
+        // Once its ray is known to be blocked a point adds nothing at any yaw: stop testing it.
         test(0);
-        if (num_grid_yaws == 0) continue;
+        if (ray[k] == 0 || num_grid_yaws == 0) continue;
         if (2 * yaw_window + 1 >= num_grid_yaws) {
-          for (int y = 1; y <= num_grid_yaws; ++y) test(static_cast<std::size_t>(y));
+          for (int y = 1; y <= num_grid_yaws && ray[k] != 0; ++y) test(static_cast<std::size_t>(y));
           continue;
         }
         const double bearing = std::atan2(d.y(), d.x());
         const int centre =
             static_cast<int>(std::lround((bearing + kPi) / config_.yaw_search_step_rad));
-        for (int o = -yaw_window; o <= yaw_window; ++o) {
-          const int g = ((centre + o) % num_grid_yaws + num_grid_yaws) % num_grid_yaws;
+        // Grid yaws centre - yaw_window ... centre + yaw_window, wrapped into [0, num_grid_yaws).
+        int g = centre - yaw_window;
+        while (g < 0) g += num_grid_yaws;
+        while (g >= num_grid_yaws) g -= num_grid_yaws;
+        for (int o = -yaw_window; o <= yaw_window && ray[k] != 0; ++o) {
           test(static_cast<std::size_t>(g) + 1);
+          if (++g == num_grid_yaws) g = 0;
         }
       }
       int best = -1;

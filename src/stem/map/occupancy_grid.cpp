@@ -476,6 +476,28 @@ RayCastResult OccupancyGrid::castRay(const Vec3& from_W, const Vec3& to_W, RayBl
   }
   const Index3 end_index = end_g.array().floor().cast<int>();
   const bool end_inside = geometry_.contains(end_index);
+  if (end_inside) {
+    // Both end voxels inside the map: every voxel of the segment lies in their index box, so no
+    // voxel leaves the map and the address follows the steps (same voxels and result as below).
+    const Index3& dims = geometry_.dims();
+    const std::array<VoxelAddress, 3> strides = {static_cast<VoxelAddress>(dims.y()) * dims.z(),
+                                                 dims.z(), 1};
+    VoxelAddress a = geometry_.indexToAddress(start_index);
+    for (VoxelRayIterator it(start_g, end_g);;) {
+      if (it.atEnd() && !check_end_voxel) break;
+      if (blocks(a)) {
+        result.blocked = true;
+        result.blocking_index = it.index();
+        result.blocking_state = stateAt(a);
+        return result;
+      }
+      it.next();
+      if (it.done()) break;
+      const int axis = it.lastAxis();
+      a += it.stepSign(axis) * strides[static_cast<std::size_t>(axis)];
+    }
+    return result;
+  }
   for (VoxelRayIterator it(start_g, end_g); !it.done(); it.next()) {
     const Index3 i = it.index();
     if (it.atEnd() && !check_end_voxel && end_inside) break;

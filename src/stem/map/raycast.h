@@ -37,8 +37,8 @@ class VoxelRayIterator {
     double t_delta[3];
     int total = 0;
     for (int axis = 0; axis < 3; ++axis) {
-      const int from = static_cast<int>(std::floor(start_grid[axis]));
-      const int to = static_cast<int>(std::floor(end_grid[axis]));
+      const int from = floorToInt(start_grid[axis]);
+      const int to = floorToInt(end_grid[axis]);
       cell[axis] = from;
       const int delta = to - from;
       step[axis] = delta > 0 ? 1 : (delta < 0 ? -1 : 0);
@@ -103,6 +103,11 @@ class VoxelRayIterator {
 
  private:
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  /// static_cast<int>(std::floor(v)) for finite v in the int range, without the libm call.
+  static int floorToInt(double v) {
+    const int t = static_cast<int>(v);  // truncates towards zero
+    return t - (v < static_cast<double>(t) ? 1 : 0);
+  }
   int x_ = 0, y_ = 0, z_ = 0;
   int sx_ = 0, sy_ = 0, sz_ = 0;
   int rx_ = 0, ry_ = 0, rz_ = 0;

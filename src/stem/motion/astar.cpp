@@ -1,6 +1,7 @@
 #include "stem/motion/astar.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "stem/core/error.h"
@@ -15,9 +16,14 @@ constexpr double kSqrt3 = 1.73205080756887729353;
 
 /// 3-D octile distance in voxels (exact lattice distance without obstacles).
 double octile(const Index3& a, const Index3& b) {
-  int d[3] = {std::abs(a.x() - b.x()), std::abs(a.y() - b.y()), std::abs(a.z() - b.z())};
-  std::sort(d, d + 3);  // d[0] <= d[1] <= d[2]
-  return (kSqrt3 - kSqrt2) * d[0] + (kSqrt2 - 1.0) * d[1] + d[2];
+  const int x = std::abs(a.x() - b.x());
+  const int y = std::abs(a.y() - b.y());
+  const int z = std::abs(a.z() - b.z());
+  // The three distances in ascending order (lo <= mid <= hi).
+  const int lo = std::min({x, y, z});
+  const int hi = std::max({x, y, z});
+  const int mid = x + y + z - lo - hi;
+  return (kSqrt3 - kSqrt2) * lo + (kSqrt2 - 1.0) * mid + hi;
 }
 
 std::size_t hashAddress(VoxelAddress key) {
@@ -162,7 +168,7 @@ void GridAStar::rehash(std::size_t capacity) {
   }
 }
 
-std::int32_t GridAStar::findOrInsert(VoxelAddress key, bool& inserted) {
+std::int32_t GridAStar::findOrInsert(VoxelAddress key, const Index3& index, bool& inserted) {
   if (2 * (nodes_.size() + 1) > table_.size()) rehash(table_.size() * 2);
   const std::size_t mask = table_.size() - 1;
   std::size_t h = hashAddress(key) & mask;
@@ -175,7 +181,7 @@ std::int32_t GridAStar::findOrInsert(VoxelAddress key, bool& inserted) {
   }
   const auto node = static_cast<std::int32_t>(nodes_.size());
   table_[h] = Slot{key, node, generation_};
-  nodes_.push_back(Node{key, 0.0, -1, false});
+  nodes_.push_back(Node{key, index, 0.0, -1, false});
   inserted = true;
   return node;
 }
@@ -282,14 +288,14 @@ PathResult GridAStar::tracePath(const GridGeometry& geom, std::int32_t reached, 
     return nodes_[static_cast<std::size_t>(k)];
   };
   const auto centre = [&](std::int32_t k) {
-    return geom.indexToPosition(geom.addressToIndex(node(k).address));
+    return geom.indexToPosition(node(k).index);
   };
   const Index3 goal = geom.positionToIndex(goal_W);
   PathResult result;
   result.status = PathStatus::kSuccess;
   result.lattice_cost_m = node(reached).g * geom.resolution();
   std::int32_t k = reached;
-  if (geom.addressToIndex(node(reached).address) == goal) {
+  if (node(reached).index == goal) {
     k = node(reached).parent;
   } else {
     result.lattice_cost_m += (geom.indexToPosition(goal) - centre(reached)).norm();
@@ -314,7 +320,7 @@ PathResult GridAStar::searchWith(const GridGeometry& geom, const Vec3& start_W, 
   resetSearch();
   const double w = config_.heuristic_weight;
   bool inserted = false;
-  const std::int32_t s = findOrInsert(geom.indexToAddress(start), inserted);
+  const std::int32_t s = findOrInsert(geom.indexToAddress(start), start, inserted);
   nodes_[static_cast<std::size_t>(s)].g = 0.0;
   open_.push_back(Open{w * octile(start, goal), s});
   std::int32_t reached = -1;
@@ -326,7 +332,7 @@ PathResult GridAStar::searchWith(const GridGeometry& geom, const Vec3& start_W, 
     Node& n = nodes_[static_cast<std::size_t>(top.node)];
     if (n.closed) continue;
     n.closed = true;
-    if (reaches_goal(n.address)) {
+    if (reaches_goal(n.address, n.index)) {
       reached = top.node;
       break;
     }
@@ -337,10 +343,11 @@ PathResult GridAStar::searchWith(const GridGeometry& geom, const Vec3& start_W, 
     ++result.expansions;
     const double g = n.g;
     const VoxelAddress here = n.address;
+    const Index3 here_index = n.index;
     // Relaxes the edge to voxel j of length `cost` (in voxels).
     const auto relax = [&](const Index3& j, double cost) {
       const double g2 = g + cost;
-      const std::int32_t m = findOrInsert(geom.indexToAddress(j), inserted);
+      const std::int32_t m = findOrInsert(geom.indexToAddress(j), j, inserted);
       Node& nm = nodes_[static_cast<std::size_t>(m)];  // nodes_ may have grown: re-fetch
       if (!inserted && (nm.closed || nm.g <= g2)) return;
       nm.g = g2;
@@ -349,7 +356,7 @@ PathResult GridAStar::searchWith(const GridGeometry& geom, const Vec3& start_W, 
       std::push_heap(open_.begin(), open_.end(),
                      [](const Open& a, const Open& b) { return heapLess(a, b); });
     };
-    expand(here, relax);
+    expand(here, here_index, relax);
   }
   if (reached < 0) {
     result.status = PathStatus::kNoPath;
@@ -367,14 +374,31 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   const bool confine = config_.confine_to_exploration_box;
   const VoxelAddress goal_address = geom.indexToAddress(geom.positionToIndex(goal_W));
   const NeighbourMoves& moves = neighbourMoves();
-  const auto reaches_goal = [&](VoxelAddress a) { return a == goal_address; };
-  const auto expand = [&](VoxelAddress here, const auto& relax) {
-    const Index3 i = geom.addressToIndex(here);
-    // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion.
+  const auto reaches_goal = [&](VoxelAddress a, const Index3&) { return a == goal_address; };
+  // Address offsets of the 27 cells (addresses are linear in the index).
+  std::array<VoxelAddress, 27> cell_stride{};
+  for (int c = 0; c < 27; ++c) cell_stride[static_cast<std::size_t>(c)] =
+      geom.indexToAddress(moves.offset[c]);
+  const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
+    // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion. When
+    // the neighbourhood lies inside the boxes, only the voxels themselves are read.
+    const Index3 one = Index3::Ones();
+    const bool inside =
+        grid.clearOfMapBorder(i - one) && grid.clearOfMapBorder(i + one) &&
+        (!confine || (grid.inExplorationBox(i - one) && grid.inExplorationBox(i + one)));
     std::uint32_t free_cells = 0;
-    for (int c = 0; c < 27; ++c) {
-      if (c != 13 && isTraversable(grid, i + moves.offset[c], unknown, confine)) {
-        free_cells |= 1u << c;
+    if (inside) {
+      for (int c = 0; c < 27; ++c) {
+        if (c != 13 &&
+            isTraversableInside(grid, here + cell_stride[static_cast<std::size_t>(c)], unknown)) {
+          free_cells |= 1u << c;
+        }
+      }
+    } else {
+      for (int c = 0; c < 27; ++c) {
+        if (c != 13 && isTraversable(grid, i + moves.offset[c], unknown, confine)) {
+          free_cells |= 1u << c;
+        }
       }
     }
     for (const NeighbourMove& move : moves.moves) {
@@ -395,14 +419,12 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
   const Index3 goal = geom.positionToIndex(goal_W);
   const int step = config_.lattice_step;
   const NeighbourMoves& moves = neighbourMoves();
-  const auto reaches_goal = [&](VoxelAddress a) {
-    const Index3 i = geom.addressToIndex(a);
+  const auto reaches_goal = [&](VoxelAddress, const Index3& i) {
     if (i == goal) return true;
     if ((i - goal).cwiseAbs().maxCoeff() >= step) return false;
     return isSegmentTraversable(grid, geom.indexToPosition(i), goal_W, unknown, confine);
   };
-  const auto expand = [&](VoxelAddress here, const auto& relax) {
-    const Index3 i = geom.addressToIndex(here);
+  const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
     // When the whole neighbourhood lies inside the boxes, only the voxels themselves are read.
     const Index3 reach = Index3::Constant(step);
     const bool inside =

@@ -110,6 +110,7 @@ class GridAStar {
  private:
   struct Node {
     VoxelAddress address;
+    Index3 index;  ///< the voxel index of `address`
     double g;
     std::int32_t parent;
     bool closed;
@@ -139,9 +140,9 @@ class GridAStar {
                                      const Vec3& goal_W, UnknownPolicy unknown,
                                      std::int64_t max_expansions,
                                      std::int64_t coarse_max_expansions);
-  /// The A* loop shared by both lattices: `reaches_goal(address)` ends it at a popped node,
-  /// `expand(address, relax)` calls relax(voxel index, step length in voxels) for each admissible
-  /// neighbour of an expanded node.
+  /// The A* loop shared by both lattices: `reaches_goal(address, index)` ends it at a popped node,
+  /// `expand(address, index, relax)` calls relax(voxel index, step length in voxels) for each
+  /// admissible neighbour of an expanded node.
   template <class ReachesGoal, class Expand>
   PathResult searchWith(const GridGeometry& geom, const Vec3& start_W, const Vec3& goal_W,
                         std::int64_t max_expansions, const ReachesGoal& reaches_goal,
@@ -151,7 +152,8 @@ class GridAStar {
   /// Start -> ... -> goal polyline of the search that reached node `reached` (length filled in).
   PathResult tracePath(const GridGeometry& geom, std::int32_t reached, const Vec3& start_W,
                        const Vec3& goal_W) const;
-  std::int32_t findOrInsert(VoxelAddress key, bool& inserted);
+  /// Node of voxel `key` (its index `index`), inserted (g = 0, no parent, open) when new.
+  std::int32_t findOrInsert(VoxelAddress key, const Index3& index, bool& inserted);
   void rehash(std::size_t capacity);
 
   AStarConfig config_;

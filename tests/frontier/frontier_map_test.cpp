@@ -547,14 +547,15 @@ TEST_F(RubbleFlight, YawSearchCountEqualsTheBestOfEveryYawTestedOnEveryCell) {
   std::vector<std::uint8_t> flags;
   for (const FrontierCluster& k : map.clusters()) {
     std::vector<Vec3> points;
-    for (VoxelAddress v : k.coverage_cells) points.push_back(g.indexToPosition(g.addressToIndex(v)));
+    for (VoxelAddress v : k.coverage_cells)
+      points.push_back(g.indexToPosition(g.addressToIndex(v)));
     for (const Viewpoint& vp : k.viewpoints) {
       int best = visibleVoxels(grid, config.camera, vp.position_W,
                                meanBearingYaw(vp.position_W, points), k.coverage_cells, flags);
       for (int y = 0; y < n_yaw; ++y) {
         const double yaw = -kPi + y * config.yaw_search_step_rad;
-        best = std::max(best, visibleVoxels(grid, config.camera, vp.position_W, yaw,
-                                            k.coverage_cells, flags));
+        best = std::max(
+            best, visibleVoxels(grid, config.camera, vp.position_W, yaw, k.coverage_cells, flags));
       }
       EXPECT_EQ(vp.coverage(), best);
       ++compared;

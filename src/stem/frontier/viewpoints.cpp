@@ -155,8 +155,8 @@ std::vector<Viewpoint> FrontierMap::sampleViewpoints(const map::OccupancyGrid& g
         // fails the frustum test at every yaw. f_max has a relative margin far above rounding.
         const double f_max = std::min(cam.max_range_m, std::sqrt(rho2)) * (1.0 + 1e-6);
         if (f_max < cam.min_range_m) continue;
-        if (v_filter && (cam.fy * d.z() > cam.cy * f_max ||
-                         -cam.fy * d.z() > (cam.height - cam.cy) * f_max)) {
+        if (v_filter &&
+            (cam.fy * d.z() > cam.cy * f_max || -cam.fy * d.z() > (cam.height - cam.cy) * f_max)) {
           continue;
         }
         near.push_back(static_cast<int>(k));

@@ -287,9 +287,7 @@ PathResult GridAStar::tracePath(const GridGeometry& geom, std::int32_t reached, 
   const auto node = [&](std::int32_t k) -> const Node& {
     return nodes_[static_cast<std::size_t>(k)];
   };
-  const auto centre = [&](std::int32_t k) {
-    return geom.indexToPosition(node(k).index);
-  };
+  const auto centre = [&](std::int32_t k) { return geom.indexToPosition(node(k).index); };
   const Index3 goal = geom.positionToIndex(goal_W);
   PathResult result;
   result.status = PathStatus::kSuccess;
@@ -377,8 +375,8 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   const auto reaches_goal = [&](VoxelAddress a, const Index3&) { return a == goal_address; };
   // Address offsets of the 27 cells (addresses are linear in the index).
   std::array<VoxelAddress, 27> cell_stride{};
-  for (int c = 0; c < 27; ++c) cell_stride[static_cast<std::size_t>(c)] =
-      geom.indexToAddress(moves.offset[c]);
+  for (int c = 0; c < 27; ++c)
+    cell_stride[static_cast<std::size_t>(c)] = geom.indexToAddress(moves.offset[c]);
   const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
     // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion. When
     // the neighbourhood lies inside the boxes, only the voxels themselves are read.

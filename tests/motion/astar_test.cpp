@@ -254,6 +254,68 @@ TEST(GridAStar, CoarseLatticeCrossesADoorWithFewerExpansions) {
   EXPECT_TRUE(isSegmentTraversable(grid, last_node, b, UnknownPolicy::kBlocked, true));
 }
 
+/// Random 2 x 2 x 1 m map: mostly free, some occupied and some unknown voxels.
+map::OccupancyGrid randomGrid(std::uint64_t seed) {
+  map::OccupancyGrid grid = freeGrid();
+  Random random(seed);
+  const GridGeometry& g = grid.geometry();
+  for (VoxelAddress a = 0; a < g.numVoxels(); ++a) {
+    const double r = random.uniform();
+    if (r < 0.12) grid.setState(g.addressToIndex(a), map::VoxelState::kOccupied);
+    if (r > 0.9) grid.setState(g.addressToIndex(a), map::VoxelState::kUnknown);
+  }
+  return grid;
+}
+
+void expectSamePath(const PathResult& a, const PathResult& b, int n) {
+  ASSERT_EQ(a.status, b.status) << "search " << n;
+  ASSERT_EQ(a.expansions, b.expansions) << "search " << n;
+  ASSERT_EQ(a.path_W, b.path_W) << "search " << n;
+  ASSERT_EQ(a.length_m, b.length_m) << "search " << n;
+  ASSERT_EQ(a.lattice_cost_m, b.lattice_cost_m) << "search " << n;
+}
+
+class BatchMemory : public ::testing::TestWithParam<int> {};
+
+TEST_P(BatchMemory, GivesTheSameSearchesAsNoMemory) {
+  // Differential: a batch remembers each node's traversable neighbours; every search in it must
+  // equal the same search by a fresh GridAStar outside any batch, across policies (remembered
+  // apart), and a batch after a map change must see the new map.
+  map::OccupancyGrid grid = randomGrid(5);
+  AStarConfig config;
+  config.lattice_step = GetParam();
+  config.straight_line_shortcut = false;
+  config.unknown = UnknownPolicy::kOptimistic;
+  GridAStar batched(config);
+  Random random(17);
+  const auto randomPoint = [&] {
+    return Vec3(random.uniform(0.05, 1.95), random.uniform(0.05, 1.95), random.uniform(0.05, 0.95));
+  };
+  int found = 0;
+  for (int round = 0; round < 3; ++round) {
+    batched.beginBatch();
+    for (int n = 0; n < 60; ++n) {
+      const Vec3 a = randomPoint();
+      const Vec3 b = randomPoint();
+      const UnknownPolicy policy = n % 5 == 0   ? UnknownPolicy::kBlocked
+                                   : n % 5 == 1 ? UnknownPolicy::kClear
+                                                : UnknownPolicy::kOptimistic;
+      const PathResult expected = GridAStar(config).search(grid, a, b, policy);
+      expectSamePath(batched.search(grid, a, b, policy), expected, n);
+      found += expected.ok() ? 1 : 0;
+    }
+    batched.endBatch();
+    // Change the map between batches: close a wall across x = 1 m except for a door.
+    for (int y = 0; y < 20; ++y)
+      for (int z = 0; z < 10; ++z)
+        if (!(y >= 4 * round && y < 4 * round + 5))
+          grid.setState(Index3(10, y, z), map::VoxelState::kOccupied);
+  }
+  EXPECT_GT(found, 60);
+}
+
+INSTANTIATE_TEST_SUITE_P(Lattices, BatchMemory, ::testing::Values(1, 4));
+
 TEST(GridAStar, CoarseLatticeFallsBackToTheMapLatticeForANarrowGap) {
   // A one-voxel hole at (10, 3, 2): no 4-voxel step from the start's lattice passes it, so the
   // coarse search exhausts its lattice and the map's lattice finds the hole.

@@ -269,6 +269,68 @@ PathResult GridAStar::searchConfiguredLattice(const map::OccupancyGrid& grid, co
   return fine;
 }
 
+void GridAStar::beginBatch() {
+  batch_ = true;
+  clearSteps();
+}
+
+void GridAStar::endBatch() {
+  batch_ = false;
+  clearSteps();
+}
+
+void GridAStar::clearSteps() {
+  batch_grid_ = nullptr;
+  num_steps_ = 0;
+  ++steps_generation_;
+  if (steps_generation_ == 0) {
+    steps_.assign(steps_.size(), StepSlot{0, 0, 0});
+    steps_generation_ = 1;
+  }
+}
+
+void GridAStar::useBatchGrid(const map::OccupancyGrid& grid) {
+  if (batch_grid_ != &grid) {
+    clearSteps();
+    batch_grid_ = &grid;
+  }
+}
+
+bool GridAStar::findSteps(std::uint64_t key, std::uint32_t& mask) const {
+  if (steps_.empty()) return false;
+  const std::size_t size_mask = steps_.size() - 1;
+  for (std::size_t h = hashAddress(static_cast<VoxelAddress>(key)) & size_mask;
+       steps_[h].generation == steps_generation_; h = (h + 1) & size_mask) {
+    if (steps_[h].key == key) {
+      mask = steps_[h].mask;
+      return true;
+    }
+  }
+  return false;
+}
+
+void GridAStar::rememberSteps(std::uint64_t key, std::uint32_t mask) {
+  if (2 * (num_steps_ + 1) > steps_.size()) {
+    // Grow: re-insert the current generation's entries into a table twice the size.
+    std::vector<StepSlot> old = std::move(steps_);
+    steps_.assign(std::max<std::size_t>(1024, 2 * old.size()), StepSlot{0, 0, 0});
+    const std::uint32_t old_generation = steps_generation_;
+    steps_generation_ = 1;
+    const std::size_t size_mask = steps_.size() - 1;
+    for (const StepSlot& e : old) {
+      if (e.generation != old_generation) continue;
+      std::size_t h = hashAddress(static_cast<VoxelAddress>(e.key)) & size_mask;
+      while (steps_[h].generation == steps_generation_) h = (h + 1) & size_mask;
+      steps_[h] = StepSlot{e.key, e.mask, steps_generation_};
+    }
+  }
+  const std::size_t size_mask = steps_.size() - 1;
+  std::size_t h = hashAddress(static_cast<VoxelAddress>(key)) & size_mask;
+  while (steps_[h].generation == steps_generation_) h = (h + 1) & size_mask;
+  steps_[h] = StepSlot{key, mask, steps_generation_};
+  ++num_steps_;
+}
+
 void GridAStar::resetSearch() {
   // Invalidate the table by bumping the generation.
   nodes_.clear();
@@ -377,9 +439,10 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   std::array<VoxelAddress, 27> cell_stride{};
   for (int c = 0; c < 27; ++c)
     cell_stride[static_cast<std::size_t>(c)] = geom.indexToAddress(moves.offset[c]);
-  const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
-    // Traversability of the 3x3x3 neighbourhood, one bit per cell, read once per expansion. When
-    // the neighbourhood lies inside the boxes, only the voxels themselves are read.
+  if (batch_) useBatchGrid(grid);
+  // Traversability of the 3x3x3 neighbourhood, one bit per cell. When the neighbourhood lies
+  // inside the boxes, only the voxels themselves are read.
+  const auto traversable_cells = [&](VoxelAddress here, const Index3& i) {
     const Index3 one = Index3::Ones();
     const bool inside =
         grid.clearOfMapBorder(i - one) && grid.clearOfMapBorder(i + one) &&
@@ -399,6 +462,16 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
         }
       }
     }
+    return free_cells;
+  };
+  const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
+    // Read once per expansion (and once per batch).
+    std::uint32_t free_cells = 0;
+    const std::uint64_t key = stepKey(here, unknown, false);
+    if (!batch_ || !findSteps(key, free_cells)) {
+      free_cells = traversable_cells(here, i);
+      if (batch_) rememberSteps(key, free_cells);
+    }
     for (const NeighbourMove& move : moves.moves) {
       // No corner cutting: a diagonal move needs every cell of the cube it spans, so the straight
       // segment between the two voxel centres stays in traversable voxels.
@@ -417,21 +490,24 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
   const Index3 goal = geom.positionToIndex(goal_W);
   const int step = config_.lattice_step;
   const NeighbourMoves& moves = neighbourMoves();
+  if (batch_) useBatchGrid(grid);
   const auto reaches_goal = [&](VoxelAddress, const Index3& i) {
     if (i == goal) return true;
     if ((i - goal).cwiseAbs().maxCoeff() >= step) return false;
     return isSegmentTraversable(grid, geom.indexToPosition(i), goal_W, unknown, confine);
   };
-  const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
+  // Bit m of a node's mask: step m (moves.moves order) is admissible.
+  const auto admissible_steps = [&](VoxelAddress here, const Index3& i) {
     // When the whole neighbourhood lies inside the boxes, only the voxels themselves are read.
     const Index3 reach = Index3::Constant(step);
     const bool inside =
         grid.clearOfMapBorder(i - reach) && grid.clearOfMapBorder(i + reach) &&
         (!confine || (grid.inExplorationBox(i - reach) && grid.inExplorationBox(i + reach)));
-    for (const NeighbourMove& move : moves.moves) {
+    std::uint32_t mask = 0;
+    for (std::size_t m = 0; m < moves.moves.size(); ++m) {
       // A step of `step` voxels is admissible when every voxel it passes is traversable (the
       // voxels on its diagonal; corners may be cut, as FUEL's tour-cost search samples a step).
-      const Index3& d = moves.offset[move.cell];
+      const Index3& d = moves.offset[moves.moves[m].cell];
       bool free = true;
       if (inside) {
         const VoxelAddress stride = geom.indexToAddress(d);  // addresses are linear in the index
@@ -441,7 +517,21 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
         for (int k = 1; k <= step && free; ++k)
           free = isTraversable(grid, i + k * d, unknown, confine);
       }
-      if (free) relax(i + step * d, step * move.cost);
+      if (free) mask |= std::uint32_t{1} << m;
+    }
+    return mask;
+  };
+  const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
+    std::uint32_t mask = 0;
+    const std::uint64_t key = stepKey(here, unknown, true);
+    if (!batch_ || !findSteps(key, mask)) {
+      mask = admissible_steps(here, i);
+      if (batch_) rememberSteps(key, mask);
+    }
+    for (std::size_t m = 0; m < moves.moves.size(); ++m) {
+      if ((mask >> m & 1u) == 0) continue;
+      const NeighbourMove& move = moves.moves[m];
+      relax(i + step * moves.offset[move.cell], step * move.cost);
     }
   };
   return searchWith(geom, start_W, goal_W, max_expansions, reaches_goal, expand);

@@ -107,6 +107,15 @@ class GridAStar {
   /// Node expansions of every search so far (a monotonic counter for callers' budgets).
   std::int64_t totalExpansions() const { return total_expansions_; }
 
+  /// Between beginBatch() and endBatch() the searches remember, per expanded node, lattice and
+  /// unknown policy, which neighbours are traversable (the map lattice's 3x3x3 cells, the coarse
+  /// lattice's admissible steps) and reuse that in the batch's later searches on the same grid (a
+  /// search on another grid starts the memory afresh). The caller guarantees that the grid does
+  /// not change during a batch. Results are exactly those of searches outside a batch; only the
+  /// voxel reads are saved. Outside a batch nothing is remembered. See AStarBatch.
+  void beginBatch();
+  void endBatch();
+
  private:
   struct Node {
     VoxelAddress address;
@@ -155,6 +164,26 @@ class GridAStar {
   /// Node of voxel `key` (its index `index`), inserted (g = 0, no parent, open) when new.
   std::int32_t findOrInsert(VoxelAddress key, const Index3& index, bool& inserted);
   void rehash(std::size_t capacity);
+  /// The batch's neighbour mask under `key` (stepKey()): true and `mask` set when remembered.
+  bool findSteps(std::uint64_t key, std::uint32_t& mask) const;
+  void rememberSteps(std::uint64_t key, std::uint32_t mask);
+  /// Key of a node's mask: its address, the unknown policy and the lattice (coarse or not).
+  static std::uint64_t stepKey(VoxelAddress address, UnknownPolicy unknown, bool coarse) {
+    return static_cast<std::uint64_t>(address) << 3 | static_cast<std::uint64_t>(unknown) << 1 |
+           (coarse ? 1u : 0u);
+  }
+  /// Uses the batch memory for a search on `grid` (restarting it for another grid).
+  void useBatchGrid(const map::OccupancyGrid& grid);
+  /// Forgets every remembered mask (a new generation).
+  void clearSteps();
+
+  /// A remembered neighbour mask of a batch: one bit per 3x3x3 cell (map lattice) or per move
+  /// (coarse lattice, NeighbourMove order).
+  struct StepSlot {
+    std::uint64_t key;
+    std::uint32_t mask;
+    std::uint32_t generation;
+  };
 
   AStarConfig config_;
   std::vector<Node> nodes_;
@@ -162,6 +191,27 @@ class GridAStar {
   std::vector<Open> open_;
   std::uint32_t generation_ = 0;
   std::int64_t total_expansions_ = 0;
+  bool batch_ = false;
+  const map::OccupancyGrid* batch_grid_ = nullptr;  ///< grid of the remembered masks
+  std::vector<StepSlot> steps_;                     ///< open addressing, power-of-two size
+  std::size_t num_steps_ = 0;
+  std::uint32_t steps_generation_ = 1;
+};
+
+/// Scope of a GridAStar batch (beginBatch() / endBatch()); a null pointer does nothing.
+class AStarBatch {
+ public:
+  explicit AStarBatch(GridAStar* astar) : astar_(astar) {
+    if (astar_ != nullptr) astar_->beginBatch();
+  }
+  ~AStarBatch() {
+    if (astar_ != nullptr) astar_->endBatch();
+  }
+  AStarBatch(const AStarBatch&) = delete;
+  AStarBatch& operator=(const AStarBatch&) = delete;
+
+ private:
+  GridAStar* astar_;
 };
 
 }  // namespace stem::motion

@@ -491,10 +491,10 @@ route::RouteResult SearchPlanner::solveRoute(RouteNodes& route_nodes,
   return result;
 }
 
-SearchPlanner::TourOutcome SearchPlanner::followTour(double t_s,
-                                                     const motion::MotionStart& start,
-                               const RouteNodes& route_nodes, const std::vector<int>& order,
-                               PlanningRecord& record) {
+SearchPlanner::TourOutcome SearchPlanner::followTour(double t_s, const motion::MotionStart& start,
+                                                     const RouteNodes& route_nodes,
+                                                     const std::vector<int>& order,
+                                                     PlanningRecord& record) {
   const std::vector<gain::PlannerNode>& nodes = route_nodes.nodes;
   const std::size_t first_sighting_node = route_nodes.sightings.first;
   const auto node_at = [&](std::size_t k) -> const gain::PlannerNode& {
@@ -514,6 +514,9 @@ SearchPlanner::TourOutcome SearchPlanner::followTour(double t_s,
            path_expansions() - expansions_before < config_.path.plan_max_expansions;
   };
   bool out_of_budget = false;  // a failed attempt's search ran out of its budget
+  // The map does not change while the goals are tried: their searches share what they read.
+  const motion::AStarBatch batch(astar_.get());
+  const motion::AStarBatch coarse_batch(coarse_astar_.get());
   for (std::size_t k = 1; k < order.size() && attempts < kMaxGoalAttempts && budget_left();
        ++k, ++attempts) {
     const gain::PlannerNode& goal = refine && k == 1 ? refined : node_at(k);

@@ -123,6 +123,8 @@ void TravelTimeMatrix::update(const map::OccupancyGrid& grid, const Pose& robot,
   // Robot row (and mirrored column), always recomputed (except remembered failures); under a
   // budget the nearest viewpoint first.
   std::erase_if(failures_, [&](const auto& entry) { return !new_index.contains(entry.first); });
+  // The grid does not change during the update: its searches share the coarse lattice's memory.
+  const motion::AStarBatch batch(&astar_);
   std::vector<std::pair<double, int>> robot_jobs;
   for (int j = 1; j < n; ++j)
     robot_jobs.emplace_back((node_of(j).position_W - robot.position_W).norm(), j);

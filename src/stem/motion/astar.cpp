@@ -121,6 +121,14 @@ void AStarConfig::validate() const {
 
 namespace {
 
+/// True when every voxel within `reach` (a cube) of `i` lies inside the map's border-clear box
+/// and, when `confine`, the exploration box: its voxels can then be read by address.
+bool cubeInside(const map::OccupancyGrid& grid, const Index3& i, int reach, bool confine) {
+  const Index3 r = Index3::Constant(reach);
+  return grid.clearOfMapBorder(i - r) && grid.clearOfMapBorder(i + r) &&
+         (!confine || (grid.inExplorationBox(i - r) && grid.inExplorationBox(i + r)));
+}
+
 /// isTraversable() of a voxel known to lie inside the map's border-clear box and (when confined)
 /// the exploration box.
 bool isTraversableInside(const map::OccupancyGrid& grid, VoxelAddress a, UnknownPolicy unknown) {
@@ -443,12 +451,8 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   // Traversability of the 3x3x3 neighbourhood, one bit per cell. When the neighbourhood lies
   // inside the boxes, only the voxels themselves are read.
   const auto traversable_cells = [&](VoxelAddress here, const Index3& i) {
-    const Index3 one = Index3::Ones();
-    const bool inside =
-        grid.clearOfMapBorder(i - one) && grid.clearOfMapBorder(i + one) &&
-        (!confine || (grid.inExplorationBox(i - one) && grid.inExplorationBox(i + one)));
     std::uint32_t free_cells = 0;
-    if (inside) {
+    if (cubeInside(grid, i, 1, confine)) {
       for (int c = 0; c < 27; ++c) {
         if (c != 13 &&
             isTraversableInside(grid, here + cell_stride[static_cast<std::size_t>(c)], unknown)) {
@@ -466,12 +470,8 @@ PathResult GridAStar::searchLattice(const map::OccupancyGrid& grid, const Vec3& 
   };
   const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
     // Read once per expansion (and once per batch).
-    std::uint32_t free_cells = 0;
-    const std::uint64_t key = stepKey(here, unknown, false);
-    if (!batch_ || !findSteps(key, free_cells)) {
-      free_cells = traversable_cells(here, i);
-      if (batch_) rememberSteps(key, free_cells);
-    }
+    const std::uint32_t free_cells =
+        stepsOf(stepKey(here, unknown, false), [&] { return traversable_cells(here, i); });
     for (const NeighbourMove& move : moves.moves) {
       // No corner cutting: a diagonal move needs every cell of the cube it spans, so the straight
       // segment between the two voxel centres stays in traversable voxels.
@@ -499,10 +499,7 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
   // Bit m of a node's mask: step m (moves.moves order) is admissible.
   const auto admissible_steps = [&](VoxelAddress here, const Index3& i) {
     // When the whole neighbourhood lies inside the boxes, only the voxels themselves are read.
-    const Index3 reach = Index3::Constant(step);
-    const bool inside =
-        grid.clearOfMapBorder(i - reach) && grid.clearOfMapBorder(i + reach) &&
-        (!confine || (grid.inExplorationBox(i - reach) && grid.inExplorationBox(i + reach)));
+    const bool inside = cubeInside(grid, i, step, confine);
     std::uint32_t mask = 0;
     for (std::size_t m = 0; m < moves.moves.size(); ++m) {
       // A step of `step` voxels is admissible when every voxel it passes is traversable (the
@@ -522,12 +519,8 @@ PathResult GridAStar::searchCoarseLattice(const map::OccupancyGrid& grid, const 
     return mask;
   };
   const auto expand = [&](VoxelAddress here, const Index3& i, const auto& relax) {
-    std::uint32_t mask = 0;
-    const std::uint64_t key = stepKey(here, unknown, true);
-    if (!batch_ || !findSteps(key, mask)) {
-      mask = admissible_steps(here, i);
-      if (batch_) rememberSteps(key, mask);
-    }
+    const std::uint32_t mask =
+        stepsOf(stepKey(here, unknown, true), [&] { return admissible_steps(here, i); });
     for (std::size_t m = 0; m < moves.moves.size(); ++m) {
       if ((mask >> m & 1u) == 0) continue;
       const NeighbourMove& move = moves.moves[m];

@@ -167,6 +167,15 @@ class GridAStar {
   /// The batch's neighbour mask under `key` (stepKey()): true and `mask` set when remembered.
   bool findSteps(std::uint64_t key, std::uint32_t& mask) const;
   void rememberSteps(std::uint64_t key, std::uint32_t mask);
+  /// A node's neighbour mask under `key`: the batch's, else compute() (remembered in a batch).
+  template <class Compute>
+  std::uint32_t stepsOf(std::uint64_t key, const Compute& compute) {
+    std::uint32_t mask = 0;
+    if (batch_ && findSteps(key, mask)) return mask;
+    mask = compute();
+    if (batch_) rememberSteps(key, mask);
+    return mask;
+  }
   /// Key of a node's mask: its address, the unknown policy and the lattice (coarse or not).
   static std::uint64_t stepKey(VoxelAddress address, UnknownPolicy unknown, bool coarse) {
     return static_cast<std::uint64_t>(address) << 3 | static_cast<std::uint64_t>(unknown) << 1 |
